@@ -1,0 +1,1 @@
+//! lumen-gltf (work in progress).

@@ -1,0 +1,1 @@
+//! lumen-light (work in progress).

@@ -1,0 +1,1 @@
+//! lumen-raster (work in progress).

@@ -1,0 +1,1 @@
+//! lumen-shade (work in progress).

@@ -1,0 +1,1 @@
+//! lumen (work in progress).
