@@ -1,0 +1,2 @@
+//! Placeholder; replaced by the normals benchmarks.
+fn main() {}

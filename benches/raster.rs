@@ -1,0 +1,2 @@
+//! Placeholder; replaced by the raster benchmarks.
+fn main() {}

@@ -1,0 +1,2 @@
+//! Placeholder; replaced by the shade benchmarks.
+fn main() {}
