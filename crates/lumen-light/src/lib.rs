@@ -1,1 +1,73 @@
-//! lumen-light (work in progress).
+//! The classic local illumination model of the lecture on light and matter:
+//! ambient, Lambert diffuse and Phong or Blinn-Phong specular reflection of
+//! OpenGL's light sources (distant, point and spot lights with attenuation),
+//! plus the same reflectances written as BRDFs.
+//!
+//! * [`Light`], [`Material`] / [`Materials`] and [`LightModel`] hold the
+//!   state of OpenGL's `glLight`, `glMaterial` and `glLightModel`, with
+//!   OpenGL's defaults, and glTF's spot cone and range as alternatives.
+//! * [`shade`] computes the colour of one surface point; [`shade_terms`]
+//!   also returns each term (emission, global ambient, and per light the
+//!   ambient, diffuse and specular parts with the attenuation and spot
+//!   factors). [`PreparedLights`] precomputes the per-light products for
+//!   shading many points (per pixel) with bit-identical results.
+//! * [`LightModel::OPENGL`] is exactly the OpenGL 2.1 fixed-function
+//!   equation, evaluated in `f32` in the order Mesa evaluates it (see
+//!   `shared/glref/README.md`); [`LightModel::TEXTBOOK`] is the lecture's
+//!   combined formula. Each difference between them is a named option.
+//! * [`Brdf`] and its implementations ([`Lambert`], [`Phong`],
+//!   [`BlinnPhong`], [`NormalizedPhong`], [`NormalizedBlinnPhong`],
+//!   [`ExactNormalizedBlinnPhong`]) give the reflectances as BRDFs, with
+//!   [`phong_to_blinn_exponent`] between the two specular exponents.
+//!
+//! Conventions. Shading happens in one space of the caller's choosing:
+//! every point, normal, light position, spot direction and the [`Viewer`]
+//! must be in it. OpenGL lights in eye space (camera at the origin looking
+//! down `-Z`; [`Viewer::EYE`]); [`Light::transformed`] moves lights into it
+//! as `glLightfv` does with the modelview matrix. Normals are unit length and
+//! point out of the front face. Vectors `l` and `v` point from the surface
+//! towards the light and the viewer. Colours are linear RGB, unclamped until
+//! the final clamp. Nothing here panics: degenerate and non-finite input has
+//! the defined results documented on each item.
+//!
+//! This crate is not a physically based renderer: no Fresnel, no shadows,
+//! no global illumination beyond the ambient term.
+//!
+//! ```
+//! use lumen_light::{Light, LightModel, Material, PreparedLights, Viewer, shade, shade_terms};
+//! use lumen_math::{Color, Vec3};
+//!
+//! let lights = [Light::directional(Vec3::new(-1.0, 1.0, 1.0), Color::WHITE)
+//!     .with_ambient(Color::WHITE)];
+//! let material = Material::shiny(Color::splat(0.8), Color::WHITE, 32.0);
+//! let model = LightModel::OPENGL.with_ambient(Color::BLACK);
+//! let (p, n) = (Vec3::new(0.0, 0.0, -4.0), Vec3::Z);
+//!
+//! let c = shade(&model, &lights, &material, p, n, &Viewer::EYE);
+//! let terms = shade_terms(&model, &lights, &material, p, n, &Viewer::EYE);
+//! assert_eq!(terms.total, c);
+//! let l = &terms.lights()[0];
+//! assert!((l.n_dot_l - 1.0 / 3f32.sqrt()).abs() < 1e-6); // Lambert's cos theta
+//! assert!((l.diffuse.r - 0.8 / 3f32.sqrt()).abs() < 1e-6); // k_d L_d (n . l)
+//!
+//! let prepared = PreparedLights::new(&model, &lights, &material);
+//! assert_eq!(prepared.shade(p, n, &Viewer::EYE), c); // bit-identical
+//! ```
+
+mod brdf;
+mod light;
+mod material;
+mod model;
+mod shade;
+
+pub use brdf::{
+    BlinnPhong, Brdf, ExactNormalizedBlinnPhong, Lambert, NormalizedBlinnPhong, NormalizedPhong,
+    Phong, blinn_to_phong_exponent, directional_albedo, phong_to_blinn_exponent,
+};
+pub use light::{Attenuation, Light, Spot};
+pub use material::{Facing, Material, Materials};
+pub use model::{LightModel, SpecularModel, Viewer};
+pub use shade::{
+    LightTerms, MAX_LIGHTS, PreparedLight, PreparedLights, PreparedSpot, ShadeTerms, scene_color,
+    shade, shade_terms,
+};

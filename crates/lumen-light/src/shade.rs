@@ -1,0 +1,571 @@
+//! The illumination model: the colour of one surface point, its terms, and a
+//! prepared form of lights and material for per-pixel shading.
+
+use glam::Vec3;
+use lumen_math::{Color, halfway, reflect};
+
+use crate::{Attenuation, Light, LightModel, Material, SpecularModel, Spot, Viewer};
+
+/// How many lights [`ShadeTerms`] itemises (OpenGL's `GL_MAX_LIGHTS`).
+pub const MAX_LIGHTS: usize = 8;
+
+/// The contribution of one light to one surface point, for teaching and
+/// debugging.
+///
+/// `ambient`, `diffuse` and `specular` are the light's three terms as they
+/// are added to the colour, i.e. already multiplied by `attenuation * spot`
+/// (the ambient only when [`LightModel::ambient_attenuated`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LightTerms {
+    /// The ambient term `k_a L_a` (times attenuation and spot in OpenGL).
+    pub ambient: Color,
+    /// The diffuse term `k_d L_d max(n . l, 0)`, times attenuation and spot.
+    pub diffuse: Color,
+    /// The specular term `k_s L_s (n . h)^beta` or `(r . v)^alpha`, times
+    /// attenuation and spot.
+    pub specular: Color,
+    /// The distance attenuation `1 / (a + b d + c d^2)`, times glTF's range
+    /// window if any; 1 for directional lights.
+    pub attenuation: f32,
+    /// The spot factor (`cos^e phi` inside the cone, 0 outside, 1 for no
+    /// spot).
+    pub spot: f32,
+    /// The cosine `n . l` of Lambert's law (may be negative).
+    pub n_dot_l: f32,
+}
+
+impl LightTerms {
+    /// All terms 0, factors 0.
+    pub const ZERO: Self = Self {
+        ambient: Color::BLACK,
+        diffuse: Color::BLACK,
+        specular: Color::BLACK,
+        attenuation: 0.0,
+        spot: 0.0,
+        n_dot_l: 0.0,
+    };
+
+    /// `ambient + diffuse + specular` (may differ from the light's exact
+    /// contribution to [`ShadeTerms::total`] by rounding: that is summed as
+    /// OpenGL does, `att * ((ambient + diffuse) + specular)`).
+    #[must_use]
+    pub fn sum(&self) -> Color {
+        self.ambient + self.diffuse + self.specular
+    }
+}
+
+/// The colour of a surface point and all its terms (see [`shade_terms`]).
+///
+/// Holds at most [`MAX_LIGHTS`] per-light records inline so that computing
+/// it never allocates; further lights are still included in `unclamped` and
+/// `total` and counted in `unlisted_lights`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShadeTerms {
+    /// The material's emission `e_cm`.
+    pub emission: Color,
+    /// The global ambient term `k_a I_a` (`a_cm * a_cs`).
+    pub global_ambient: Color,
+    /// Per-light terms; the first `light_count` entries are valid.
+    pub lights: [LightTerms; MAX_LIGHTS],
+    /// How many entries of `lights` are valid.
+    pub light_count: usize,
+    /// Lights beyond [`MAX_LIGHTS`], included in the totals but not listed.
+    pub unlisted_lights: usize,
+    /// The colour before clamping.
+    pub unclamped: Color,
+    /// The colour, clamped if [`LightModel::clamp`]: exactly what [`shade`]
+    /// returns.
+    pub total: Color,
+}
+
+impl ShadeTerms {
+    /// The valid per-light terms.
+    #[must_use]
+    pub fn lights(&self) -> &[LightTerms] {
+        &self.lights[..self.light_count]
+    }
+}
+
+/// A light's spot cone, prepared: normalised axis and the cosine form of
+/// its limits.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum PreparedSpot {
+    /// No cone (no spot, or an OpenGL cutoff of 180).
+    None,
+    /// OpenGL's cone: factor `sd^exponent` where `sd > cos_cutoff`, else 0.
+    Cutoff {
+        /// Unit spot axis (0 for a zero axis).
+        direction: Vec3,
+        /// `max(cos(cutoff), 0)`, computed in double and rounded, as Mesa.
+        cos_cutoff: f32,
+        /// Spot exponent, `>= 0`.
+        exponent: f32,
+    },
+    /// glTF's cone: `t = clamp(cd * scale + offset, 0, 1)`, factor `t^2`.
+    Cone {
+        /// Unit spot axis (0 for a zero axis).
+        direction: Vec3,
+        /// `1 / max(cos_inner - cos_outer, 0.001)`.
+        scale: f32,
+        /// `-cos_outer * scale`.
+        offset: f32,
+    },
+}
+
+impl PreparedSpot {
+    /// Prepares a [`Spot`].
+    #[must_use]
+    pub fn new(spot: &Spot) -> Self {
+        match *spot {
+            Spot::None => Self::None,
+            Spot::Cutoff {
+                direction,
+                cutoff_deg,
+                exponent,
+            } => {
+                if cutoff_deg == 180.0 {
+                    Self::None
+                } else {
+                    Self::Cutoff {
+                        direction: direction.normalize_or_zero(),
+                        cos_cutoff: gl_cos_cutoff(cutoff_deg),
+                        exponent: exponent.max(0.0),
+                    }
+                }
+            }
+            Spot::Cone {
+                direction,
+                inner_cone_angle,
+                outer_cone_angle,
+            } => {
+                let cos_outer = outer_cone_angle.cos();
+                let scale = 1.0 / (inner_cone_angle.cos() - cos_outer).max(0.001);
+                Self::Cone {
+                    direction: direction.normalize_or_zero(),
+                    scale,
+                    offset: -cos_outer * scale,
+                }
+            }
+        }
+    }
+
+    /// The spot factor for the unit vector `l` from the surface towards the
+    /// light. OpenGL: with `sd = (-l) . s`, `sd^e` if `sd > cos(cutoff)`
+    /// (strictly), else 0. glTF: `t^2` with
+    /// `t = clamp(((-l) . s - cos_outer) / (cos_inner - cos_outer), 0, 1)`.
+    #[must_use]
+    #[inline]
+    pub fn factor(&self, l: Vec3) -> f32 {
+        match *self {
+            Self::None => 1.0,
+            Self::Cutoff {
+                direction,
+                cos_cutoff,
+                exponent,
+            } => {
+                let sd = (-l).dot(direction);
+                if sd > cos_cutoff {
+                    sd.powf(exponent)
+                } else {
+                    0.0
+                }
+            }
+            Self::Cone {
+                direction,
+                scale,
+                offset,
+            } => {
+                let cd = (-l).dot(direction);
+                // max/min rather than clamp: NaN becomes 0.
+                let t = (cd * scale + offset).max(0.0).min(1.0);
+                t * t
+            }
+        }
+    }
+}
+
+/// Mesa's `_CosCutoff`: `cos(cutoff * pi / 180)` in double, rounded to
+/// `f32`, clamped to `>= 0` (NaN becomes 0).
+fn gl_cos_cutoff(cutoff_deg: f32) -> f32 {
+    let c = (f64::from(cutoff_deg) * core::f64::consts::PI / 180.0).cos() as f32;
+    c.max(0.0)
+}
+
+/// One light combined with one material: the products OpenGL's equation
+/// needs, computed once (`a_cl a_cm`, `d_cl d_cm`, `s_cl s_cm`, the unit
+/// direction of a distant light, the spot's cosine limits, flags).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PreparedLight {
+    /// True for a distant light (`w = 0`).
+    pub directional: bool,
+    /// `xyz` of the light's position (used as is, without dividing by `w`).
+    pub position: Vec3,
+    /// For a distant light, `l = normalize(P.xyz)` (0 for a zero vector).
+    pub to_light: Vec3,
+    /// Distance attenuation coefficients.
+    pub attenuation: Attenuation,
+    /// False when the attenuation is `(1, 0, 0)` (the factor is then 1).
+    pub has_attenuation: bool,
+    /// `1 / range` of glTF's range window, 0 for none.
+    pub inv_range: f32,
+    /// The prepared spot cone.
+    pub spot: PreparedSpot,
+    /// `a_cl * a_cm` (the lecture's `k_a L_a`).
+    pub ambient: Color,
+    /// `d_cl * d_cm` (`k_d L_d`).
+    pub diffuse: Color,
+    /// `s_cl * s_cm` (`k_s L_s`).
+    pub specular: Color,
+    /// False when `specular` is black, so the specular term is skipped.
+    pub has_specular: bool,
+}
+
+impl PreparedLight {
+    /// Prepares `light` for surfaces of `material`.
+    #[must_use]
+    pub fn new(light: &Light, material: &Material) -> Self {
+        let directional = light.position.w == 0.0;
+        let position = light.position.truncate();
+        let specular = light.specular * material.specular;
+        let inv_range = match light.range {
+            Some(r) if r > 0.0 && !directional => 1.0 / r,
+            _ => 0.0,
+        };
+        Self {
+            directional,
+            position,
+            to_light: if directional {
+                position.normalize_or_zero()
+            } else {
+                Vec3::ZERO
+            },
+            attenuation: light.attenuation,
+            has_attenuation: !light.attenuation.is_none(),
+            inv_range,
+            spot: PreparedSpot::new(&light.spot),
+            ambient: light.ambient * material.ambient,
+            diffuse: light.diffuse * material.diffuse,
+            specular,
+            has_specular: specular != Color::BLACK,
+        }
+    }
+
+    /// The unit vector `l` from `p` towards the light and the distance
+    /// attenuation (times the range window) there.
+    ///
+    /// Distant light: `l = normalize(P.xyz)`, attenuation 1. Positional
+    /// light: `d = P.xyz - p`, `dist = |d|`, `l = d / dist`, attenuation
+    /// `1 / (a + b dist + c dist^2)` (see [`Attenuation::factor`]) times
+    /// glTF's window `clamp(1 - (dist / range)^4, 0, 1)`. At the light's own
+    /// position `l` is 0.
+    #[must_use]
+    #[inline]
+    pub fn direction_and_attenuation(&self, p: Vec3) -> (Vec3, f32) {
+        if self.directional {
+            return (self.to_light, 1.0);
+        }
+        let d = self.position - p;
+        let dist = d.length();
+        let l = if dist > 0.0 { d / dist } else { Vec3::ZERO };
+        let mut att = if self.has_attenuation {
+            self.attenuation.factor(dist)
+        } else {
+            1.0
+        };
+        if self.inv_range > 0.0 {
+            let q = dist * self.inv_range;
+            let q2 = q * q;
+            att *= (1.0 - q2 * q2).max(0.0).min(1.0);
+        }
+        (l, att)
+    }
+}
+
+/// The specular factor for cosine `cos` (`n . h` or `r . v`):
+/// `max(cos, 0)^shininess`. With shininess 0 it is 1 everywhere when
+/// `shininess_zero_is_one` (OpenGL), else 0 where `cos <= 0`.
+#[inline]
+fn specular_factor(model: &LightModel, cos: f32, shininess: f32) -> f32 {
+    if model.shininess_zero_is_one {
+        if shininess == 0.0 {
+            1.0
+        } else {
+            cos.max(0.0).powf(shininess)
+        }
+    } else if cos > 0.0 {
+        cos.powf(shininess)
+    } else {
+        0.0
+    }
+}
+
+/// One light's contribution to the colour at `p` and its terms.
+///
+/// Evaluated exactly as OpenGL (GL 2.1 section 2.14.1, Mesa's order of
+/// operations) when `model` is [`LightModel::OPENGL`]:
+///
+/// ```text
+/// (l, att) = direction_and_attenuation(p);  att *= spot(l)
+/// nl = n . l
+/// col = a_cl a_cm + d_cl d_cm max(nl, 0)
+/// h = normalize(l + v);  s = (nl > 0) ? (shininess == 0 ? 1 : max(n . h, 0)^shininess) : 0
+/// col += s_cl s_cm s
+/// contribution = att col
+/// ```
+#[inline(always)]
+fn light_contribution(
+    model: &LightModel,
+    pl: &PreparedLight,
+    shininess: f32,
+    p: Vec3,
+    n: Vec3,
+    v: Vec3,
+) -> (Color, LightTerms) {
+    let (l, attenuation) = pl.direction_and_attenuation(p);
+    let spot = pl.spot.factor(l);
+    let att = attenuation * spot;
+    let nl = n.dot(l);
+    let ambient = pl.ambient;
+    let diffuse = pl.diffuse * nl.max(0.0);
+    let specular = if pl.has_specular && (nl > 0.0 || !model.specular_needs_lit) {
+        let cos = match model.specular {
+            SpecularModel::BlinnPhong => n.dot(halfway(l, v)),
+            SpecularModel::Phong => reflect(l, n).dot(v),
+        };
+        pl.specular * specular_factor(model, cos, shininess)
+    } else {
+        Color::BLACK
+    };
+    let (contribution, ambient_term) = if model.ambient_attenuated {
+        (att * (ambient + diffuse + specular), att * ambient)
+    } else {
+        (ambient + att * (diffuse + specular), ambient)
+    };
+    let terms = LightTerms {
+        ambient: ambient_term,
+        diffuse: att * diffuse,
+        specular: att * specular,
+        attenuation,
+        spot,
+        n_dot_l: nl,
+    };
+    (contribution, terms)
+}
+
+/// The scene colour `e_cm + a_cm a_cs`: emission plus the global ambient
+/// term `k_a I_a`.
+#[must_use]
+#[inline]
+pub fn scene_color(model: &LightModel, material: &Material) -> Color {
+    material.emission + material.ambient * model.ambient
+}
+
+#[inline]
+fn finish(model: &LightModel, c: Color) -> Color {
+    if model.clamp { c.clamp01() } else { c }
+}
+
+/// The colour of the surface point `p` with unit normal `n`, lit by
+/// `lights` and seen by `viewer` (all in one common space, e.g. eye space
+/// with [`Viewer::EYE`]).
+///
+/// The illumination model, with the lecture's names:
+///
+/// ```text
+/// I = e + k_a I_a + sum_lights [ att spot k_a L_a
+///       + att spot ( k_d L_d max(n . l, 0) + k_s L_s f s ) ]
+/// ```
+///
+/// where `I_a` is the global ambient [`LightModel::ambient`], `att` the
+/// distance attenuation `1 / (a + b d + c d^2)` (1 for distant lights),
+/// `spot` the spot factor `cos^e phi` (1 for no spot), `f = 1` if `n . l > 0`
+/// else 0 (OpenGL; 1 without [`LightModel::specular_needs_lit`]), and `s` the
+/// specular factor: Blinn-Phong `max(n . h, 0)^beta` with the halfway vector
+/// `h = (l + v) / |l + v|`, or Phong `max(r . v, 0)^alpha` with
+/// `r = 2 (n . l) n - l`. The view vector `v` is
+/// `normalize(viewer.position - p)` for a local viewer, else
+/// `viewer.direction`. With [`LightModel::ambient_attenuated`] off, the
+/// per-light ambient is added without `att spot`. The result is clamped to
+/// `[0, 1]` if [`LightModel::clamp`].
+///
+/// With [`LightModel::OPENGL`] this is the OpenGL 2.1 fixed-function
+/// equation, evaluated in `f32` in Mesa's order of operations (see
+/// `shared/glref/README.md`). The material and normal of two-sided lighting
+/// are chosen by the caller ([`Materials::for_facing`](crate::Materials::for_facing)).
+///
+/// Degenerate input: a zero `l` (light at `p`) or `h` (`l = -v`) gives zero
+/// cosines; a zero attenuation denominator switches the light off (see
+/// [`Attenuation::factor`]); NaN propagates to the unclamped colour and
+/// clamping turns it into 0. Never panics.
+///
+/// ```
+/// use lumen_light::{Light, LightModel, Material, Viewer, shade};
+/// use lumen_math::{Color, Vec3};
+///
+/// let light = Light::directional(Vec3::Z, Color::WHITE);
+/// let c = shade(&LightModel::OPENGL, &[light], &Material::default(), Vec3::ZERO, Vec3::Z, &Viewer::EYE);
+/// // 0.2 * 0.2 global ambient + 0.8 diffuse
+/// assert!((c.r - 0.84).abs() < 1e-6);
+/// ```
+#[must_use]
+pub fn shade(
+    model: &LightModel,
+    lights: &[Light],
+    material: &Material,
+    p: Vec3,
+    n: Vec3,
+    viewer: &Viewer,
+) -> Color {
+    let v = viewer.view_vector(model.local_viewer, p);
+    let shininess = material.shininess.max(0.0);
+    let mut c = scene_color(model, material);
+    for light in lights {
+        let pl = PreparedLight::new(light, material);
+        c += light_contribution(model, &pl, shininess, p, n, v).0;
+    }
+    finish(model, c)
+}
+
+/// Like [`shade`], and returns every term: emission, global ambient, and per
+/// light the ambient, diffuse and specular parts with the attenuation and
+/// spot factors. `total` is bit-identical to [`shade`]'s result. Does not
+/// allocate (see [`ShadeTerms`] for more than [`MAX_LIGHTS`] lights).
+#[must_use]
+pub fn shade_terms(
+    model: &LightModel,
+    lights: &[Light],
+    material: &Material,
+    p: Vec3,
+    n: Vec3,
+    viewer: &Viewer,
+) -> ShadeTerms {
+    let v = viewer.view_vector(model.local_viewer, p);
+    let shininess = material.shininess.max(0.0);
+    terms_of(
+        model,
+        material,
+        lights.iter().map(|l| PreparedLight::new(l, material)),
+        shininess,
+        p,
+        n,
+        v,
+    )
+}
+
+fn terms_of(
+    model: &LightModel,
+    material: &Material,
+    lights: impl Iterator<Item = PreparedLight>,
+    shininess: f32,
+    p: Vec3,
+    n: Vec3,
+    v: Vec3,
+) -> ShadeTerms {
+    let mut t = ShadeTerms {
+        emission: material.emission,
+        global_ambient: material.ambient * model.ambient,
+        lights: [LightTerms::ZERO; MAX_LIGHTS],
+        light_count: 0,
+        unlisted_lights: 0,
+        unclamped: Color::BLACK,
+        total: Color::BLACK,
+    };
+    let mut c = scene_color(model, material);
+    for pl in lights {
+        let (contribution, terms) = light_contribution(model, &pl, shininess, p, n, v);
+        c += contribution;
+        if t.light_count < MAX_LIGHTS {
+            t.lights[t.light_count] = terms;
+            t.light_count += 1;
+        } else {
+            t.unlisted_lights += 1;
+        }
+    }
+    t.unclamped = c;
+    t.total = finish(model, c);
+    t
+}
+
+/// Lights, material and light model prepared for shading many points: the
+/// per-light products and the scene colour are computed once.
+///
+/// [`PreparedLights::shade`] returns results bit-identical to [`shade`] with
+/// the same arguments (both run the same per-light code on the same
+/// precomputed products; this is tested).
+#[derive(Clone, Debug, PartialEq)]
+pub struct PreparedLights {
+    model: LightModel,
+    material: Material,
+    lights: Vec<PreparedLight>,
+    scene: Color,
+    shininess: f32,
+}
+
+impl PreparedLights {
+    /// Prepares `lights` for surfaces of `material` under `model`.
+    #[must_use]
+    pub fn new(model: &LightModel, lights: &[Light], material: &Material) -> Self {
+        Self {
+            model: *model,
+            material: *material,
+            lights: lights
+                .iter()
+                .map(|l| PreparedLight::new(l, material))
+                .collect(),
+            scene: scene_color(model, material),
+            shininess: material.shininess.max(0.0),
+        }
+    }
+
+    /// The light model.
+    #[must_use]
+    pub fn model(&self) -> &LightModel {
+        &self.model
+    }
+
+    /// The material.
+    #[must_use]
+    pub fn material(&self) -> &Material {
+        &self.material
+    }
+
+    /// The prepared lights, in order.
+    #[must_use]
+    pub fn lights(&self) -> &[PreparedLight] {
+        &self.lights
+    }
+
+    /// The scene colour `e_cm + a_cm a_cs` (see [`scene_color`]).
+    #[must_use]
+    pub fn scene_color(&self) -> Color {
+        self.scene
+    }
+
+    /// The colour at `p` with unit normal `n`: the same as [`shade`], bit
+    /// for bit.
+    #[must_use]
+    #[inline]
+    pub fn shade(&self, p: Vec3, n: Vec3, viewer: &Viewer) -> Color {
+        let v = viewer.view_vector(self.model.local_viewer, p);
+        let mut c = self.scene;
+        for pl in &self.lights {
+            c += light_contribution(&self.model, pl, self.shininess, p, n, v).0;
+        }
+        finish(&self.model, c)
+    }
+
+    /// The colour at `p` and its terms: the same as [`shade_terms`].
+    #[must_use]
+    pub fn shade_terms(&self, p: Vec3, n: Vec3, viewer: &Viewer) -> ShadeTerms {
+        let v = viewer.view_vector(self.model.local_viewer, p);
+        terms_of(
+            &self.model,
+            &self.material,
+            self.lights.iter().copied(),
+            self.shininess,
+            p,
+            n,
+            v,
+        )
+    }
+}
