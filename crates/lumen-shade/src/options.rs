@@ -1,0 +1,107 @@
+//! What to draw and how: the shading strategy, debug views, output encoding
+//! and alpha handling.
+
+/// Where a flat-shaded triangle takes its one colour from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum FlatSource {
+    /// The lecture's flat shading: "compute the colour at the middle of the
+    /// polygon", lit at the centroid with the face normal
+    /// `(p1 - p0) x (p2 - p0)`.
+    #[default]
+    Centroid,
+    /// OpenGL's `glShadeModel(GL_FLAT)`: the colour computed at the
+    /// provoking vertex, with that vertex's normal. OpenGL's provoking vertex
+    /// is the last of the triangle.
+    LastVertex,
+    /// As [`LastVertex`](Self::LastVertex) with the first vertex as the
+    /// provoking vertex (`GL_FIRST_VERTEX_CONVENTION`).
+    FirstVertex,
+}
+
+/// A single term of the lighting sum, for the debug views that draw the
+/// lecture's "Ambient + Diffuse + Specular = result" figure.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Term {
+    /// The material's emission `e_cm`.
+    Emission,
+    /// Global ambient plus every light's ambient term, `k_a I_a + sum k_a L_a`.
+    Ambient,
+    /// The sum of the lights' Lambert diffuse terms `k_d L_d max(l.n, 0)`.
+    Diffuse,
+    /// The sum of the lights' specular terms `k_s L_s (n.h)^b` or `(r.v)^a`.
+    Specular,
+}
+
+/// A debug view: per-pixel diagnostic pictures instead of the lit colour.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum DebugView {
+    /// The interpolated, renormalised eye-space normal as a colour,
+    /// `0.5 n + 0.5` per channel.
+    Normals,
+    /// Window-space depth as grey: near plane white, far plane black,
+    /// `1 - z_w`.
+    Depth,
+    /// One term of the lighting sum, lit per pixel as Phong shading does.
+    Term(Term),
+}
+
+/// The shading strategy: where the lighting model is evaluated.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Shading {
+    /// One colour per triangle (see [`FlatSource`]).
+    Flat(FlatSource),
+    /// Light each unique vertex once, clamp per vertex as OpenGL does, and
+    /// interpolate the colours across the triangle (the lecture's Gouraud
+    /// shading; OpenGL's `GL_SMOOTH`).
+    Gouraud,
+    /// Interpolate normals (and eye-space positions), renormalise, and light
+    /// every pixel (Phong shading).
+    Phong,
+    /// A debug view.
+    Debug(DebugView),
+}
+
+impl Default for Shading {
+    fn default() -> Self {
+        Self::Phong
+    }
+}
+
+/// How linear colours are stored in the 8-bit output.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Encoding {
+    /// Linear values quantised directly, `floor(255 v + 0.5)`: what the
+    /// OpenGL fixed-function pipeline writes (and what glref compares).
+    #[default]
+    Linear,
+    /// sRGB-encoded before quantisation, for viewing physically based
+    /// (glTF) scenes on a display.
+    Srgb,
+}
+
+/// How a material's alpha is used (glTF `alphaMode`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub enum AlphaMode {
+    /// Alpha is ignored; the surface is opaque.
+    #[default]
+    Opaque,
+    /// Fragments with alpha below the cutoff are discarded, the rest are
+    /// opaque.
+    Mask(f32),
+    /// The fragment is blended over the colour buffer,
+    /// `c = a c_src + (1 - a) c_dst`; the caller draws such objects after the
+    /// opaque ones, back to front.
+    Blend,
+}
+
+/// The space in which lighting is computed. Both give the same picture (up
+/// to rounding); OpenGL lights in eye space.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum LightingSpace {
+    /// Eye space: the viewer at the origin looking down `-z` (OpenGL).
+    #[default]
+    Eye,
+    /// World space: positions and normals transformed by the model matrix
+    /// only; the viewer at the camera position.
+    World,
+}

@@ -1,0 +1,121 @@
+//! Scenes: objects (meshes with transforms and materials) and lights.
+
+use std::sync::Arc;
+
+use lumen_light::{Light, Materials};
+use lumen_math::{Color, Mat4, Mesh, Vec3};
+use lumen_shade::{AlphaMode, Texture};
+
+/// One drawable object: a mesh placed by a transform, with its materials.
+#[derive(Clone, Debug)]
+pub struct Object {
+    /// A name for messages (a glTF node or mesh name, a scene-file key).
+    pub name: String,
+    /// The triangle mesh, in object space. Shared so that a mesh instanced
+    /// by several nodes is stored once.
+    pub mesh: Arc<Mesh>,
+    /// The model matrix, object space to world space.
+    pub transform: Mat4,
+    /// Front and back materials.
+    pub materials: Materials,
+    /// A base colour texture (multiplies the ambient and diffuse
+    /// reflectances), sampled with the mesh's UVs.
+    pub texture: Option<Arc<Texture>>,
+    /// Whether back faces are drawn (and lit with the back material when the
+    /// light model is two-sided). A single-sided object has its back faces
+    /// culled unless the render options override it.
+    pub double_sided: bool,
+    /// How the material's alpha is used.
+    pub alpha_mode: AlphaMode,
+}
+
+impl Object {
+    /// An opaque, double-sided object with the identity transform.
+    #[must_use]
+    pub fn new(name: impl Into<String>, mesh: Mesh, materials: Materials) -> Self {
+        Self {
+            name: name.into(),
+            mesh: Arc::new(mesh),
+            transform: Mat4::IDENTITY,
+            materials,
+            texture: None,
+            double_sided: true,
+            alpha_mode: AlphaMode::Opaque,
+        }
+    }
+
+    /// The same object with another model matrix.
+    #[must_use]
+    pub fn with_transform(mut self, transform: Mat4) -> Self {
+        self.transform = transform;
+        self
+    }
+
+    /// The world-space bounds `(min, max)` of the transformed mesh, or
+    /// `None` when it has no finite vertex.
+    #[must_use]
+    pub fn world_bounds(&self) -> Option<(Vec3, Vec3)> {
+        let mut lo = Vec3::splat(f32::INFINITY);
+        let mut hi = Vec3::splat(f32::NEG_INFINITY);
+        for &p in &self.mesh.positions {
+            let w = self.transform.transform_point3(p);
+            if w.is_finite() {
+                lo = lo.min(w);
+                hi = hi.max(w);
+            }
+        }
+        (lo.x <= hi.x).then_some((lo, hi))
+    }
+}
+
+/// A scene: objects and lights.
+///
+/// `lights` are given in world space; `camera_lights` are given in eye space
+/// and move with the camera (a headlight; OpenGL lights specified while the
+/// modelview matrix is the identity).
+#[derive(Clone, Debug, Default)]
+pub struct Scene {
+    /// The objects, drawn in order (blended ones after the opaque ones).
+    pub objects: Vec<Object>,
+    /// Lights in world space.
+    pub lights: Vec<Light>,
+    /// Lights in eye space.
+    pub camera_lights: Vec<Light>,
+    /// The background colour (linear).
+    pub background: Color,
+}
+
+impl Scene {
+    /// An empty scene with a black background.
+    #[must_use]
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Adds an object.
+    pub fn add(&mut self, object: Object) -> &mut Self {
+        self.objects.push(object);
+        self
+    }
+
+    /// Adds a world-space light.
+    pub fn add_light(&mut self, light: Light) -> &mut Self {
+        self.lights.push(light);
+        self
+    }
+
+    /// The world-space bounds of all objects, or `None` for an empty scene.
+    #[must_use]
+    pub fn bounds(&self) -> Option<(Vec3, Vec3)> {
+        self.objects
+            .iter()
+            .filter_map(Object::world_bounds)
+            .reduce(|(a, b), (c, d)| (a.min(c), b.max(d)))
+    }
+
+    /// The number of triangles over all objects.
+    #[must_use]
+    pub fn triangle_count(&self) -> usize {
+        self.objects.iter().map(|o| o.mesh.indices.len() / 3).sum()
+    }
+}
