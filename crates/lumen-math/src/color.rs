@@ -109,7 +109,9 @@ impl Color {
 #[must_use]
 #[inline]
 pub fn clamp01(v: f32) -> f32 {
-    // `max` returns the non-NaN operand, so NaN maps to 0.
+    // `max` returns the non-NaN operand, so NaN maps to 0 (`f32::clamp`
+    // would keep NaN).
+    #[allow(clippy::manual_clamp)]
     v.max(0.0).min(1.0)
 }
 

@@ -1,13 +1,29 @@
-//! Indexed triangle meshes and their vertex normals.
+//! Indexed triangle meshes: validation, face and vertex normals (uniform,
+//! area- and angle-weighted), welding, crease angles, flat shading,
+//! transforms and bounds.
 
 use crate::Color;
-use glam::{Vec2, Vec3};
+use crate::normal::{flips_winding, normal_matrix, transform_normal};
+use glam::{Mat4, Vec2, Vec3};
+use std::collections::HashMap;
+use std::fmt;
 
 /// An indexed triangle mesh.
 ///
 /// Triangle `t` is `indices[3t..3t+3]`, wound counter-clockwise seen from the
-/// front. Attribute arrays other than `positions` are optional; when present
+/// front, so its face normal `(p1 - p0) x (p2 - p0)` points out of the front
+/// face. Attribute arrays other than `positions` are optional; when present
 /// each has exactly one entry per position (see [`Mesh::validate`]).
+///
+/// # Invalid meshes
+///
+/// The fields are public, so a mesh may break these rules. No method panics
+/// on such a mesh (except [`Mesh::triangle`] with an out-of-range triangle
+/// number, like slice indexing): trailing indices that do not make a whole
+/// triangle are ignored, a triangle with an index out of range is treated as
+/// degenerate (it contributes no normal, and the methods that build a new
+/// mesh drop it), and the methods that build a new mesh or add vertices drop
+/// an optional attribute whose length differs from the number of positions.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Mesh {
     /// Vertex positions.
@@ -20,4 +36,1050 @@ pub struct Mesh {
     pub uvs: Option<Vec<Vec2>>,
     /// Three indices per triangle.
     pub indices: Vec<u32>,
+}
+
+/// Why a [`Mesh`] is invalid (see [`Mesh::validate`]).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum MeshError {
+    /// An optional attribute does not have one entry per position.
+    AttributeLength {
+        /// `"normals"`, `"colors"` or `"uvs"`.
+        attribute: &'static str,
+        /// The number of positions.
+        expected: usize,
+        /// The attribute's length.
+        found: usize,
+    },
+    /// The number of indices is not a multiple of three.
+    IndexCount {
+        /// The number of indices.
+        count: usize,
+    },
+    /// A triangle refers to a vertex that does not exist.
+    IndexOutOfRange {
+        /// The triangle number.
+        triangle: usize,
+        /// The offending index.
+        index: u32,
+        /// The number of vertices.
+        vertex_count: usize,
+    },
+    /// A position has a NaN or infinite coordinate.
+    NonFinitePosition {
+        /// The vertex number.
+        vertex: usize,
+    },
+}
+
+impl fmt::Display for MeshError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::AttributeLength {
+                attribute,
+                expected,
+                found,
+            } => write!(
+                f,
+                "mesh has {found} {attribute} but {expected} positions (one each expected)"
+            ),
+            Self::IndexCount { count } => {
+                write!(f, "mesh has {count} indices, not a multiple of 3")
+            }
+            Self::IndexOutOfRange {
+                triangle,
+                index,
+                vertex_count,
+            } => write!(
+                f,
+                "triangle {triangle} refers to vertex {index} but the mesh has {vertex_count} vertices"
+            ),
+            Self::NonFinitePosition { vertex } => {
+                write!(f, "position of vertex {vertex} is not finite")
+            }
+        }
+    }
+}
+
+impl std::error::Error for MeshError {}
+
+/// How the face normals around a vertex are weighted when they are averaged
+/// into a vertex normal (see [`Mesh::compute_vertex_normals`]).
+///
+/// In each case `N_i` is the unit face normal of the `i`-th triangle around
+/// the vertex and the sum is normalised; degenerate triangles (zero area, or
+/// non-finite positions) contribute nothing.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum NormalWeighting {
+    /// The lecture's formula for Gouraud shading:
+    /// `N_v = sum N_i / |sum N_i|`. Every face counts the same, so a fan of
+    /// many thin triangles outweighs one big one.
+    #[default]
+    Uniform,
+    /// Area-weighted: `N_v = sum A_i N_i / |sum A_i N_i|` with `A_i` the
+    /// triangle's area, i.e. the sum of the unnormalised cross products
+    /// `(p1 - p0) x (p2 - p0)` (whose length is `2 A_i`). This is what
+    /// glref's `mkmesh.py` uses for glTF meshes without normals.
+    Area,
+    /// Angle-weighted (Thürmer and Wüthrich):
+    /// `N_v = sum a_i N_i / |sum a_i N_i|` with `a_i` the triangle's interior
+    /// angle at the vertex. Independent of how the surface around the vertex
+    /// is split into triangles.
+    Angle,
+}
+
+/// Options of [`Mesh::compute_normals`]: weighting, welding and crease angle.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct NormalOptions {
+    /// How face normals are weighted.
+    pub weighting: NormalWeighting,
+    /// When `Some(epsilon)`, vertices whose positions are within `epsilon`
+    /// of each other (see [`Mesh::position_groups`]) average their face
+    /// normals together, so that normals are continuous across seams where
+    /// vertices were split (for UVs, say). The vertices themselves are kept.
+    pub weld_epsilon: Option<f32>,
+    /// When `Some(angle)` (radians), faces around a vertex whose normals
+    /// differ by more than `angle` are not averaged: the edge between them
+    /// stays hard, and the vertex is split into one copy per smooth group.
+    pub crease_angle: Option<f32>,
+}
+
+impl NormalOptions {
+    /// Options with the given weighting, no welding and no crease angle.
+    #[must_use]
+    pub const fn new(weighting: NormalWeighting) -> Self {
+        Self {
+            weighting,
+            weld_epsilon: None,
+            crease_angle: None,
+        }
+    }
+
+    /// The same options, welding positions within `epsilon`.
+    #[must_use]
+    pub const fn welded(mut self, epsilon: f32) -> Self {
+        self.weld_epsilon = Some(epsilon);
+        self
+    }
+
+    /// The same options, with a crease angle in radians.
+    #[must_use]
+    pub const fn with_crease_angle(mut self, radians: f32) -> Self {
+        self.crease_angle = Some(radians);
+        self
+    }
+}
+
+/// An axis-aligned bounding box.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Aabb {
+    /// The smallest coordinates.
+    pub min: Vec3,
+    /// The largest coordinates.
+    pub max: Vec3,
+}
+
+impl Aabb {
+    /// The box's centre `(min + max) / 2`.
+    #[must_use]
+    pub fn center(&self) -> Vec3 {
+        (self.min + self.max) * 0.5
+    }
+
+    /// The box's extent `max - min`.
+    #[must_use]
+    pub fn size(&self) -> Vec3 {
+        self.max - self.min
+    }
+
+    /// True when `p` is inside the box or on its boundary.
+    #[must_use]
+    pub fn contains(&self, p: Vec3) -> bool {
+        p.cmpge(self.min).all() && p.cmple(self.max).all()
+    }
+}
+
+/// The unit normal of a triangle and the weights of its three corners, or
+/// `None` for a degenerate triangle (zero area or non-finite positions).
+#[inline]
+fn face_contribution(p: [Vec3; 3], weighting: NormalWeighting) -> Option<(Vec3, [f32; 3])> {
+    let e01 = p[1] - p[0];
+    let e02 = p[2] - p[0];
+    let cross = e01.cross(e02);
+    let len = cross.length();
+    if !(len > 0.0 && len.is_finite()) {
+        return None;
+    }
+    let n = cross / len;
+    if !n.is_finite() {
+        return None;
+    }
+    let w = match weighting {
+        NormalWeighting::Uniform => [1.0; 3],
+        NormalWeighting::Area => [0.5 * len; 3],
+        NormalWeighting::Angle => {
+            // |a x b| is twice the area at every corner, so each interior
+            // angle is atan2(2 A, a.b).
+            let e12 = p[2] - p[1];
+            [
+                len.atan2(e01.dot(e02)),
+                len.atan2(-e01.dot(e12)),
+                len.atan2(e02.dot(e12)),
+            ]
+        }
+    };
+    Some((n, w))
+}
+
+/// `-0.0` and `0.0` compare equal but differ in bits; map both to `+0.0`.
+#[inline]
+fn canonical_bits(v: f32) -> u32 {
+    (v + 0.0).to_bits()
+}
+
+const NONE: u32 = u32::MAX;
+
+/// The entries of an optional attribute at the given vertices.
+fn gather<T: Copy>(a: Option<&[T]>, at: impl Iterator<Item = usize>) -> Option<Vec<T>> {
+    a.map(|a| at.map(|i| a[i]).collect())
+}
+
+impl Mesh {
+    /// The normal given to a vertex that no valid triangle contributes to
+    /// (unreferenced, or only in degenerate triangles), and to degenerate
+    /// triangles by [`Mesh::flat_shaded`]: `+Z`. Never NaN.
+    pub const FALLBACK_NORMAL: Vec3 = Vec3::Z;
+
+    /// A mesh with positions and indices and no other attributes.
+    #[must_use]
+    pub fn new(positions: Vec<Vec3>, indices: Vec<u32>) -> Self {
+        Self {
+            positions,
+            indices,
+            ..Self::default()
+        }
+    }
+
+    /// The number of vertices (positions).
+    #[must_use]
+    pub fn vertex_count(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// The number of triangles, `indices.len() / 3` (trailing indices that
+    /// do not make a whole triangle are not counted).
+    #[must_use]
+    pub fn triangle_count(&self) -> usize {
+        self.indices.len() / 3
+    }
+
+    /// The three vertex indices of triangle `t`.
+    ///
+    /// # Panics
+    ///
+    /// When `t >= triangle_count()`, like slice indexing; see
+    /// [`Mesh::get_triangle`] for the checked variant.
+    #[must_use]
+    pub fn triangle(&self, t: usize) -> [u32; 3] {
+        let i = &self.indices[3 * t..3 * t + 3];
+        [i[0], i[1], i[2]]
+    }
+
+    /// The three vertex indices of triangle `t`, or `None` when there is no
+    /// such triangle.
+    #[must_use]
+    pub fn get_triangle(&self, t: usize) -> Option<[u32; 3]> {
+        (t < self.triangle_count()).then(|| self.triangle(t))
+    }
+
+    /// The triangles' vertex indices, in order.
+    pub fn triangles(&self) -> impl ExactSizeIterator<Item = [u32; 3]> + '_ {
+        self.indices.chunks_exact(3).map(|c| [c[0], c[1], c[2]])
+    }
+
+    /// The positions of triangle `t`'s corners, or `None` when an index is
+    /// out of range.
+    fn corner_positions(&self, tri: [u32; 3]) -> Option<[Vec3; 3]> {
+        let p = &self.positions;
+        Some([
+            *p.get(tri[0] as usize)?,
+            *p.get(tri[1] as usize)?,
+            *p.get(tri[2] as usize)?,
+        ])
+    }
+
+    /// Checks the mesh: each optional attribute has one entry per position,
+    /// the number of indices is a multiple of 3, every index is in range and
+    /// every position is finite. Reports the first problem found, in that
+    /// order. Degenerate (zero-area) triangles are valid.
+    ///
+    /// # Errors
+    ///
+    /// The [`MeshError`] describing the first problem.
+    pub fn validate(&self) -> Result<(), MeshError> {
+        let n = self.positions.len();
+        let lengths = [
+            ("normals", self.normals.as_ref().map(Vec::len)),
+            ("colors", self.colors.as_ref().map(Vec::len)),
+            ("uvs", self.uvs.as_ref().map(Vec::len)),
+        ];
+        for (attribute, len) in lengths {
+            if let Some(found) = len
+                && found != n
+            {
+                return Err(MeshError::AttributeLength {
+                    attribute,
+                    expected: n,
+                    found,
+                });
+            }
+        }
+        if !self.indices.len().is_multiple_of(3) {
+            return Err(MeshError::IndexCount {
+                count: self.indices.len(),
+            });
+        }
+        if let Some(k) = self.indices.iter().position(|&i| i as usize >= n) {
+            return Err(MeshError::IndexOutOfRange {
+                triangle: k / 3,
+                index: self.indices[k],
+                vertex_count: n,
+            });
+        }
+        if let Some(vertex) = self.positions.iter().position(|p| !p.is_finite()) {
+            return Err(MeshError::NonFinitePosition { vertex });
+        }
+        Ok(())
+    }
+
+    /// The unit face normal of each triangle, `(p1 - p0) x (p2 - p0)`
+    /// normalised (counter-clockwise = front).
+    ///
+    /// A degenerate triangle (zero area, a non-finite position or an index
+    /// out of range) has no normal and gets the zero vector, so that it
+    /// contributes nothing when summed.
+    #[must_use]
+    pub fn face_normals(&self) -> Vec<Vec3> {
+        self.triangles()
+            .map(|t| {
+                self.corner_positions(t)
+                    .and_then(|p| face_contribution(p, NormalWeighting::Uniform))
+                    .map_or(Vec3::ZERO, |(n, _)| n)
+            })
+            .collect()
+    }
+
+    /// Sets `normals` to vertex normals made by averaging the face normals of
+    /// the triangles that share each vertex (by index), weighted as
+    /// `weighting` says; with [`NormalWeighting::Uniform`] this is the
+    /// lecture's `N_v = sum N_i / |sum N_i|`.
+    ///
+    /// Degenerate triangles contribute nothing; a vertex with no valid
+    /// contribution (unreferenced, only in degenerate triangles, or whose
+    /// contributions cancel) gets [`Mesh::FALLBACK_NORMAL`]. Every normal is
+    /// unit length, never NaN. Vertices split along a seam (same position,
+    /// different index) are averaged separately; use
+    /// [`Mesh::compute_normals`] with [`NormalOptions::welded`] to average
+    /// across seams, or with a crease angle to keep hard edges hard.
+    pub fn compute_vertex_normals(&mut self, weighting: NormalWeighting) {
+        self.compute_normals(&NormalOptions::new(weighting));
+    }
+
+    /// Sets `normals` to vertex normals as [`Mesh::compute_vertex_normals`]
+    /// does, with welding and a crease angle as `options` says.
+    ///
+    /// - With `weld_epsilon`, the sum for a vertex runs over the triangles
+    ///   around every vertex in its position group ([`Mesh::position_groups`]),
+    ///   and all vertices of a group get the same normal (within a smooth
+    ///   group, see below). Vertices, indices and other attributes are kept.
+    /// - With `crease_angle = a`, the triangles around a vertex (or position
+    ///   group) are split into smooth groups: two triangles are in the same
+    ///   group when their face normals `N_i`, `N_j` satisfy
+    ///   `N_i . N_j >= cos a`, and groups are closed under that relation
+    ///   (transitively). Each smooth group is averaged on its own, and a
+    ///   vertex used by several smooth groups is duplicated (all attributes
+    ///   copied, new vertices appended after the existing ones) so that each
+    ///   copy carries its group's normal: hard edges stay hard. Degenerate
+    ///   triangles join the first smooth group of the vertex and never cause
+    ///   a split. A NaN angle means no creases; the angle is clamped to
+    ///   `[0, pi]`, and `pi` also means no creases. Around a vertex shared by
+    ///   more than 4096 triangle corners the grouping compares each triangle
+    ///   only with the first triangle of each group, to bound the work.
+    #[allow(clippy::missing_panics_doc)] // slice lengths are equal by construction
+    pub fn compute_normals(&mut self, options: &NormalOptions) {
+        let n = self.positions.len();
+        let groups: Option<Vec<u32>> = options.weld_epsilon.map(|e| self.position_groups(e));
+        let crease_cos = options
+            .crease_angle
+            .filter(|a| !a.is_nan())
+            .map(|a| a.clamp(0.0, std::f32::consts::PI))
+            .filter(|&a| a < std::f32::consts::PI)
+            .map(f32::cos);
+        if let Some(cos) = crease_cos {
+            self.creased_normals(options.weighting, groups.as_deref(), cos);
+            return;
+        }
+        let mut sum = vec![Vec3::ZERO; n];
+        let group_of = |v: u32| match &groups {
+            Some(g) => g[v as usize] as usize,
+            None => v as usize,
+        };
+        for t in 0..self.triangle_count() {
+            let tri = self.triangle(t);
+            let Some(p) = self.corner_positions(tri) else {
+                continue;
+            };
+            if let Some((nf, w)) = face_contribution(p, options.weighting) {
+                for k in 0..3 {
+                    sum[group_of(tri[k])] += w[k] * nf;
+                }
+            }
+        }
+        let normals = (0..n)
+            .map(|v| {
+                sum[group_of(v as u32)]
+                    .try_normalize()
+                    .unwrap_or(Self::FALLBACK_NORMAL)
+            })
+            .collect();
+        self.normals = Some(normals);
+    }
+
+    /// The crease-angle path of [`Mesh::compute_normals`].
+    fn creased_normals(&mut self, weighting: NormalWeighting, groups: Option<&[u32]>, cos: f32) {
+        const EXACT_LIMIT: usize = 4096;
+        self.drop_mismatched_attributes();
+        let n = self.positions.len();
+        let tcount = self.triangle_count();
+        let group_of = |v: u32| groups.map_or(v as usize, |g| g[v as usize] as usize);
+        // Face normals and corner weights; `None` for out-of-range triangles.
+        let mut faces: Vec<Option<(Vec3, [f32; 3])>> = Vec::with_capacity(tcount);
+        let mut in_range = vec![false; tcount];
+        for (t, flag) in in_range.iter_mut().enumerate() {
+            let p = self.corner_positions(self.triangle(t));
+            *flag = p.is_some();
+            faces.push(p.and_then(|p| face_contribution(p, weighting)));
+        }
+        // Corners of each position group (compressed rows).
+        let mut start = vec![0usize; n + 1];
+        for (c, &v) in self.indices[..3 * tcount].iter().enumerate() {
+            if in_range[c / 3] {
+                start[group_of(v) + 1] += 1;
+            }
+        }
+        for g in 0..n {
+            start[g + 1] += start[g];
+        }
+        let mut fill = start.clone();
+        let mut corners = vec![0u32; start[n]];
+        for (c, &v) in self.indices[..3 * tcount].iter().enumerate() {
+            if in_range[c / 3] {
+                let g = group_of(v);
+                corners[fill[g]] = c as u32;
+                fill[g] += 1;
+            }
+        }
+        drop(fill);
+        // Smooth groups: `cluster[c]` is a slot in `sums`, unique per group.
+        let mut cluster = vec![NONE; 3 * tcount];
+        let mut sums = vec![Vec3::ZERO; corners.len()];
+        let mut parent: Vec<u32> = Vec::new();
+        let mut local: Vec<Option<Vec3>> = Vec::new();
+        for g in 0..n {
+            let list = &corners[start[g]..start[g + 1]];
+            if list.is_empty() {
+                continue;
+            }
+            let normal_of = |c: u32| faces[c as usize / 3].map(|(nf, _)| nf);
+            parent.clear();
+            parent.extend(0..list.len() as u32);
+            let find = |parent: &mut Vec<u32>, mut i: u32| {
+                while parent[i as usize] != i {
+                    let up = parent[parent[i as usize] as usize];
+                    parent[i as usize] = up;
+                    i = up;
+                }
+                i
+            };
+            let mut seeds: Vec<(u32, Vec3)> = Vec::new();
+            local.clear();
+            local.extend(list.iter().map(|&c| normal_of(c)));
+            for (i, ni) in local.iter().enumerate() {
+                let Some(ni) = *ni else {
+                    continue;
+                };
+                if list.len() <= EXACT_LIMIT {
+                    for (j, nj) in local[..i].iter().enumerate() {
+                        if let Some(nj) = *nj
+                            && ni.dot(nj) >= cos
+                        {
+                            let (a, b) = (find(&mut parent, i as u32), find(&mut parent, j as u32));
+                            if a != b {
+                                parent[a.max(b) as usize] = a.min(b);
+                            }
+                        }
+                    }
+                } else if let Some(&(s, _)) = seeds.iter().find(|(_, ns)| ni.dot(*ns) >= cos) {
+                    parent[i] = s;
+                } else {
+                    seeds.push((i as u32, ni));
+                }
+            }
+            let first_valid = local.iter().position(Option::is_some);
+            let fallback_root = first_valid.map_or(0, |i| find(&mut parent, i as u32));
+            for (i, &c) in list.iter().enumerate() {
+                let root = match faces[c as usize / 3] {
+                    Some((nf, w)) => {
+                        let r = find(&mut parent, i as u32);
+                        sums[start[g] + r as usize] += w[c as usize % 3] * nf;
+                        r
+                    }
+                    None => fallback_root,
+                };
+                cluster[c as usize] = (start[g] + root as usize) as u32;
+            }
+        }
+        // Assign corners to vertices, splitting a vertex used by several
+        // smooth groups.
+        let mut normals = vec![Self::FALLBACK_NORMAL; n];
+        let mut owner = vec![NONE; n];
+        let mut copies: HashMap<(u32, u32), u32> = HashMap::new();
+        for (c, &k) in cluster.iter().enumerate() {
+            if k == NONE {
+                continue;
+            }
+            let v = self.indices[c];
+            let nc = sums[k as usize]
+                .try_normalize()
+                .unwrap_or(Self::FALLBACK_NORMAL);
+            if owner[v as usize] == NONE {
+                owner[v as usize] = k;
+                normals[v as usize] = nc;
+            } else if owner[v as usize] != k {
+                if let Some(&copy) = copies.get(&(v, k)) {
+                    self.indices[c] = copy;
+                } else if let Ok(copy) = u32::try_from(self.positions.len())
+                    && copy != NONE
+                {
+                    self.push_copy(v as usize);
+                    normals.push(nc);
+                    copies.insert((v, k), copy);
+                    self.indices[c] = copy;
+                }
+            }
+        }
+        self.normals = Some(normals);
+    }
+
+    /// Appends a copy of vertex `v`'s position, colour and UV (not normal).
+    fn push_copy(&mut self, v: usize) {
+        self.positions.push(self.positions[v]);
+        if let Some(c) = &mut self.colors {
+            c.push(c[v]);
+        }
+        if let Some(uv) = &mut self.uvs {
+            uv.push(uv[v]);
+        }
+    }
+
+    /// Removes optional attributes whose length differs from the number of
+    /// positions.
+    fn drop_mismatched_attributes(&mut self) {
+        let n = self.positions.len();
+        if self.normals.as_ref().is_some_and(|a| a.len() != n) {
+            self.normals = None;
+        }
+        if self.colors.as_ref().is_some_and(|a| a.len() != n) {
+            self.colors = None;
+        }
+        if self.uvs.as_ref().is_some_and(|a| a.len() != n) {
+            self.uvs = None;
+        }
+    }
+
+    /// The position group of every vertex: `groups[v]` is the smallest-index
+    /// vertex (in order of first appearance) whose position is within
+    /// `epsilon` of `v`'s (Euclidean distance `<= epsilon`), or `v` itself.
+    ///
+    /// `epsilon` that is not finite and positive means exact equality of
+    /// positions (with `-0.0 == 0.0`). Vertices with non-finite positions
+    /// are never grouped with others. With `epsilon > 0` the grouping is
+    /// greedy: each vertex joins the first earlier group representative
+    /// within `epsilon`, so a chain of points each within `epsilon` of the
+    /// next may form several groups. Expected time linear in the number of
+    /// vertices (a hash grid of cell size `epsilon`).
+    #[must_use]
+    pub fn position_groups(&self, epsilon: f32) -> Vec<u32> {
+        let n = self.positions.len();
+        let mut rep = Vec::with_capacity(n);
+        if !(epsilon.is_finite() && epsilon > 0.0) {
+            let mut map: HashMap<[u32; 3], u32> = HashMap::with_capacity(n);
+            for (i, p) in self.positions.iter().enumerate() {
+                let i = i as u32;
+                if !p.is_finite() {
+                    rep.push(i);
+                    continue;
+                }
+                let key = [
+                    canonical_bits(p.x),
+                    canonical_bits(p.y),
+                    canonical_bits(p.z),
+                ];
+                rep.push(*map.entry(key).or_insert(i));
+            }
+            return rep;
+        }
+        let inv = 1.0 / f64::from(epsilon);
+        let eps2 = epsilon * epsilon;
+        // Float-to-int casts saturate, so huge coordinates stay defined.
+        let cell = |p: Vec3| {
+            [
+                (f64::from(p.x) * inv).floor() as i64,
+                (f64::from(p.y) * inv).floor() as i64,
+                (f64::from(p.z) * inv).floor() as i64,
+            ]
+        };
+        let mut grid: HashMap<[i64; 3], Vec<u32>> = HashMap::new();
+        for (i, &p) in self.positions.iter().enumerate() {
+            let i = i as u32;
+            if !p.is_finite() {
+                rep.push(i);
+                continue;
+            }
+            let c = cell(p);
+            let mut best = NONE;
+            for dx in -1..=1i64 {
+                for dy in -1..=1i64 {
+                    for dz in -1..=1i64 {
+                        let key = [
+                            c[0].saturating_add(dx),
+                            c[1].saturating_add(dy),
+                            c[2].saturating_add(dz),
+                        ];
+                        if let Some(list) = grid.get(&key) {
+                            for &r in list {
+                                if r < best
+                                    && (self.positions[r as usize] - p).length_squared() <= eps2
+                                {
+                                    best = r;
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+            if best == NONE {
+                grid.entry(c).or_default().push(i);
+                rep.push(i);
+            } else {
+                rep.push(best);
+            }
+        }
+        rep
+    }
+
+    /// A copy of the mesh with vertices whose positions are within `epsilon`
+    /// merged (see [`Mesh::position_groups`]; `epsilon = 0` merges exactly
+    /// equal positions).
+    ///
+    /// Each merged vertex keeps the attributes (normal, colour, UV) of the
+    /// first vertex of its group, so attribute seams (UVs at a sphere's seam)
+    /// are lost: to average normals across seams while keeping UVs, use
+    /// [`Mesh::compute_normals`] with [`NormalOptions::welded`] instead.
+    /// Vertices keep their order of first appearance; unreferenced vertices
+    /// are kept. Triangles that collapse (two corners merged) or have an
+    /// index out of range are removed.
+    #[must_use]
+    pub fn weld(&self, epsilon: f32) -> Mesh {
+        let mut src = self.clone();
+        src.drop_mismatched_attributes();
+        let groups = src.position_groups(epsilon);
+        let mut remap = vec![NONE; groups.len()];
+        let mut kept = Vec::new();
+        for (v, &g) in groups.iter().enumerate() {
+            if g as usize == v {
+                remap[v] = kept.len() as u32;
+                kept.push(v);
+            }
+        }
+        let mut out = Mesh {
+            positions: kept.iter().map(|&v| src.positions[v]).collect(),
+            normals: gather(src.normals.as_deref(), kept.iter().copied()),
+            colors: gather(src.colors.as_deref(), kept.iter().copied()),
+            uvs: gather(src.uvs.as_deref(), kept.iter().copied()),
+            indices: Vec::with_capacity(src.indices.len()),
+        };
+        for tri in src.triangles() {
+            if tri.iter().any(|&i| i as usize >= groups.len()) {
+                continue;
+            }
+            let t = tri.map(|i| remap[groups[i as usize] as usize]);
+            if t[0] != t[1] && t[1] != t[2] && t[0] != t[2] {
+                out.indices.extend_from_slice(&t);
+            }
+        }
+        out
+    }
+
+    /// A flat-shaded copy: every triangle gets three vertices of its own
+    /// (positions, colours and UVs copied) whose normals are its face normal,
+    /// so lighting is constant across each face whatever the interpolation.
+    ///
+    /// Has `3 * triangle_count()` vertices and indices `0, 1, 2, ...`. A
+    /// degenerate triangle gets [`Mesh::FALLBACK_NORMAL`]; a triangle with an
+    /// index out of range is removed.
+    #[must_use]
+    pub fn flat_shaded(&self) -> Mesh {
+        let mut src = self.clone();
+        src.drop_mismatched_attributes();
+        let tris: Vec<[u32; 3]> = src
+            .triangles()
+            .filter(|t| src.corner_positions(*t).is_some())
+            .collect();
+        let corners = || tris.iter().flat_map(|t| t.iter().map(|&i| i as usize));
+        let normals = tris
+            .iter()
+            .flat_map(|&t| {
+                let n = src
+                    .corner_positions(t)
+                    .and_then(|p| face_contribution(p, NormalWeighting::Uniform))
+                    .map_or(Self::FALLBACK_NORMAL, |(n, _)| n);
+                [n; 3]
+            })
+            .collect();
+        Mesh {
+            positions: corners().map(|i| src.positions[i]).collect(),
+            normals: Some(normals),
+            colors: gather(src.colors.as_deref(), corners()),
+            uvs: gather(src.uvs.as_deref(), corners()),
+            indices: (0..3 * tris.len() as u32).collect(),
+        }
+    }
+
+    /// Transforms the mesh by the model matrix `m` in place.
+    ///
+    /// Positions become `m p` (an affine transform: `p` is `(x, y, z, 1)` and
+    /// the bottom row of `m` is ignored). Normals become `N n / |N n|` with
+    /// `N` the inverse transpose of `m`'s 3x3 ([`normal_matrix`], which also
+    /// says what happens for a singular `m`); a normal that `N` annihilates
+    /// becomes [`Mesh::FALLBACK_NORMAL`]. When `m` mirrors space (negative
+    /// determinant, [`flips_winding`]) the second and third index of every
+    /// triangle are swapped, so counter-clockwise stays the front and face
+    /// normals computed from the new positions agree with the transformed
+    /// normals.
+    pub fn transform(&mut self, m: &Mat4) {
+        for p in &mut self.positions {
+            *p = m.transform_point3(*p);
+        }
+        if let Some(normals) = &mut self.normals {
+            let nm = normal_matrix(m);
+            for n in normals {
+                let t = transform_normal(&nm, *n);
+                *n = if t == Vec3::ZERO {
+                    Self::FALLBACK_NORMAL
+                } else {
+                    t
+                };
+            }
+        }
+        if flips_winding(m) {
+            self.flip_winding();
+        }
+    }
+
+    /// A transformed copy; see [`Mesh::transform`].
+    #[must_use]
+    pub fn transformed(&self, m: &Mat4) -> Mesh {
+        let mut out = self.clone();
+        out.transform(m);
+        out
+    }
+
+    /// Reverses the winding of every triangle (swaps its second and third
+    /// index), turning front faces into back faces. Normals are not changed.
+    pub fn flip_winding(&mut self) {
+        for t in self.indices.chunks_exact_mut(3) {
+            t.swap(1, 2);
+        }
+    }
+
+    /// The axis-aligned bounding box of the finite positions (referenced or
+    /// not), or `None` when there are none.
+    #[must_use]
+    pub fn bounds(&self) -> Option<Aabb> {
+        let mut it = self.positions.iter().filter(|p| p.is_finite());
+        let first = *it.next()?;
+        let (min, max) = it.fold((first, first), |(lo, hi), &p| (lo.min(p), hi.max(p)));
+        Some(Aabb { min, max })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn quad() -> Mesh {
+        // Two triangles of the unit square in z = 0, facing +Z.
+        Mesh::new(
+            vec![Vec3::ZERO, Vec3::X, Vec3::new(1.0, 1.0, 0.0), Vec3::Y],
+            vec![0, 1, 2, 0, 2, 3],
+        )
+    }
+
+    /// The unit cube with 8 shared corners, CCW outward.
+    fn shared_cube() -> Mesh {
+        let p = (0..8)
+            .map(|i| Vec3::new((i & 1) as f32, ((i >> 1) & 1) as f32, ((i >> 2) & 1) as f32))
+            .collect();
+        #[rustfmt::skip]
+        let idx = vec![
+            0, 2, 3, 0, 3, 1, // z = 0, -Z
+            4, 5, 7, 4, 7, 6, // z = 1, +Z
+            0, 1, 5, 0, 5, 4, // y = 0, -Y
+            2, 6, 7, 2, 7, 3, // y = 1, +Y
+            0, 4, 6, 0, 6, 2, // x = 0, -X
+            1, 3, 7, 1, 7, 5, // x = 1, +X
+        ];
+        Mesh::new(p, idx)
+    }
+
+    fn close(a: Vec3, b: Vec3) -> bool {
+        (a - b).length() < 1e-5
+    }
+
+    #[test]
+    fn counts_and_triangles() {
+        let mut m = quad();
+        assert_eq!(m.triangle_count(), 2);
+        assert_eq!(m.triangle(1), [0, 2, 3]);
+        assert_eq!(m.get_triangle(2), None);
+        m.indices.push(7);
+        assert_eq!(m.triangle_count(), 2);
+        assert_eq!(m.triangles().count(), 2);
+    }
+
+    #[test]
+    fn validate_reports_each_problem() {
+        assert_eq!(quad().validate(), Ok(()));
+        let mut m = quad();
+        m.uvs = Some(vec![Vec2::ZERO; 3]);
+        assert_eq!(
+            m.validate(),
+            Err(MeshError::AttributeLength {
+                attribute: "uvs",
+                expected: 4,
+                found: 3
+            })
+        );
+        let mut m = quad();
+        m.indices.pop();
+        assert_eq!(m.validate(), Err(MeshError::IndexCount { count: 5 }));
+        let mut m = quad();
+        m.indices[4] = 9;
+        let e = m.validate().unwrap_err();
+        assert_eq!(
+            e,
+            MeshError::IndexOutOfRange {
+                triangle: 1,
+                index: 9,
+                vertex_count: 4
+            }
+        );
+        assert!(e.to_string().contains("vertex 9"));
+        let mut m = quad();
+        m.positions[3].y = f32::NAN;
+        assert_eq!(
+            m.validate(),
+            Err(MeshError::NonFinitePosition { vertex: 3 })
+        );
+    }
+
+    #[test]
+    fn face_normals_follow_the_winding() {
+        let mut m = quad();
+        m.indices.extend_from_slice(&[0, 1, 1]); // degenerate
+        m.indices.extend_from_slice(&[0, 1, 99]); // out of range
+        let f = m.face_normals();
+        assert_eq!(f, vec![Vec3::Z, Vec3::Z, Vec3::ZERO, Vec3::ZERO]);
+        m.flip_winding();
+        assert_eq!(m.face_normals()[0], -Vec3::Z);
+    }
+
+    #[test]
+    fn vertex_normals_of_a_cube_corner_depend_on_the_weighting() {
+        let mut m = shared_cube();
+        // Corner 0 touches 2 triangles of -Z, 2 of -Y and 2 of -X:
+        // uniform gives (-1,-1,-1)/sqrt3 by symmetry.
+        m.compute_vertex_normals(NormalWeighting::Uniform);
+        let n0 = m.normals.as_ref().unwrap()[0];
+        assert!(close(n0, -Vec3::ONE.normalize()), "{n0}");
+        // Corner 1 touches 1 triangle of -Z, 1 of -Y and 2 of +X...
+        let n1 = m.normals.as_ref().unwrap()[1];
+        assert!(close(n1, Vec3::new(2.0, -1.0, -1.0).normalize()), "{n1}");
+        // ...but angle weighting gives each face 90 degrees in total.
+        m.compute_vertex_normals(NormalWeighting::Angle);
+        let n1 = m.normals.as_ref().unwrap()[1];
+        assert!(close(n1, Vec3::new(1.0, -1.0, -1.0).normalize()), "{n1}");
+        // Area: the triangles at corner 1 have areas 0.5, 0.5 and 2 x 0.5.
+        m.compute_vertex_normals(NormalWeighting::Area);
+        let n1 = m.normals.as_ref().unwrap()[1];
+        assert!(close(n1, Vec3::new(2.0, -1.0, -1.0).normalize()), "{n1}");
+    }
+
+    #[test]
+    fn degenerate_and_unused_vertices_get_the_fallback() {
+        let mut m = Mesh::new(
+            vec![
+                Vec3::ZERO,
+                Vec3::X,
+                Vec3::X * 2.0,
+                Vec3::splat(f32::NAN),
+                Vec3::Y,
+            ],
+            vec![0, 1, 2, 0, 1, 3],
+        );
+        for w in [
+            NormalWeighting::Uniform,
+            NormalWeighting::Area,
+            NormalWeighting::Angle,
+        ] {
+            m.compute_vertex_normals(w);
+            assert_eq!(m.normals.as_ref().unwrap(), &vec![Mesh::FALLBACK_NORMAL; 5]);
+        }
+    }
+
+    #[test]
+    fn welding_averages_across_a_split_edge() {
+        // A roof: two faces at 90 degrees meeting at x = 0, with the ridge
+        // vertices duplicated.
+        let mut m = Mesh::new(
+            vec![
+                Vec3::new(-1.0, 0.0, 0.0),
+                Vec3::new(0.0, 1.0, 0.0),
+                Vec3::new(0.0, 1.0, -1.0),
+                Vec3::new(-1.0, 0.0, -1.0),
+                Vec3::new(0.0, 1.0, 0.0),
+                Vec3::new(1.0, 0.0, 0.0),
+                Vec3::new(1.0, 0.0, -1.0),
+                Vec3::new(0.0, 1.0, -1.0),
+            ],
+            vec![0, 1, 2, 0, 2, 3, 4, 5, 6, 4, 6, 7],
+        );
+        m.compute_vertex_normals(NormalWeighting::Angle);
+        let left = Vec3::new(-1.0, 1.0, 0.0).normalize();
+        assert!(close(m.normals.as_ref().unwrap()[1], left));
+        // Angle weighting: each face has 90 degrees at each ridge vertex.
+        m.compute_normals(&NormalOptions::new(NormalWeighting::Angle).welded(1e-6));
+        let nn = m.normals.as_ref().unwrap();
+        assert!(close(nn[1], Vec3::Y) && close(nn[4], Vec3::Y) && close(nn[7], Vec3::Y));
+        assert!(close(nn[0], left));
+        assert_eq!(m.vertex_count(), 8);
+        // A crease angle below 90 degrees keeps the ridge hard even welded.
+        m.compute_normals(
+            &NormalOptions::new(NormalWeighting::Area)
+                .welded(1e-6)
+                .with_crease_angle(1.0),
+        );
+        assert!(close(m.normals.as_ref().unwrap()[1], left));
+        assert_eq!(m.vertex_count(), 8);
+    }
+
+    #[test]
+    fn crease_angle_splits_a_shared_cube_into_24_vertices() {
+        let mut m = shared_cube();
+        m.uvs = Some((0..8).map(|i| Vec2::splat(i as f32)).collect());
+        m.compute_normals(&NormalOptions::new(NormalWeighting::Angle).with_crease_angle(0.5));
+        assert_eq!(m.vertex_count(), 24);
+        assert_eq!(m.triangle_count(), 12);
+        assert_eq!(m.validate(), Ok(()));
+        let fnorm = m.face_normals();
+        let nn = m.normals.as_ref().unwrap();
+        for (t, tri) in m.triangles().enumerate() {
+            for v in tri {
+                assert!(close(nn[v as usize], fnorm[t]), "triangle {t}");
+            }
+        }
+        // Copies keep their UVs (the UV is the original vertex number).
+        let uv = m.uvs.as_ref().unwrap();
+        for (p, uv) in m.positions.iter().zip(uv) {
+            assert_eq!(*p, shared_cube().positions[uv.x as usize]);
+        }
+        // A crease angle above 90 degrees smooths everything.
+        let mut s = shared_cube();
+        s.compute_normals(&NormalOptions::new(NormalWeighting::Uniform).with_crease_angle(2.0));
+        assert_eq!(s.vertex_count(), 8);
+        let mut plain = shared_cube();
+        plain.compute_vertex_normals(NormalWeighting::Uniform);
+        assert_eq!(s.normals, plain.normals);
+        // NaN means no creases.
+        let mut s = shared_cube();
+        s.compute_normals(
+            &NormalOptions::new(NormalWeighting::Uniform).with_crease_angle(f32::NAN),
+        );
+        assert_eq!(s.vertex_count(), 8);
+    }
+
+    #[test]
+    fn weld_merges_and_drops_collapsed_triangles() {
+        let m = Mesh::new(
+            vec![
+                Vec3::ZERO,
+                Vec3::X,
+                Vec3::Y,
+                Vec3::new(1.0, 1e-7, 0.0),
+                Vec3::new(-0.0, 0.0, 0.0),
+            ],
+            vec![0, 1, 2, 1, 3, 2, 4, 3, 2],
+        );
+        let w = m.weld(0.0);
+        assert_eq!(w.vertex_count(), 4); // -0.0 == 0.0
+        assert_eq!(w.indices, vec![0, 1, 2, 1, 3, 2, 0, 3, 2]);
+        let w = m.weld(1e-3);
+        assert_eq!(w.vertex_count(), 3);
+        assert_eq!(w.indices, vec![0, 1, 2, 0, 1, 2]);
+        assert_eq!(m.position_groups(1e-3), vec![0, 1, 2, 1, 0]);
+    }
+
+    #[test]
+    fn flat_shading_unshares_vertices() {
+        let mut m = shared_cube();
+        m.colors = Some(vec![Color::WHITE; 8]);
+        m.uvs = Some(vec![Vec2::ZERO; 3]); // wrong length: dropped
+        let f = m.flat_shaded();
+        assert_eq!(f.vertex_count(), 36);
+        assert_eq!(f.indices, (0..36).collect::<Vec<u32>>());
+        assert!(f.uvs.is_none());
+        assert_eq!(f.colors.as_ref().unwrap().len(), 36);
+        let fnorm = m.face_normals();
+        for (c, n) in f.normals.as_ref().unwrap().iter().enumerate() {
+            assert_eq!(*n, fnorm[c / 3]);
+        }
+    }
+
+    #[test]
+    fn mirror_transform_flips_winding_and_normals() {
+        let mut m = quad();
+        m.compute_vertex_normals(NormalWeighting::Uniform);
+        let mirror = Mat4::from_scale(Vec3::new(1.0, 1.0, -1.0));
+        m.transform(&mirror);
+        assert_eq!(m.triangle(0), [0, 2, 1]);
+        assert_eq!(m.normals.as_ref().unwrap()[0], -Vec3::Z);
+        assert_eq!(m.face_normals()[0], -Vec3::Z);
+        // Squashing to a line: normals fall back to +Z, never NaN.
+        let mut m = quad();
+        m.compute_vertex_normals(NormalWeighting::Uniform);
+        m.transform(&Mat4::from_scale(Vec3::new(1.0, 0.0, 0.0)));
+        assert!(m.normals.unwrap().iter().all(|n| n.is_finite()));
+    }
+
+    #[test]
+    fn bounds_ignore_non_finite_positions() {
+        let mut m = quad();
+        m.positions.push(Vec3::new(f32::INFINITY, 0.0, 0.0));
+        let b = m.bounds().unwrap();
+        assert_eq!(b.min, Vec3::ZERO);
+        assert_eq!(b.max, Vec3::new(1.0, 1.0, 0.0));
+        assert_eq!(b.center(), Vec3::new(0.5, 0.5, 0.0));
+        assert!(b.contains(Vec3::new(0.5, 1.0, 0.0)));
+        assert_eq!(Mesh::default().bounds(), None);
+    }
 }
