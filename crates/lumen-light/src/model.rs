@@ -21,8 +21,8 @@ pub enum SpecularModel {
 /// [`LightModel::OPENGL`] is exactly the OpenGL 2.1 fixed-function equation
 /// (GL 2.1 section 2.14.1, as Mesa evaluates it);
 /// [`LightModel::TEXTBOOK`] is the lecture's combined formula
-/// `I = sum_lights [ k_a L_a + 1/(a + b d + c d^2) (k_d L_d max(l . n, 0)
-/// + k_s L_s max(r . v, 0)^alpha) ] + k_a I_a`.
+/// `I = sum_lights [k_a L_a + (k_d L_d max(l . n, 0) +
+/// k_s L_s max(r . v, 0)^alpha) / (a + b d + c d^2)] + k_a I_a`.
 /// Every difference between the two is one of the named fields below:
 ///
 /// | field | `OPENGL` | `TEXTBOOK` |

@@ -2,7 +2,7 @@
 //! prepared form of lights and material for per-pixel shading.
 
 use glam::Vec3;
-use lumen_math::{Color, halfway, reflect};
+use lumen_math::{Color, clamp01, halfway, reflect};
 
 use crate::{Attenuation, Light, LightModel, Material, SpecularModel, Spot, Viewer};
 
@@ -176,8 +176,8 @@ impl PreparedSpot {
                 offset,
             } => {
                 let cd = (-l).dot(direction);
-                // max/min rather than clamp: NaN becomes 0.
-                let t = (cd * scale + offset).max(0.0).min(1.0);
+                // clamp01 rather than clamp: NaN becomes 0.
+                let t = clamp01(cd * scale + offset);
                 t * t
             }
         }
@@ -275,7 +275,7 @@ impl PreparedLight {
         if self.inv_range > 0.0 {
             let q = dist * self.inv_range;
             let q2 = q * q;
-            att *= (1.0 - q2 * q2).max(0.0).min(1.0);
+            att *= clamp01(1.0 - q2 * q2);
         }
         (l, att)
     }
