@@ -1,1 +1,122 @@
-//! lumen-raster (work in progress).
+//! A watertight, tiled, perspective-correct triangle rasterizer with a z-buffer.
+//!
+//! `lumen-raster` turns triangles in clip space into pixels. It knows nothing
+//! of lights or materials: the caller transforms (and for Gouraud shading,
+//! lights) each unique vertex once, hands over post-transform [`Vertex`]es
+//! with `N` varying lanes, and a [`FragmentShader`] that turns each covered
+//! [`Fragment`] into a colour. The rasterizer clips, culls, snaps, bins the
+//! triangles into 64x64 tiles, walks them in 8x8 blocks, interpolates the
+//! varyings perspective-correctly, runs the depth test before shading, and
+//! writes RGBA8 colour and f32 depth into a [`Target`].
+//!
+//! ```
+//! use lumen_raster::{Fragment, RasterState, Renderer, Target, Vertex};
+//! use lumen_math::Vec4;
+//!
+//! let mut target = Target::new(64, 64)?;
+//! target.clear([0, 0, 0, 255], 1.0);
+//! // One triangle with a colour per vertex (three varying lanes).
+//! let vertices = [
+//!     Vertex::new(Vec4::new(-1.0, -1.0, 0.0, 1.0), [1.0, 0.0, 0.0]),
+//!     Vertex::new(Vec4::new(1.0, -1.0, 0.0, 1.0), [0.0, 1.0, 0.0]),
+//!     Vertex::new(Vec4::new(-1.0, 1.0, 0.0, 1.0), [0.0, 0.0, 1.0]),
+//! ];
+//! let shader = |f: &Fragment<3>| Some([f.varyings[0], f.varyings[1], f.varyings[2], 1.0]);
+//! let mut renderer = Renderer::new();
+//! let stats = renderer.draw_indexed(&mut target, &RasterState::default(), &vertices, &[0, 1, 2], &shader);
+//! assert_eq!(stats.drawn, 1);
+//! // The lower-left half is covered; row 0 is the top of the image.
+//! assert_eq!(target.pixel(0, 63).unwrap()[3], 255);
+//! assert!(target.pixel(0, 63).unwrap()[0] > 200); // near the red vertex (-1, -1)
+//! assert_eq!(target.pixel(63, 0), Some([0, 0, 0, 255])); // upper right: empty
+//! # Ok::<(), lumen_raster::RasterError>(())
+//! ```
+//!
+//! # Conventions
+//!
+//! These are OpenGL's, as implemented by Mesa's llvmpipe and measured in
+//! `shared/glref/README.md` ("Rasterization conventions"); a PNG written from
+//! a [`Target`] matches the PNG glref writes for the same triangles.
+//!
+//! - **Clip space**: the visible volume is `-w <= x, y, z <= w`.
+//! - **Window coordinates** (OpenGL, y up): `x_w = (x/w + 1) W/2`,
+//!   `y_w = (y/w + 1) H/2`, depth `z_w = (z/w + 1)/2` in `[0, 1]`.
+//! - **Image layout**: [`Target`] rows are stored **top row first** (PNG
+//!   order); PNG row `r` is GL window row `H - 1 - r`, and
+//!   [`Fragment::y`] is the PNG row. Pixel `(x, r)` has its centre at PNG
+//!   window position `(x + 0.5, r + 0.5)`, i.e. GL `(x + 0.5, H - r - 0.5)`.
+//! - **Snapping**: vertex positions are snapped to 1/256 pixel
+//!   ([`SUBPIXEL_BITS`] = 8), rounding `256 x_w` and `256 y_w` to nearest
+//!   (ties to even), and coverage is decided exactly with integer edge
+//!   functions.
+//! - **Fill rule**: a pixel is covered when its centre is strictly inside the
+//!   snapped triangle, or exactly on an edge that is a **left** edge or a
+//!   **bottom** edge in GL window coordinates (y up) — llvmpipe's rule. In the
+//!   PNG image that is the left edges and the horizontal edges at the
+//!   bottom of the triangle as seen. Triangles sharing an edge cover each pixel
+//!   along it exactly once, and a mesh covers every pixel inside its outline
+//!   exactly once.
+//! - **Range**: after clipping, window coordinates are confined to the guard
+//!   band `[-2^20, 2^20]` pixels ([`GUARD_BAND`]), so fixed-point coordinates
+//!   are at most `2^28`, edge vectors `2^29`, and every edge function and area
+//!   fits in an `i64` with no overflow. Targets are at most
+//!   [`Target::MAX_SIDE`] = 16384 pixels a side.
+//! - **Facing**: front = counter-clockwise in GL window coordinates, which is
+//!   `det[x y w] > 0` of the clip positions (also correct for vertices behind
+//!   the eye); [`CullMode`] culls by it and [`Fragment::front_facing`]
+//!   reports it (two-sided lighting). A piece of a triangle whose snapped area
+//!   is zero or has the other sign (a sliver flipped by snapping) is dropped.
+//! - **Clipping**: triangles wholly outside one plane of the view volume are
+//!   rejected early. Triangles reaching beyond the near plane (`z < -w`), the
+//!   far plane (`z > w`), `w <= 1e-30` or the guard band are clipped in
+//!   homogeneous space (no division by `w <= 0`) and cut into a fan; all
+//!   others, the usual case, are rasterized as they are, so x/y clipping is
+//!   exact (the guard band is far outside any target).
+//! - **Interpolation**: per triangle, plane equations of `f_i = b_i / w`
+//!   are set up once from the clip positions (see the setup module); per pixel
+//!   they give `1/w = sum f_i`, the perspective-correct barycentrics
+//!   `b_i = f_i / sum f` (one reciprocal) and each varying
+//!   `a = a_0 + b_1 (a_1 - a_0) + b_2 (a_2 - a_0)` (multiply-adds). Clipping
+//!   changes only coverage, never these values. Flat lanes
+//!   ([`RasterState::flat_mask`]) take the **provoking vertex**'s value
+//!   ([`ProvokingVertex::Last`], OpenGL's default, or `First`).
+//! - **Depth**: `z_w` is interpolated linearly in window space, clamped to
+//!   `[0, 1]`, tested with the [`DepthFunc`] **before** shading (early depth
+//!   test) against the f32 depth buffer, and written when
+//!   [`RasterState::depth_write`] is set and the shader did not discard.
+//! - **Colour**: the shader's `[f32; 4]` is clamped and quantised to RGBA8 by
+//!   `floor(255 v + 0.5)` ([`lumen_math::quantize`]), or blended
+//!   ([`BlendMode::SrcAlphaOver`]).
+//! - **Order and threads**: within each pixel, triangles are processed in
+//!   submission order; the output is identical, bit for bit, for any number
+//!   of threads and equals the single-threaded run.
+//! - **Bad input**: out-of-range indices and non-finite clip positions skip the
+//!   triangle ([`DrawStats::skipped_invalid`]); nothing panics and nothing is
+//!   written outside the target.
+//!
+//! # Traversals
+//!
+//! [`Renderer`] (and the one-shot [`draw_indexed`] / [`draw`]) is the fast
+//! path: setup once per triangle into a compact record, binning into 64x64
+//! tiles, tiles rendered in parallel bands, each triangle walked in 8x8 blocks
+//! with whole-block reject and accept, no allocation per triangle or pixel.
+//! [`draw_indexed_scanline`] is the lecture's scanline algorithm (values
+//! interpolated along the edges, then along each span), kept as a readable
+//! reference: it covers exactly the same pixels and gives the same values up
+//! to f32 rounding.
+
+mod fragment;
+mod raster;
+mod renderer;
+mod scanline;
+mod setup;
+mod state;
+mod target;
+
+pub use fragment::{Fragment, FragmentShader, Vertex};
+pub use raster::BATCH;
+pub use renderer::{Renderer, TILE, draw, draw_indexed};
+pub use scanline::draw_indexed_scanline;
+pub use setup::{GUARD_BAND, SUBPIXEL_BITS};
+pub use state::{BlendMode, CullMode, DepthFunc, DrawStats, ProvokingVertex, RasterState};
+pub use target::{RasterError, Target};

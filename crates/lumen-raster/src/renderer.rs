@@ -1,0 +1,375 @@
+//! The draw calls: setup in parallel chunks, binning into 64x64 screen tiles,
+//! and tiles rendered in parallel bands with no shared mutable state.
+
+use crate::fragment::{FragmentShader, Vertex};
+use crate::raster::Band;
+use crate::setup::{Edge, Outcome, Piece, Setup, Viewport, setup_triangle};
+use crate::state::{DrawStats, RasterState};
+use crate::target::Target;
+use rayon::prelude::*;
+
+/// Side of the square screen tiles triangles are binned into, in pixels.
+pub const TILE: u32 = 64;
+
+/// Triangles per setup chunk at least (smaller draws use fewer chunks).
+const MIN_CHUNK: usize = 8192;
+
+/// The setup records and tile bins of one contiguous range of triangles.
+#[derive(Default)]
+struct Chunk {
+    records: Vec<Setup>,
+    /// `bins[tile]`: indices into `records`, in submission order.
+    bins: Vec<Vec<u32>>,
+    stats: DrawStats,
+}
+
+/// Where a draw's triangles come from.
+#[derive(Clone, Copy)]
+enum Tris<'a> {
+    Indexed(&'a [u32]),
+    Sequential(usize),
+}
+
+impl Tris<'_> {
+    fn count(&self) -> usize {
+        match *self {
+            Tris::Indexed(i) => i.len() / 3,
+            Tris::Sequential(n) => n / 3,
+        }
+    }
+
+    #[inline]
+    fn get(&self, t: usize) -> [u32; 3] {
+        match *self {
+            Tris::Indexed(i) => [i[3 * t], i[3 * t + 1], i[3 * t + 2]],
+            Tris::Sequential(_) => {
+                let b = 3 * t as u32;
+                [b, b + 1, b + 2]
+            }
+        }
+    }
+}
+
+/// A reusable rasterizer: owns the tile bins and setup records (kept between
+/// draws so that steady-state drawing allocates nothing) and the thread count.
+///
+/// Each draw call runs in two phases. **Setup**: the triangles are split into
+/// contiguous chunks processed in parallel; each triangle is validated,
+/// culled, clipped, snapped and its edge and interpolation planes computed
+/// once, into a compact record that is appended to the bin of every 64x64
+/// tile it may touch. **Rasterization**: each band of one tile row is one
+/// task owning its rows of the colour and depth buffers; it walks its tiles
+/// left to right and, per tile, the records of chunk 0, 1, ... in order, so
+/// every pixel sees the triangles in submission order. The output is
+/// therefore identical, bit for bit, for every thread count.
+pub struct Renderer {
+    threads: usize,
+    pool: Option<rayon::ThreadPool>,
+    chunks: Vec<Chunk>,
+}
+
+impl Default for Renderer {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl std::fmt::Debug for Renderer {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Renderer")
+            .field("threads", &self.threads())
+            .finish_non_exhaustive()
+    }
+}
+
+impl Renderer {
+    /// A renderer using rayon's global thread pool (all cores by default).
+    #[must_use]
+    pub fn new() -> Self {
+        Self {
+            threads: 0,
+            pool: None,
+            chunks: Vec::new(),
+        }
+    }
+
+    /// A renderer using `threads` threads: 1 draws on the calling thread
+    /// only; `n > 1` builds its own pool of `n` threads; 0 uses rayon's global
+    /// pool. If the pool cannot be built, the global pool is used.
+    #[must_use]
+    pub fn with_threads(threads: usize) -> Self {
+        let pool = if threads > 1 {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .ok()
+        } else {
+            None
+        };
+        let threads = if threads > 1 && pool.is_none() { 0 } else { threads };
+        Self {
+            threads,
+            pool,
+            chunks: Vec::new(),
+        }
+    }
+
+    /// The number of threads draws use.
+    #[must_use]
+    pub fn threads(&self) -> usize {
+        match (self.threads, &self.pool) {
+            (_, Some(p)) => p.current_num_threads(),
+            (0, None) => rayon::current_num_threads(),
+            (n, None) => n,
+        }
+    }
+
+    /// Draws the triangles `indices[3t], indices[3t + 1], indices[3t + 2]`
+    /// (a trailing incomplete triangle is ignored) of post-transform
+    /// `vertices` into `target`, calling `shader` for each covered pixel that
+    /// passes the depth test.
+    ///
+    /// Triangles with an out-of-range index or a non-finite clip position are
+    /// skipped (counted in [`DrawStats::skipped_invalid`]); nothing panics and
+    /// nothing is written outside the target.
+    pub fn draw_indexed<const N: usize, S: FragmentShader<N>>(
+        &mut self,
+        target: &mut Target,
+        state: &RasterState,
+        vertices: &[Vertex<N>],
+        indices: &[u32],
+        shader: &S,
+    ) -> DrawStats {
+        self.run(target, state, vertices, Tris::Indexed(indices), shader)
+    }
+
+    /// Draws the triangles `vertices[3t..3t + 3]` (a trailing incomplete
+    /// triangle is ignored); otherwise as [`Renderer::draw_indexed`].
+    pub fn draw<const N: usize, S: FragmentShader<N>>(
+        &mut self,
+        target: &mut Target,
+        state: &RasterState,
+        vertices: &[Vertex<N>],
+        shader: &S,
+    ) -> DrawStats {
+        self.run(
+            target,
+            state,
+            vertices,
+            Tris::Sequential(vertices.len()),
+            shader,
+        )
+    }
+
+    fn run<const N: usize, S: FragmentShader<N>>(
+        &mut self,
+        target: &mut Target,
+        state: &RasterState,
+        vertices: &[Vertex<N>],
+        tris: Tris<'_>,
+        shader: &S,
+    ) -> DrawStats {
+        let threads = self.threads();
+        match self.pool.take() {
+            Some(pool) => {
+                let s = pool.install(|| self.run_in(target, state, vertices, tris, shader, threads));
+                self.pool = Some(pool);
+                s
+            }
+            None => self.run_in(target, state, vertices, tris, shader, threads),
+        }
+    }
+
+    fn run_in<const N: usize, S: FragmentShader<N>>(
+        &mut self,
+        target: &mut Target,
+        state: &RasterState,
+        vertices: &[Vertex<N>],
+        tris: Tris<'_>,
+        shader: &S,
+        threads: usize,
+    ) -> DrawStats {
+        let (w, h) = (target.width(), target.height());
+        let vp = Viewport::new(w, h);
+        let tiles_x = w.div_ceil(TILE) as usize;
+        let tiles_y = h.div_ceil(TILE) as usize;
+        let ntiles = tiles_x * tiles_y;
+        let count = tris.count();
+        let parallel = threads > 1;
+        let nchunks = if parallel {
+            (count / MIN_CHUNK).clamp(1, 4 * threads)
+        } else {
+            1
+        };
+        self.chunks.resize_with(nchunks, Chunk::default);
+        let per = count.div_ceil(nchunks);
+
+        // Setup and binning.
+        let setup_chunk = |(ci, chunk): (usize, &mut Chunk)| {
+            chunk.records.clear();
+            chunk.bins.resize_with(ntiles, Vec::new);
+            chunk.bins.iter_mut().for_each(Vec::clear);
+            let start = (ci * per).min(count);
+            let end = ((ci + 1) * per).min(count);
+            chunk.stats = setup_range(
+                &vp,
+                state,
+                vertices,
+                tris,
+                start..end,
+                tiles_x,
+                &mut chunk.records,
+                &mut chunk.bins,
+            );
+        };
+        if parallel {
+            self.chunks.par_iter_mut().enumerate().for_each(setup_chunk);
+        } else {
+            self.chunks.iter_mut().enumerate().for_each(setup_chunk);
+        }
+
+        // Rasterization: one task per tile row.
+        let chunks = &self.chunks;
+        let width = w as usize;
+        let band_len = width * TILE as usize;
+        let (color, depth) = target.buffers_mut();
+        let band_task = |(ty, (color, depth)): (usize, (&mut [[u8; 4]], &mut [f32]))| -> u64 {
+            let y0 = ty as u32 * TILE;
+            let y1 = y0 + (color.len() / width) as u32 - 1;
+            let mut band = Band::new(state, vertices, shader, width, y0, color, depth);
+            for tx in 0..tiles_x {
+                let x0 = tx as u32 * TILE;
+                let rect = [x0, y0, (x0 + TILE - 1).min(w - 1), y1];
+                let tile = ty * tiles_x + tx;
+                for chunk in chunks {
+                    for &ri in &chunk.bins[tile] {
+                        band.raster(&chunk.records[ri as usize], rect);
+                    }
+                }
+            }
+            band.shaded
+        };
+        let shaded: u64 = if parallel {
+            color
+                .par_chunks_mut(band_len)
+                .zip(depth.par_chunks_mut(band_len))
+                .enumerate()
+                .map(band_task)
+                .sum()
+        } else {
+            color
+                .chunks_mut(band_len)
+                .zip(depth.chunks_mut(band_len))
+                .enumerate()
+                .map(band_task)
+                .sum()
+        };
+
+        let mut stats = DrawStats::default();
+        for c in &self.chunks {
+            stats.accumulate(&c.stats);
+        }
+        stats.triangles_in = count as u64;
+        stats.pixels_shaded = shaded;
+        stats
+    }
+}
+
+/// Sets up triangles `range` and bins their records; returns the counts.
+#[allow(clippy::too_many_arguments)]
+fn setup_range<const N: usize>(
+    vp: &Viewport,
+    state: &RasterState,
+    vertices: &[Vertex<N>],
+    tris: Tris<'_>,
+    range: std::ops::Range<usize>,
+    tiles_x: usize,
+    records: &mut Vec<Setup>,
+    bins: &mut [Vec<u32>],
+) -> DrawStats {
+    let mut stats = DrawStats::default();
+    for t in range {
+        let idx = tris.get(t);
+        let (Some(a), Some(b), Some(c)) = (
+            vertices.get(idx[0] as usize),
+            vertices.get(idx[1] as usize),
+            vertices.get(idx[2] as usize),
+        ) else {
+            stats.skipped_invalid += 1;
+            continue;
+        };
+        let mut emit = |s: &Setup, _: &Piece| {
+            let ri = records.len() as u32;
+            records.push(*s);
+            bin(s, ri, tiles_x, bins);
+        };
+        let (outcome, clipped) =
+            setup_triangle(vp, state.cull, t as u32, idx, [a.clip, b.clip, c.clip], &mut emit);
+        stats.clipped += clipped as u64;
+        match outcome {
+            Outcome::Invalid => stats.skipped_invalid += 1,
+            Outcome::Outside => stats.outside += 1,
+            Outcome::Culled => stats.culled += 1,
+            Outcome::Empty => stats.empty += 1,
+            Outcome::Drawn => stats.drawn += 1,
+        }
+    }
+    stats
+}
+
+/// Appends record `ri` to the bins of the tiles its bounding box touches,
+/// skipping (for triangles spanning more than 4 tiles) tiles wholly outside
+/// one of its edges.
+#[inline]
+fn bin(s: &Setup, ri: u32, tiles_x: usize, bins: &mut [Vec<u32>]) {
+    let tx0 = (s.bbox[0] as u32 / TILE) as usize;
+    let ty0 = (s.bbox[1] as u32 / TILE) as usize;
+    let tx1 = (s.bbox[2] as u32 / TILE) as usize;
+    let ty1 = (s.bbox[3] as u32 / TILE) as usize;
+    if tx0 == tx1 && ty0 == ty1 {
+        bins[ty0 * tiles_x + tx0].push(ri);
+        return;
+    }
+    let test = (tx1 - tx0 + 1) * (ty1 - ty0 + 1) > 4;
+    let e = Edge::triangle(&s.v);
+    for ty in ty0..=ty1 {
+        for tx in tx0..=tx1 {
+            if test {
+                let x = (tx as u32 * TILE).max(s.bbox[0] as u32) as i64;
+                let y = (ty as u32 * TILE).max(s.bbox[1] as u32) as i64;
+                let sx = ((tx as u32 + 1) * TILE - 1).min(s.bbox[2] as u32) as i64 - x;
+                let sy = ((ty as u32 + 1) * TILE - 1).min(s.bbox[3] as u32) as i64 - y;
+                let outside = e
+                    .iter()
+                    .any(|e| e.eval(x, y) + e.a.max(0) * sx + e.b.max(0) * sy <= 0);
+                if outside {
+                    continue;
+                }
+            }
+            bins[ty * tiles_x + tx].push(ri);
+        }
+    }
+}
+
+/// Draws indexed triangles on the calling thread with a temporary
+/// [`Renderer`] (its buffers are allocated per call; keep a `Renderer` to
+/// reuse them). See [`Renderer::draw_indexed`].
+pub fn draw_indexed<const N: usize, S: FragmentShader<N>>(
+    target: &mut Target,
+    state: &RasterState,
+    vertices: &[Vertex<N>],
+    indices: &[u32],
+    shader: &S,
+) -> DrawStats {
+    Renderer::with_threads(1).draw_indexed(target, state, vertices, indices, shader)
+}
+
+/// Draws non-indexed triangles on the calling thread; see [`Renderer::draw`].
+pub fn draw<const N: usize, S: FragmentShader<N>>(
+    target: &mut Target,
+    state: &RasterState,
+    vertices: &[Vertex<N>],
+    shader: &S,
+) -> DrawStats {
+    Renderer::with_threads(1).draw(target, state, vertices, shader)
+}

@@ -1,0 +1,624 @@
+//! Triangle setup: validation, trivial reject, facing and culling, homogeneous
+//! clipping, projection, 1/256-pixel snapping, bounding boxes, integer edge
+//! functions and the interpolation planes.
+
+use crate::state::CullMode;
+use glam::Vec4;
+
+/// Sub-pixel bits of the snapped vertex positions: positions are multiples of
+/// `1 / 2^SUBPIXEL_BITS = 1/256` pixel.
+pub const SUBPIXEL_BITS: u32 = 8;
+
+/// One pixel in fixed-point units.
+const ONE: i64 = 1 << SUBPIXEL_BITS;
+/// Half a pixel in fixed-point units (pixel centres are at +0.5).
+const HALF: i64 = ONE / 2;
+
+/// The guard band: after clipping, window coordinates lie in
+/// `[-GUARD_BAND, GUARD_BAND]` pixels. Triangles whose vertices all lie
+/// inside (the usual case) are rasterized exactly, without x/y clipping.
+///
+/// With 8 sub-pixel bits a coordinate is at most `2^28` fixed-point units, an
+/// edge vector component at most `2^29`, and a product of two at most `2^58`,
+/// so every edge function and area fits in an `i64` with room to spare.
+pub const GUARD_BAND: f32 = (1u32 << 20) as f32;
+
+/// Largest fixed-point coordinate magnitude (`GUARD_BAND * 256`).
+const FIXED_LIMIT: i32 = 1 << 28;
+
+/// Clipping keeps `w >= W_EPSILON`, so no division by a `w <= 0` happens.
+const W_EPSILON: f64 = 1e-30;
+
+/// The viewport: maps clip space to PNG window coordinates.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Viewport {
+    pub width: u32,
+    pub height: u32,
+    half_w: f32,
+    half_h: f32,
+    /// Guard band in NDC: `|x / w| <= gx` keeps `x_w` in the guard band.
+    gx: f32,
+    gy: f32,
+}
+
+impl Viewport {
+    pub fn new(width: u32, height: u32) -> Self {
+        let g = 2.0 * GUARD_BAND as f64;
+        Self {
+            width,
+            height,
+            half_w: width as f32 * 0.5,
+            half_h: height as f32 * 0.5,
+            gx: (g / width as f64 - 1.0) as f32,
+            gy: (g / height as f64 - 1.0) as f32,
+        }
+    }
+
+    /// OpenGL window coordinates (y up) of a clip-space point with `w > 0`:
+    /// `x_w = (x/w + 1) W/2`, `y_w = (y/w + 1) H/2`, evaluated in f32 as
+    /// `(x * (1/w)) * W/2 + W/2`.
+    #[inline]
+    pub fn window_gl(&self, c: [f32; 4]) -> [f32; 2] {
+        let iw = 1.0 / c[3];
+        [
+            (c[0] * iw) * self.half_w + self.half_w,
+            (c[1] * iw) * self.half_h + self.half_h,
+        ]
+    }
+
+    /// The unsnapped PNG window position (y down) of a clip-space point:
+    /// `(x_w, H - y_w)`.
+    pub fn window_png(&self, c: [f32; 4]) -> [f64; 2] {
+        let [x, y] = self.window_gl(c);
+        [x as f64, self.height as f64 - y as f64]
+    }
+
+    /// The snapped fixed-point PNG position: `round(256 x_w)` and
+    /// `256 H - round(256 y_w)` (rounding to nearest, ties to even, in GL
+    /// coordinates as llvmpipe does), clamped to the guard band.
+    #[inline]
+    fn snap(&self, c: [f32; 4]) -> [i32; 2] {
+        let [x, y] = self.window_gl(c);
+        let fx = ((x * ONE as f32).round_ties_even() as i32).clamp(-FIXED_LIMIT, FIXED_LIMIT);
+        let fy = ((y * ONE as f32).round_ties_even() as i32).clamp(-FIXED_LIMIT, FIXED_LIMIT);
+        [fx, ((self.height as i32) << SUBPIXEL_BITS) - fy]
+    }
+}
+
+/// One triangle (or one piece of a clipped triangle) ready for traversal: the
+/// compact record stored in the tile bins.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct Setup {
+    /// Snapped PNG fixed-point vertices, ordered so that the signed area
+    /// `(v1 - v0) x (v2 - v0)` is positive (interior on the positive side of
+    /// every edge function).
+    pub v: [[i32; 2]; 3],
+    /// Inclusive pixel bounding box `[x0, y0, x1, y1]` of the pixel centres
+    /// that can be covered, clamped to the target.
+    pub bbox: [u16; 4],
+    /// Interpolation planes `f_i = c + dx * (x - x0) + dy * (y - y0)` (pixel
+    /// offsets from the bounding box origin) for the three vertices of the
+    /// submitted triangle: `f_i = b_i / w` (perspective-correct barycentric
+    /// over the pixel's clip w), so `sum f_i = 1/w`.
+    pub f: [[f32; 3]; 3],
+    /// Window depth plane `z_w = c + dx (x - x0) + dy (y - y0)`.
+    pub z: [f32; 3],
+    /// Indices of the submitted triangle's vertices (in index order).
+    pub vidx: [u32; 3],
+    /// The triangle's index in the draw call.
+    pub prim: u32,
+    /// Front-facing (counter-clockwise in GL window coordinates).
+    pub front: bool,
+}
+
+/// An integer edge function over pixel indices: pixel `(x, y)` (PNG row) is on
+/// the inner side of the edge, with the fill rule applied, iff
+/// `a x + b y + c > 0`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Edge {
+    pub a: i64,
+    pub b: i64,
+    pub c: i64,
+}
+
+impl Edge {
+    /// The edge function of the directed edge `p -> q` of a positively
+    /// oriented (PNG, y down) snapped triangle.
+    ///
+    /// `E(P) = dx (P_y - p_y) - dy (P_x - p_x)` with `(dx, dy) = q - p`, at the
+    /// centre `P = 256 (x, y) + 128` of pixel `(x, y)`, is
+    /// `256 (a x + b y) + K` with `a = -dy`, `b = dx`,
+    /// `K = dx (128 - p_y) - dy (128 - p_x)`. The fill rule: a centre exactly
+    /// on the edge (`E = 0`) is covered when the edge is a **left** edge
+    /// (`a > 0`: the interior lies to its right) or a **bottom** edge in GL
+    /// terms (`a = 0, b < 0`: horizontal, interior above it in the image);
+    /// this is `E + 1 > 0` for owned edges and `E > 0` for the others. Since
+    /// `256 S + C > 0  <=>  S > floor(-C / 256)` for integers, the test
+    /// becomes `a x + b y + c > 0` with `c = -floor(-(K + owned) / 256)`.
+    #[inline]
+    pub fn new(p: [i32; 2], q: [i32; 2]) -> Self {
+        let dx = q[0] as i64 - p[0] as i64;
+        let dy = q[1] as i64 - p[1] as i64;
+        let a = -dy;
+        let b = dx;
+        let k = dx * (HALF - p[1] as i64) - dy * (HALF - p[0] as i64);
+        let owned = a > 0 || (a == 0 && b < 0);
+        let c = -((-(k + owned as i64)) >> SUBPIXEL_BITS);
+        Self { a, b, c }
+    }
+
+    /// `a x + b y + c`.
+    #[inline]
+    pub fn eval(&self, x: i64, y: i64) -> i64 {
+        self.a * x + self.b * y + self.c
+    }
+
+    /// The three edges of a setup record.
+    #[inline]
+    pub fn triangle(v: &[[i32; 2]; 3]) -> [Edge; 3] {
+        [
+            Edge::new(v[0], v[1]),
+            Edge::new(v[1], v[2]),
+            Edge::new(v[2], v[0]),
+        ]
+    }
+}
+
+/// What setup decided for one submitted triangle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Outcome {
+    Invalid,
+    Outside,
+    Culled,
+    Empty,
+    Drawn,
+}
+
+/// The per-vertex data of one emitted piece, for the scanline reference:
+/// clip positions of the piece's vertices (in the order of `Setup::v`) and
+/// their clip-space (perspective-correct) barycentrics in the submitted
+/// triangle.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Piece {
+    pub clip: [[f32; 4]; 3],
+    pub bary: [[f64; 3]; 3],
+}
+
+#[inline]
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+#[inline]
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// Outcode bits: outside one of the six view-volume planes...
+const OUT_VIEW: u32 = 0b11_1111;
+/// ...and the conditions that need the clipper: z outside `[-w, w]`,
+/// `w <= 0`, or x/y beyond the guard band.
+const NEAR: u32 = 1 << 4;
+const FAR: u32 = 1 << 5;
+const W_LOW: u32 = 1 << 6;
+const GUARD_X_LO: u32 = 1 << 7;
+const GUARD_X_HI: u32 = 1 << 8;
+const GUARD_Y_LO: u32 = 1 << 9;
+const GUARD_Y_HI: u32 = 1 << 10;
+const NEEDS_CLIP: u32 = NEAR | FAR | W_LOW | GUARD_X_LO | GUARD_X_HI | GUARD_Y_LO | GUARD_Y_HI;
+
+#[inline]
+fn outcode(vp: &Viewport, c: Vec4) -> u32 {
+    let (x, y, z, w) = (c.x, c.y, c.z, c.w);
+    let mut o = 0;
+    o |= (x < -w) as u32;
+    o |= ((x > w) as u32) << 1;
+    o |= ((y < -w) as u32) << 2;
+    o |= ((y > w) as u32) << 3;
+    o |= ((z < -w) as u32) << 4;
+    o |= ((z > w) as u32) << 5;
+    o |= ((w as f64 <= W_EPSILON) as u32) << 6;
+    o |= ((x < -vp.gx * w) as u32) << 7;
+    o |= ((x > vp.gx * w) as u32) << 8;
+    o |= ((y < -vp.gy * w) as u32) << 9;
+    o |= ((y > vp.gy * w) as u32) << 10;
+    o
+}
+
+/// A clip-polygon vertex: homogeneous position and barycentrics.
+#[derive(Clone, Copy, Debug, Default)]
+struct ClipVert {
+    p: [f64; 4],
+    b: [f64; 3],
+}
+
+/// Most vertices a triangle clipped by 7 planes can have.
+const MAX_POLY: usize = 10;
+
+/// Sutherland-Hodgman against `dist(v) >= 0`. Intersections are computed from
+/// the inside vertex towards the outside one, so an edge shared by two
+/// triangles is cut at the same point whichever way it is walked.
+fn clip_poly(
+    src: &[ClipVert],
+    dst: &mut [ClipVert; MAX_POLY],
+    dist: impl Fn(&[f64; 4]) -> f64,
+) -> usize {
+    let mut n = 0;
+    let count = src.len();
+    for i in 0..count {
+        let a = &src[i];
+        let b = &src[(i + 1) % count];
+        let da = dist(&a.p);
+        let db = dist(&b.p);
+        let a_in = da >= 0.0;
+        let b_in = db >= 0.0;
+        if a_in && n < MAX_POLY {
+            dst[n] = *a;
+            n += 1;
+        }
+        if a_in != b_in && n < MAX_POLY {
+            let (inside, outside, di, do_) = if a_in { (a, b, da, db) } else { (b, a, db, da) };
+            let t = di / (di - do_);
+            let mut v = ClipVert::default();
+            for k in 0..4 {
+                v.p[k] = inside.p[k] + t * (outside.p[k] - inside.p[k]);
+            }
+            for k in 0..3 {
+                v.b[k] = inside.b[k] + t * (outside.b[k] - inside.b[k]);
+            }
+            dst[n] = v;
+            n += 1;
+        }
+    }
+    n
+}
+
+/// Snaps one piece (three clip positions with `w > 0`), checks its snapped
+/// area against the facing, computes its bounding box and planes, and calls
+/// `emit`. Returns whether it was emitted.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn emit_piece(
+    vp: &Viewport,
+    planes: &Planes,
+    prim: u32,
+    vidx: [u32; 3],
+    front: bool,
+    clip: [[f32; 4]; 3],
+    bary: [[f64; 3]; 3],
+    emit: &mut impl FnMut(&Setup, &Piece),
+) -> bool {
+    let s = [vp.snap(clip[0]), vp.snap(clip[1]), vp.snap(clip[2])];
+    let area = (s[1][0] as i64 - s[0][0] as i64) * (s[2][1] as i64 - s[0][1] as i64)
+        - (s[1][1] as i64 - s[0][1] as i64) * (s[2][0] as i64 - s[0][0] as i64);
+    // Front faces are CCW in GL window coordinates: negative area in PNG ones.
+    if area == 0 || (area < 0) != front {
+        return false;
+    }
+    let order = if area > 0 { [0, 1, 2] } else { [0, 2, 1] };
+    let v = [s[order[0]], s[order[1]], s[order[2]]];
+    let xmin = v[0][0].min(v[1][0]).min(v[2][0]) as i64;
+    let xmax = v[0][0].max(v[1][0]).max(v[2][0]) as i64;
+    let ymin = v[0][1].min(v[1][1]).min(v[2][1]) as i64;
+    let ymax = v[0][1].max(v[1][1]).max(v[2][1]) as i64;
+    // Pixel x's centre 256 x + 128 lies in [min, max]:
+    // x >= ceil((min - 128) / 256), x <= floor((max - 128) / 256).
+    let x0 = ((xmin - HALF + ONE - 1) >> SUBPIXEL_BITS).max(0);
+    let x1 = ((xmax - HALF) >> SUBPIXEL_BITS).min(vp.width as i64 - 1);
+    let y0 = ((ymin - HALF + ONE - 1) >> SUBPIXEL_BITS).max(0);
+    let y1 = ((ymax - HALF) >> SUBPIXEL_BITS).min(vp.height as i64 - 1);
+    if x0 > x1 || y0 > y1 {
+        return false;
+    }
+    let (f, z) = planes.at(x0 as f64 + 0.5, y0 as f64 + 0.5);
+    let setup = Setup {
+        v,
+        bbox: [x0 as u16, y0 as u16, x1 as u16, y1 as u16],
+        f,
+        z,
+        vidx,
+        prim,
+        front,
+    };
+    let piece = Piece {
+        clip: [clip[order[0]], clip[order[1]], clip[order[2]]],
+        bary: [bary[order[0]], bary[order[1]], bary[order[2]]],
+    };
+    emit(&setup, &piece);
+    true
+}
+
+/// The interpolation planes of a submitted triangle in PNG window coordinates.
+///
+/// With the homogeneous window positions `c_i = (X_i, Y_i, w_i)`,
+/// `X_i = (x_i + w_i) W/2`, `Y_i = (w_i - y_i) H/2` (so the pixel position is
+/// `(X_i / w_i, Y_i / w_i)`), the matrix `M = [c_0 c_1 c_2]` maps the
+/// perspective-correct barycentrics `b` scaled by `1/w` to the pixel:
+/// `M (b / w) = (x, y, 1)`. So `f_i(x, y) = b_i / w` is the `i`-th row of
+/// `M^-1 = [c_1 x c_2; c_2 x c_0; c_0 x c_1] / det M` applied to `(x, y, 1)`:
+/// linear in the pixel position, set up once per triangle, valid for vertices
+/// behind the eye, and unchanged by clipping. Then `1/w = sum f_i`,
+/// `b_i = f_i / sum f`, and the window depth `z_w = (1 + sum f_i z_i) / 2`
+/// is linear in window space.
+struct Planes {
+    rows: [[f64; 3]; 3],
+    z: [f64; 3],
+}
+
+impl Planes {
+    /// `None` when `det M` is zero or not finite (the triangle's plane passes
+    /// through the eye, or the coordinates overflow f64).
+    fn new(vp: &Viewport, c: &[Vec4; 3]) -> Option<Self> {
+        let hw = vp.width as f64 * 0.5;
+        let hh = vp.height as f64 * 0.5;
+        let m: [[f64; 3]; 3] = std::array::from_fn(|i| {
+            let (x, y, w) = (c[i].x as f64, c[i].y as f64, c[i].w as f64);
+            [(x + w) * hw, (w - y) * hh, w]
+        });
+        let r0 = cross(m[1], m[2]);
+        let r1 = cross(m[2], m[0]);
+        let r2 = cross(m[0], m[1]);
+        let det = dot(m[0], r0);
+        if det == 0.0 || !det.is_finite() {
+            return None;
+        }
+        let inv = 1.0 / det;
+        let rows = [r0, r1, r2].map(|r| r.map(|v| v * inv));
+        if !rows.iter().flatten().all(|v| v.is_finite()) {
+            return None;
+        }
+        let zc = [c[0].z as f64, c[1].z as f64, c[2].z as f64];
+        let z = std::array::from_fn(|k| {
+            let s = 0.5 * (zc[0] * rows[0][k] + zc[1] * rows[1][k] + zc[2] * rows[2][k]);
+            if k == 2 { s + 0.5 } else { s }
+        });
+        Some(Self { rows, z })
+    }
+
+    /// The planes relative to the pixel centre `(rx, ry)`, in f32.
+    fn at(&self, rx: f64, ry: f64) -> ([[f32; 3]; 3], [f32; 3]) {
+        let rel = |r: &[f64; 3]| [(r[0] * rx + r[1] * ry + r[2]) as f32, r[0] as f32, r[1] as f32];
+        (
+            [rel(&self.rows[0]), rel(&self.rows[1]), rel(&self.rows[2])],
+            rel(&self.z),
+        )
+    }
+}
+
+/// Sets up submitted triangle `prim` with vertex indices `vidx` and clip
+/// positions `c`, calling `emit` for each piece to rasterize (one, or a fan
+/// of several when clipping was needed). Returns the outcome and whether the
+/// clipper ran.
+///
+/// Order: non-finite positions are invalid; a triangle with all three
+/// vertices outside one view-volume plane is outside; the facing is the sign
+/// of `det[x y w]` of the clip positions (positive = front = CCW in GL
+/// window coordinates; correct also for `w < 0`) and culling uses it; a zero
+/// determinant is empty. Triangles with a vertex beyond the near plane
+/// (`z < -w`), the far plane (`z > w`), at `w <= 1e-30`, or beyond the guard
+/// band are clipped in homogeneous space against those planes (never dividing
+/// by `w <= 0`) and the polygon is cut into a fan. Each piece is snapped; a
+/// piece whose snapped area is zero or has the opposite sign of the facing
+/// (a sliver flipped by snapping) is dropped.
+#[inline]
+pub(crate) fn setup_triangle(
+    vp: &Viewport,
+    cull: CullMode,
+    prim: u32,
+    vidx: [u32; 3],
+    c: [Vec4; 3],
+    emit: &mut impl FnMut(&Setup, &Piece),
+) -> (Outcome, bool) {
+    if !(c[0].is_finite() && c[1].is_finite() && c[2].is_finite()) {
+        return (Outcome::Invalid, false);
+    }
+    let o0 = outcode(vp, c[0]);
+    let o1 = outcode(vp, c[1]);
+    let o2 = outcode(vp, c[2]);
+    if o0 & o1 & o2 & OUT_VIEW != 0 {
+        return (Outcome::Outside, false);
+    }
+    // Facing: det[x y w] of the clip positions.
+    let h = |v: Vec4| [v.x as f64, v.y as f64, v.w as f64];
+    let det_clip = dot(h(c[0]), cross(h(c[1]), h(c[2])));
+    if det_clip == 0.0 || !det_clip.is_finite() {
+        return (Outcome::Empty, false);
+    }
+    let front = det_clip > 0.0;
+    match cull {
+        CullMode::Back if !front => return (Outcome::Culled, false),
+        CullMode::Front if front => return (Outcome::Culled, false),
+        _ => {}
+    }
+    let Some(planes) = Planes::new(vp, &c) else {
+        return (Outcome::Empty, false);
+    };
+    let any = o0 | o1 | o2;
+    const ID: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    if any & NEEDS_CLIP == 0 {
+        let clip = c.map(|v| v.to_array());
+        let drawn = emit_piece(vp, &planes, prim, vidx, front, clip, ID, emit);
+        return (if drawn { Outcome::Drawn } else { Outcome::Empty }, false);
+    }
+
+    // The clipper: only the planes some vertex violates.
+    let mut a = [ClipVert::default(); MAX_POLY];
+    let mut b = [ClipVert::default(); MAX_POLY];
+    for i in 0..3 {
+        a[i] = ClipVert {
+            p: [c[i].x as f64, c[i].y as f64, c[i].z as f64, c[i].w as f64],
+            b: ID[i],
+        };
+    }
+    let mut n = 3;
+    let gx = vp.gx as f64;
+    let gy = vp.gy as f64;
+    let planes_list: [(u32, fn(&[f64; 4], f64, f64) -> f64); 7] = [
+        (NEAR, |p, _, _| p[2] + p[3]),
+        (FAR, |p, _, _| p[3] - p[2]),
+        (W_LOW, |p, _, _| p[3] - W_EPSILON),
+        (GUARD_X_LO, |p, gx, _| gx * p[3] + p[0]),
+        (GUARD_X_HI, |p, gx, _| gx * p[3] - p[0]),
+        (GUARD_Y_LO, |p, _, gy| gy * p[3] + p[1]),
+        (GUARD_Y_HI, |p, _, gy| gy * p[3] - p[1]),
+    ];
+    // After near and far, w >= |z| >= 0; the guard planes also need w > 0
+    // to bound x / w, so W_LOW is always applied once the clipper runs.
+    let any = any | W_LOW;
+    for (bit, dist) in planes_list {
+        if any & bit == 0 {
+            continue;
+        }
+        n = clip_poly(&a[..n], &mut b, |p| dist(p, gx, gy));
+        std::mem::swap(&mut a, &mut b);
+        if n < 3 {
+            return (Outcome::Empty, true);
+        }
+    }
+    let to_clip = |v: &ClipVert| -> [f32; 4] {
+        let w = (v.p[3] as f32).max(W_EPSILON as f32);
+        [v.p[0] as f32, v.p[1] as f32, v.p[2] as f32, w]
+    };
+    let mut drawn = false;
+    for k in 1..n - 1 {
+        let clip = [to_clip(&a[0]), to_clip(&a[k]), to_clip(&a[k + 1])];
+        let bary = [a[0].b, a[k].b, a[k + 1].b];
+        drawn |= emit_piece(vp, &planes, prim, vidx, front, clip, bary, emit);
+    }
+    (if drawn { Outcome::Drawn } else { Outcome::Empty }, true)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn covered(e: &[Edge; 3], x: i64, y: i64) -> bool {
+        e.iter().all(|e| e.eval(x, y) > 0)
+    }
+
+    /// Fixed-point PNG position of a pixel-space point.
+    fn fx(x: f64, y: f64) -> [i32; 2] {
+        [(x * 256.0) as i32, (y * 256.0) as i32]
+    }
+
+    #[test]
+    fn edge_function_matches_the_real_test() {
+        // The integer form agrees with E(P) > 0 / E(P) >= 0 at every centre.
+        let v = [fx(0.3, 0.7), fx(7.9, 2.25), fx(2.5, 6.5)];
+        for (p, q) in [(v[0], v[1]), (v[1], v[2]), (v[2], v[0])] {
+            let e = Edge::new(p, q);
+            let (dx, dy) = ((q[0] - p[0]) as i64, (q[1] - p[1]) as i64);
+            let owned = -dy > 0 || (dy == 0 && dx < 0);
+            for y in -3..12 {
+                for x in -3..12 {
+                    let (px, py) = (256 * x + 128, 256 * y + 128);
+                    let big = dx * (py - p[1] as i64) - dy * (px - p[0] as i64);
+                    let want = if owned { big >= 0 } else { big > 0 };
+                    assert_eq!(e.eval(x, y) > 0, want, "edge {p:?}->{q:?} at {x},{y}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn left_and_bottom_edges_own_their_centres() {
+        // Axis-aligned square from centre (1.5,1.5) to (4.5,4.5) in PNG
+        // coordinates, as two triangles sharing the diagonal.
+        let (a, b, c, d) = (fx(1.5, 1.5), fx(4.5, 1.5), fx(4.5, 4.5), fx(1.5, 4.5));
+        let t1 = [a, b, c];
+        let t2 = [a, c, d];
+        for t in [t1, t2] {
+            let area = (t[1][0] - t[0][0]) as i64 * (t[2][1] - t[0][1]) as i64
+                - (t[1][1] - t[0][1]) as i64 * (t[2][0] - t[0][0]) as i64;
+            assert!(area > 0);
+        }
+        let e1 = Edge::triangle(&t1);
+        let e2 = Edge::triangle(&t2);
+        let mut cols = vec![];
+        let mut rows = vec![];
+        for y in 0..7 {
+            for x in 0..7 {
+                let n = covered(&e1, x, y) as u32 + covered(&e2, x, y) as u32;
+                assert!(n <= 1, "double hit at {x},{y}");
+                if n == 1 {
+                    cols.push(x);
+                    rows.push(y);
+                }
+            }
+        }
+        // Left column x = 1 (centre on the left edge) is in, right column 4
+        // out; the bottom row in the image (PNG y = 4, GL bottom edge) is in,
+        // the top row (PNG y = 1) out.
+        assert_eq!(*cols.iter().min().unwrap(), 1);
+        assert_eq!(*cols.iter().max().unwrap(), 3);
+        assert_eq!(*rows.iter().min().unwrap(), 2);
+        assert_eq!(*rows.iter().max().unwrap(), 4);
+        assert_eq!(cols.len(), 9);
+    }
+
+    #[test]
+    fn snapping_rounds_to_nearest_256th_ties_even() {
+        let vp = Viewport::new(4, 4);
+        // x_w = (x/w + 1) * 2: choose x so that x_w = 1 + 0.5/256 (a tie).
+        let x = (1.0 + 0.5 / 256.0) / 2.0 - 1.0;
+        let s = vp.snap([x, 0.0, 0.0, 1.0]);
+        assert_eq!(s[0], 256); // 256.5 -> 256 (even)
+        let s = vp.snap([(1.0 + 1.5 / 256.0) / 2.0 - 1.0, 0.0, 0.0, 1.0]);
+        assert_eq!(s[0], 258); // 257.5 -> 258 (even)
+        // y: GL y_w = 2 maps to PNG 4*256 - 512.
+        assert_eq!(vp.snap([0.0, 0.0, 0.0, 1.0])[1], 512);
+        assert_eq!(vp.snap([0.0, 0.5, 0.0, 1.0])[1], 256);
+        // Huge values are clamped to the guard band.
+        assert_eq!(vp.snap([1e30, 0.0, 0.0, 1.0])[0], FIXED_LIMIT);
+    }
+
+    #[test]
+    fn planes_interpolate_one_over_w_and_barycentrics() {
+        let vp = Viewport::new(100, 100);
+        let c = [
+            Vec4::new(-0.5, -0.5, 0.0, 1.0),
+            Vec4::new(1.0, -1.0, 1.0, 2.0),
+            Vec4::new(0.0, 2.0, 2.0, 4.0),
+        ];
+        let p = Planes::new(&vp, &c).unwrap();
+        // At vertex i's pixel position f_j = delta_ij / w_i.
+        for (i, v) in c.iter().enumerate() {
+            let [x, y] = vp.window_png(v.to_array());
+            let (f, z) = p.at(x, y);
+            for (j, fj) in f.iter().enumerate() {
+                let want = if i == j { 1.0 / v.w } else { 0.0 };
+                assert!((fj[0] - want).abs() < 1e-6, "{i} {j} {}", fj[0]);
+            }
+            assert!((z[0] - (v.z / v.w + 1.0) / 2.0).abs() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn clipping_never_divides_by_non_positive_w() {
+        let vp = Viewport::new(64, 64);
+        // One vertex behind the eye.
+        let c = [
+            Vec4::new(0.0, 0.0, 0.5, 1.0),
+            Vec4::new(1.0, 0.0, 0.5, 1.0),
+            Vec4::new(0.0, 1.0, -3.0, -2.0),
+        ];
+        let mut pieces = vec![];
+        let (o, clipped) = setup_triangle(&vp, CullMode::None, 0, [0, 1, 2], c, &mut |s, p| {
+            pieces.push((*s, *p))
+        });
+        assert!(clipped);
+        assert_eq!(o, Outcome::Drawn);
+        for (_, p) in &pieces {
+            for v in p.clip {
+                assert!(v[3] > 0.0 && v[2] >= -v[3] * 1.000001, "{v:?}");
+            }
+            for b in p.bary {
+                assert!((b.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+            }
+        }
+    }
+}

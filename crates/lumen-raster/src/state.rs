@@ -1,0 +1,213 @@
+//! Fixed-function raster state: culling, depth test, blending, flat lanes, provoking vertex; draw statistics.
+
+/// Which faces are discarded before rasterization.
+///
+/// A triangle is **front-facing** when it is wound counter-clockwise in
+/// OpenGL window coordinates (y up), i.e. when `det[x y w]` of its clip-space
+/// vertices is positive (for vertices in front of the eye this is the sign of
+/// the signed window-space area; it stays correct for vertices behind the eye).
+/// In the PNG layout of [`Target`](crate::Target) (y down) a front face appears
+/// clockwise.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum CullMode {
+    /// Draw both faces (OpenGL's default: culling disabled).
+    #[default]
+    None,
+    /// Discard back faces (clockwise in GL window coordinates).
+    Back,
+    /// Discard front faces (counter-clockwise in GL window coordinates).
+    Front,
+}
+
+/// The depth comparison of OpenGL's `glDepthFunc`: a fragment passes when
+/// `incoming OP stored` holds, with `incoming` its interpolated window depth
+/// and `stored` the depth buffer's value.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum DepthFunc {
+    /// Never passes.
+    Never,
+    /// `incoming < stored` (OpenGL's default function).
+    #[default]
+    Less,
+    /// `incoming == stored`.
+    Equal,
+    /// `incoming <= stored`.
+    LessEqual,
+    /// `incoming > stored`.
+    Greater,
+    /// `incoming != stored`.
+    NotEqual,
+    /// `incoming >= stored`.
+    GreaterEqual,
+    /// Always passes (use with `depth_write: false` for OpenGL's "depth test
+    /// disabled").
+    Always,
+}
+
+impl DepthFunc {
+    /// Whether a fragment at depth `incoming` passes against `stored`.
+    /// Comparisons with NaN are false (so only `Always` and `NotEqual` pass).
+    #[must_use]
+    #[inline]
+    pub fn test(self, incoming: f32, stored: f32) -> bool {
+        match self {
+            DepthFunc::Never => false,
+            DepthFunc::Less => incoming < stored,
+            DepthFunc::Equal => incoming == stored,
+            DepthFunc::LessEqual => incoming <= stored,
+            DepthFunc::Greater => incoming > stored,
+            DepthFunc::NotEqual => incoming != stored,
+            DepthFunc::GreaterEqual => incoming >= stored,
+            DepthFunc::Always => true,
+        }
+    }
+}
+
+/// How a shaded fragment's colour is combined with the colour buffer.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum BlendMode {
+    /// The fragment colour replaces the pixel: `c = quantize(src)`.
+    #[default]
+    Replace,
+    /// "Over" with the source alpha, OpenGL's
+    /// `glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA)` for all four
+    /// channels (glTF `BLEND` materials): with `a = clamp(src.a, 0, 1)`,
+    /// `c = quantize(clamp(src) * a + dst / 255 * (1 - a))`.
+    SrcAlphaOver,
+}
+
+/// Which vertex of a triangle supplies its flat varyings (the **provoking
+/// vertex**), counted in the order the triangle's indices are given.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum ProvokingVertex {
+    /// The third vertex (OpenGL's default, `GL_LAST_VERTEX_CONVENTION`).
+    #[default]
+    Last,
+    /// The first vertex (`GL_FIRST_VERTEX_CONVENTION`, Direct3D).
+    First,
+}
+
+impl ProvokingVertex {
+    /// The position (0, 1 or 2) of the provoking vertex within a triangle.
+    #[must_use]
+    pub fn index(self) -> usize {
+        match self {
+            ProvokingVertex::Last => 2,
+            ProvokingVertex::First => 0,
+        }
+    }
+}
+
+/// Everything a draw call needs besides its vertices and shader.
+///
+/// The default is OpenGL's state with the depth test enabled: no culling,
+/// [`DepthFunc::Less`] with depth writes, no blending, no flat lanes, last
+/// provoking vertex.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct RasterState {
+    /// Face culling.
+    pub cull: CullMode,
+    /// The depth comparison, done before shading (early depth test).
+    pub depth_func: DepthFunc,
+    /// Whether fragments that pass (and are not discarded) write their depth.
+    pub depth_write: bool,
+    /// Colour blending.
+    pub blend: BlendMode,
+    /// Bit `k` set: varying lane `k` is flat, i.e. taken unchanged from the
+    /// provoking vertex instead of being interpolated. Lanes 64 and above are
+    /// always interpolated.
+    pub flat_mask: u64,
+    /// The provoking vertex for flat lanes.
+    pub provoking_vertex: ProvokingVertex,
+}
+
+impl Default for RasterState {
+    fn default() -> Self {
+        Self {
+            cull: CullMode::None,
+            depth_func: DepthFunc::Less,
+            depth_write: true,
+            blend: BlendMode::Replace,
+            flat_mask: 0,
+            provoking_vertex: ProvokingVertex::Last,
+        }
+    }
+}
+
+/// What happened to the triangles of one draw call.
+///
+/// Every input triangle lands in exactly one of `skipped_invalid`, `outside`,
+/// `culled`, `empty` and `drawn`, so these five sum to `triangles_in`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct DrawStats {
+    /// Triangles in the draw call (`indices.len() / 3`, or `vertices.len() / 3`).
+    pub triangles_in: u64,
+    /// Triangles with an index out of range or a non-finite clip position.
+    pub skipped_invalid: u64,
+    /// Triangles wholly outside one plane of the view volume (trivial reject).
+    pub outside: u64,
+    /// Triangles removed by [`CullMode`].
+    pub culled: u64,
+    /// Triangles that reached setup but can cover no pixel: zero area after
+    /// snapping, no pixel centre within their bounding box, off screen, or a
+    /// degenerate projection (`det[x y w] = 0`).
+    pub empty: u64,
+    /// Triangles handed to the rasterizer (they may still cover no pixel).
+    pub drawn: u64,
+    /// Triangles that needed clipping (near, far or guard band); each is also
+    /// counted in one of the categories above.
+    pub clipped: u64,
+    /// Fragments that passed the depth test and were given to the shader.
+    pub pixels_shaded: u64,
+}
+
+impl DrawStats {
+    /// Adds the counts of `other` to `self`.
+    pub fn accumulate(&mut self, other: &DrawStats) {
+        self.triangles_in += other.triangles_in;
+        self.skipped_invalid += other.skipped_invalid;
+        self.outside += other.outside;
+        self.culled += other.culled;
+        self.empty += other.empty;
+        self.drawn += other.drawn;
+        self.clipped += other.clipped;
+        self.pixels_shaded += other.pixels_shaded;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn depth_funcs_follow_gl() {
+        use DepthFunc::*;
+        let cases = [
+            (Never, [false, false, false]),
+            (Less, [true, false, false]),
+            (Equal, [false, true, false]),
+            (LessEqual, [true, true, false]),
+            (Greater, [false, false, true]),
+            (NotEqual, [true, false, true]),
+            (GreaterEqual, [false, true, true]),
+            (Always, [true, true, true]),
+        ];
+        for (f, want) in cases {
+            // incoming below, equal to, above stored 0.5
+            let got = [f.test(0.25, 0.5), f.test(0.5, 0.5), f.test(0.75, 0.5)];
+            assert_eq!(got, want, "{f:?}");
+        }
+        assert!(!Less.test(f32::NAN, 0.5));
+        assert!(Always.test(f32::NAN, 0.5));
+    }
+
+    #[test]
+    fn defaults_are_gl_with_depth_test() {
+        let s = RasterState::default();
+        assert_eq!(s.cull, CullMode::None);
+        assert_eq!(s.depth_func, DepthFunc::Less);
+        assert!(s.depth_write);
+        assert_eq!(s.provoking_vertex.index(), 2);
+        assert_eq!(ProvokingVertex::First.index(), 0);
+    }
+}
