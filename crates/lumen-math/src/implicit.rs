@@ -25,7 +25,7 @@ pub const DEFAULT_STEP: f32 = 1.0 / 256.0;
 #[must_use]
 #[inline]
 pub fn sphere_normal(p: Vec3) -> Vec3 {
-    p.try_normalize().unwrap_or(Vec3::ZERO)
+    crate::try_normalize(p).unwrap_or(Vec3::ZERO)
 }
 
 /// The gradient of `f` at `p` by central differences:
@@ -54,7 +54,7 @@ pub fn gradient(f: impl Fn(Vec3) -> f32, p: Vec3, h: f32) -> Vec3 {
 /// never NaN.
 #[must_use]
 pub fn gradient_normal(f: impl Fn(Vec3) -> f32, p: Vec3, h: f32) -> Vec3 {
-    gradient(f, p, h).try_normalize().unwrap_or(Vec3::ZERO)
+    crate::try_normalize(gradient(f, p, h)).unwrap_or(Vec3::ZERO)
 }
 
 #[cfg(test)]

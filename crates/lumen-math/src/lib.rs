@@ -87,7 +87,7 @@ pub use procedural::{
 };
 pub use vector::{
     Homogeneous, Plane, barycentric, face_normal, face_normal_unnormalized, halfway, normalize_or,
-    reflect,
+    reflect, try_normalize,
 };
 
 /// The `glam` crate lumen is built on, re-exported so that users need not

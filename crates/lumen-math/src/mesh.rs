@@ -202,28 +202,29 @@ impl Aabb {
 /// `None` for a degenerate triangle (zero area or non-finite positions).
 #[inline]
 fn face_contribution(p: [Vec3; 3], weighting: NormalWeighting) -> Option<(Vec3, [f32; 3])> {
-    let e01 = p[1] - p[0];
-    let e02 = p[2] - p[0];
-    let cross = e01.cross(e02);
+    // Scale the edges to a largest component of 1 so that the cross product
+    // neither underflows (tiny triangles) nor overflows (huge ones).
+    let (e01, e02) = (p[1] - p[0], p[2] - p[0]);
+    let scale = e01.abs().max(e02.abs()).max_element();
+    if !(scale > 0.0 && scale.is_finite()) {
+        return None;
+    }
+    let (a, b) = (e01 / scale, e02 / scale);
+    let cross = a.cross(b);
+    let n = crate::try_normalize(cross)?;
     let len = cross.length();
-    if !(len > 0.0 && len.is_finite()) {
-        return None;
-    }
-    let n = cross / len;
-    if !n.is_finite() {
-        return None;
-    }
     let w = match weighting {
         NormalWeighting::Uniform => [1.0; 3],
-        NormalWeighting::Area => [0.5 * len; 3],
+        // Saturate: an infinite weight times a zero component would be NaN.
+        NormalWeighting::Area => [(0.5 * len * scale * scale).min(f32::MAX); 3],
         NormalWeighting::Angle => {
-            // |a x b| is twice the area at every corner, so each interior
-            // angle is atan2(2 A, a.b).
-            let e12 = p[2] - p[1];
+            // |a x b| is the same at every corner (twice the area), so each
+            // interior angle is atan2(|a x b|, a.b) with that corner's edges.
+            let c = b - a;
             [
-                len.atan2(e01.dot(e02)),
-                len.atan2(-e01.dot(e12)),
-                len.atan2(e02.dot(e12)),
+                len.atan2(a.dot(b)),
+                len.atan2(-a.dot(c)),
+                len.atan2(b.dot(c)),
             ]
         }
     };
@@ -435,11 +436,7 @@ impl Mesh {
             }
         }
         let normals = (0..n)
-            .map(|v| {
-                sum[group_of(v as u32)]
-                    .try_normalize()
-                    .unwrap_or(Self::FALLBACK_NORMAL)
-            })
+            .map(|v| crate::try_normalize(sum[group_of(v as u32)]).unwrap_or(Self::FALLBACK_NORMAL))
             .collect();
         self.normals = Some(normals);
     }
@@ -548,9 +545,7 @@ impl Mesh {
                 continue;
             }
             let v = self.indices[c];
-            let nc = sums[k as usize]
-                .try_normalize()
-                .unwrap_or(Self::FALLBACK_NORMAL);
+            let nc = crate::try_normalize(sums[k as usize]).unwrap_or(Self::FALLBACK_NORMAL);
             if owner[v as usize] == NONE {
                 owner[v as usize] = k;
                 normals[v as usize] = nc;
@@ -923,6 +918,25 @@ mod tests {
         m.compute_vertex_normals(NormalWeighting::Area);
         let n1 = m.normals.as_ref().unwrap()[1];
         assert!(close(n1, Vec3::new(2.0, -1.0, -1.0).normalize()), "{n1}");
+    }
+
+    #[test]
+    fn tiny_and_huge_triangles_still_have_unit_normals() {
+        for s in [1e-30f32, 1e-20, 1e20, 1e30] {
+            let mut m = quad();
+            for p in &mut m.positions {
+                *p *= s;
+            }
+            assert_eq!(m.face_normals(), vec![Vec3::Z; 2], "scale {s}");
+            for w in [
+                NormalWeighting::Uniform,
+                NormalWeighting::Area,
+                NormalWeighting::Angle,
+            ] {
+                m.compute_vertex_normals(w);
+                assert_eq!(m.normals.as_ref().unwrap(), &vec![Vec3::Z; 4], "scale {s}");
+            }
+        }
     }
 
     #[test]

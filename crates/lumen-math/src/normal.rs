@@ -67,7 +67,7 @@ pub fn cofactor(m: &Mat3) -> Mat3 {
 #[must_use]
 #[inline]
 pub fn transform_normal(normal_matrix: &Mat3, n: Vec3) -> Vec3 {
-    (*normal_matrix * n).try_normalize().unwrap_or(Vec3::ZERO)
+    crate::try_normalize(*normal_matrix * n).unwrap_or(Vec3::ZERO)
 }
 
 /// True when `model` mirrors space (the determinant of its 3x3 is negative),

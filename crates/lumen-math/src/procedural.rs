@@ -8,7 +8,9 @@
 //! [`MAX_TRIANGLES`] triangles. The UV sphere, icosphere and plane grid
 //! reproduce glref's `mkmesh.py` generators vertex for vertex and index for
 //! index: positions and normals are computed in `f64` as there and rounded
-//! to `f32` once, so lumen renders the same meshes glref's benches use.
+//! to `f32` once (a radius or size is widened to `f64` through its shortest
+//! decimal form, as if typed on mkmesh's command line), so lumen renders the
+//! same meshes glref's benches use.
 //! Texture coordinates follow glTF: `v = 0` is the top of the image.
 
 use crate::Mesh;
@@ -28,13 +30,15 @@ const _: () = assert!(2 * 4096 * 4096 <= MAX_TRIANGLES);
 const _: () = assert!(4 << 24 <= MAX_TRIANGLES);
 const _: () = assert!(2 * 4096 * 4096 <= MAX_TRIANGLES);
 
-/// A radius that is finite: its absolute value; otherwise `default`.
+/// A finite length as `f64`: its absolute value; otherwise `default`.
+///
+/// The value is widened through its shortest decimal form (`0.7f32` becomes
+/// `0.7f64`, not `0.699999988...`), which is what the same number typed on
+/// mkmesh's command line gives, so that the meshes match glref's for any
+/// size or radius.
 fn radius_or(r: f32, default: f32) -> f64 {
-    if r.is_finite() {
-        f64::from(r.abs())
-    } else {
-        f64::from(default)
-    }
+    let r = if r.is_finite() { r.abs() } else { default };
+    r.to_string().parse().unwrap_or(f64::from(r))
 }
 
 fn v3(x: f64, y: f64, z: f64) -> Vec3 {

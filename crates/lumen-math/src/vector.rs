@@ -46,12 +46,33 @@ impl Homogeneous {
     }
 }
 
-/// Normalises `v`, or returns `fallback` when `v` has zero, infinite or NaN
-/// length. Never produces NaN from finite input.
+/// Normalises `v`, or returns `fallback` when `v` is zero or not finite.
+/// Never produces NaN from finite input, and the result is unit length for
+/// every finite non-zero `v`.
+///
+/// Unlike [`Vec3::try_normalize`], `v` is first divided by its largest
+/// absolute component, so that vectors whose squared length underflows
+/// (components around `1e-20` and below) or overflows (around `1e19` and
+/// above) still normalise to unit length. See [`try_normalize`] for the
+/// `Option` form.
 #[must_use]
 #[inline]
 pub fn normalize_or(v: Vec3, fallback: Vec3) -> Vec3 {
-    v.try_normalize().unwrap_or(fallback)
+    try_normalize(v).unwrap_or(fallback)
+}
+
+/// `v / |v|`, or `None` when `v` is zero or not finite; robust to underflow
+/// and overflow like [`normalize_or`].
+#[must_use]
+#[inline]
+pub fn try_normalize(v: Vec3) -> Option<Vec3> {
+    let m = v.abs().max_element();
+    if !(m > 0.0 && m.is_finite()) {
+        return None;
+    }
+    let s = v / m;
+    let n = s / s.length();
+    n.is_finite().then_some(n)
 }
 
 /// The mirror direction of `l` about `n`: `r = 2 (n.l) n - l`.
@@ -76,7 +97,7 @@ pub fn reflect(l: Vec3, n: Vec3) -> Vec3 {
 #[must_use]
 #[inline]
 pub fn halfway(l: Vec3, v: Vec3) -> Vec3 {
-    (l + v).normalize_or_zero()
+    try_normalize(l + v).unwrap_or(Vec3::ZERO)
 }
 
 /// Barycentric coordinates `(u, v, w)` of `p` with respect to the triangle
@@ -155,7 +176,7 @@ pub fn face_normal_unnormalized(p0: Vec3, p1: Vec3, p2: Vec3) -> Vec3 {
 /// non-finite vertices.
 #[must_use]
 pub fn face_normal(p0: Vec3, p1: Vec3, p2: Vec3) -> Option<Vec3> {
-    face_normal_unnormalized(p0, p1, p2).try_normalize()
+    try_normalize(face_normal_unnormalized(p0, p1, p2))
 }
 
 #[cfg(test)]
@@ -169,6 +190,26 @@ mod tests {
         let r = reflect(l, n);
         assert!((r - Vec3::new(-1.0, 1.0, 0.0).normalize()).length() < 1e-6);
         assert!((r.length() - 1.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn normalize_or_survives_underflow_and_overflow() {
+        // Shrunk by proptest: |v|^2 is subnormal here, and glam's
+        // try_normalize gave a length of 0.99996.
+        assert_eq!(
+            normalize_or(Vec3::new(2.1095398e-21, 0.0, 0.0), Vec3::Z),
+            Vec3::X
+        );
+        let n = normalize_or(Vec3::splat(1e30), Vec3::Z);
+        assert!((n - Vec3::ONE.normalize()).length() < 1e-6);
+        let n = normalize_or(Vec3::new(3e38, -3e38, 1.0), Vec3::Z);
+        assert!((n.length() - 1.0).abs() < 1e-6);
+        assert_eq!(normalize_or(Vec3::ZERO, Vec3::Y), Vec3::Y);
+        assert_eq!(
+            normalize_or(Vec3::new(f32::NAN, 1.0, 0.0), Vec3::Y),
+            Vec3::Y
+        );
+        assert_eq!(try_normalize(Vec3::new(0.0, f32::INFINITY, 0.0)), None);
     }
 
     #[test]
