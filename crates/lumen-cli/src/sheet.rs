@@ -499,6 +499,70 @@ mod tests {
             .any(|y| (x0..x1.min(img.width())).any(|x| img.get_pixel(x, y).0 != bg))
     }
 
+    /// A Lambert-lit sphere of diameter `size` on a transparent background, quantised
+    /// to `levels` grey levels (0 for smooth).
+    fn sphere(size: u32, tint: [f32; 3], levels: u32) -> RgbaImage {
+        RgbaImage::from_fn(size, size, |x, y| {
+            let r = size as f32 / 2.0;
+            let (u, v) = ((x as f32 + 0.5 - r) / r, (y as f32 + 0.5 - r) / r);
+            let d2 = u * u + v * v;
+            if d2 > 1.0 {
+                return image::Rgba([0, 0, 0, 0]);
+            }
+            let n = (u, -v, (1.0 - d2).sqrt());
+            let mut i = (0.15 + 0.85 * (-0.4 * n.0 + 0.5 * n.1 + 0.77 * n.2).max(0.0)).min(1.0);
+            if levels > 0 {
+                i = (i * levels as f32).floor() / levels as f32;
+            }
+            let c = |k: usize| (255.0 * i * tint[k]) as u8;
+            image::Rgba([c(0), c(1), c(2), 255])
+        })
+    }
+
+    /// Writes an example contact sheet to `$LUMEN_PREVIEW_DIR/sheet_test.png` (and one
+    /// with labels above to `sheet_above_test.png`) when that variable is set; always
+    /// checks the result has the layout's size.
+    #[test]
+    fn example_sheet() {
+        let mut sheet = ContactSheet::new(3);
+        sheet.title = Some("lumen demo: flat, Gouraud and Phong shading".into());
+        sheet.background = [240, 240, 236, 255];
+        sheet.min_cell_width = 190;
+        sheet.add(
+            sphere(128, [1.0, 0.45, 0.3], 6),
+            "flat (one normal per face)",
+        );
+        sheet.add(
+            sphere(128, [0.3, 0.6, 1.0], 24),
+            "Gouraud: intensity interpolated",
+        );
+        sheet.add(
+            sphere(128, [0.4, 0.9, 0.4], 0),
+            "Phong: normals interpolated, shininess 32",
+        );
+        sheet.add(sphere(64, [1.0, 1.0, 1.0], 0), "small tile");
+        sheet.add(
+            solid(128, 40, [90, 60, 160, 255]),
+            "wide tile, unknown char: é",
+        );
+        let img = sheet.render();
+        assert_eq!(
+            img.dimensions(),
+            (sheet.layout().width, sheet.layout().height)
+        );
+        sheet.label_position = LabelPosition::Above;
+        sheet.label_scale = 1;
+        let above = sheet.render();
+        if let Some(dir) = std::env::var_os("LUMEN_PREVIEW_DIR") {
+            let dir = std::path::Path::new(&dir);
+            img.save(dir.join("sheet_test.png"))
+                .expect("write sheet preview");
+            above
+                .save(dir.join("sheet_above_test.png"))
+                .expect("write sheet preview");
+        }
+    }
+
     #[test]
     fn layout_follows_the_documented_formulas() {
         let mut sheet = ContactSheet::new(3);
