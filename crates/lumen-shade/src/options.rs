@@ -46,7 +46,7 @@ pub enum DebugView {
 }
 
 /// The shading strategy: where the lighting model is evaluated.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Shading {
     /// One colour per triangle (see [`FlatSource`]).
     Flat(FlatSource),
@@ -55,17 +55,13 @@ pub enum Shading {
     /// shading; OpenGL's `GL_SMOOTH`).
     Gouraud,
     /// Interpolate normals (and eye-space positions), renormalise, and light
-    /// every pixel (Phong shading).
+    /// every pixel (Phong shading). The default.
+    #[default]
     Phong,
     /// A debug view.
     Debug(DebugView),
 }
 
-impl Default for Shading {
-    fn default() -> Self {
-        Self::Phong
-    }
-}
 
 /// How linear colours are stored in the 8-bit output.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]

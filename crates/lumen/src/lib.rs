@@ -4,10 +4,12 @@
 
 mod camera;
 mod options;
+mod render;
 mod scene;
 
 pub use camera::{Camera, Projection, look_at, mat4_from_rows_f64};
 pub use options::{Culling, MAX_SIZE, RenderOptions};
+pub use render::{Error, FrameRenderer, render, resolve};
 pub use scene::{Object, Scene};
 
 pub use lumen_light as light;

@@ -1,0 +1,631 @@
+//! One draw call: the vertex stage, the chosen strategy's per-vertex or
+//! per-triangle lighting, and the fragment shaders handed to the rasterizer.
+
+use std::borrow::Cow;
+
+use glam::{Mat4, Vec2, Vec3, Vec4};
+use lumen_light::{Facing, Light, LightModel, Material, Materials, PreparedLights, Viewer, shade};
+use lumen_math::{Color, Mesh, NormalWeighting, clamp01, linear_to_srgb};
+use lumen_raster::{
+    BlendMode, DrawStats, Fragment, FragmentShader, ProvokingVertex, RasterState, Renderer,
+    Target, Vertex,
+};
+use rayon::prelude::*;
+
+use crate::vertex::{PostTransform, Transforms};
+use crate::{AlphaMode, DebugView, Encoding, FlatSource, LightingSpace, Shading, Term, Texture};
+
+/// Everything one draw needs: a mesh, its matrices, materials and lights,
+/// and how to shade it.
+#[derive(Clone, Copy, Debug)]
+pub struct DrawCall<'a> {
+    /// The mesh in object space. Missing normals are computed (area-weighted
+    /// vertex normals) for the strategies that need them.
+    pub mesh: &'a Mesh,
+    /// Object space to world space.
+    pub model: Mat4,
+    /// World space to eye space.
+    pub view: Mat4,
+    /// Eye space to clip space.
+    pub projection: Mat4,
+    /// Front and back materials.
+    pub materials: &'a Materials,
+    /// A base colour texture multiplying the ambient and diffuse
+    /// reflectances (needs the mesh's UVs; ignored without them).
+    pub texture: Option<&'a Texture>,
+    /// Lights given in world space.
+    pub lights: &'a [Light],
+    /// Lights given in eye space (moving with the camera).
+    pub camera_lights: &'a [Light],
+    /// The illumination model.
+    pub light_model: &'a LightModel,
+    /// The shading strategy.
+    pub shading: Shading,
+    /// The space lighting is computed in.
+    pub space: LightingSpace,
+    /// How colours are encoded in the output.
+    pub encoding: Encoding,
+    /// How the material's alpha is used.
+    pub alpha_mode: AlphaMode,
+    /// Culling, depth test and write. Its flat lanes, provoking vertex and
+    /// blending are set by the strategy.
+    pub raster: RasterState,
+}
+
+/// Draws `call` into `target` with `renderer` (which owns the rasterizer's
+/// reusable buffers and its threads; the picture does not depend on the
+/// thread count) and returns the rasterizer's statistics.
+///
+/// Each unique vertex is transformed once (and, for Gouraud and OpenGL-style
+/// flat shading, lit once) before rasterization; see [`Shading`] for where
+/// each strategy evaluates the lighting model.
+pub fn draw(renderer: &mut Renderer, target: &mut Target, call: &DrawCall<'_>) -> DrawStats {
+    let t = Transforms::new(call.model, call.view, call.projection, call.space);
+    let lights = t.lights(call.lights, call.camera_lights);
+    let normals = vertex_normals(call.mesh);
+    let post = PostTransform::new(call.mesh, &normals, &t);
+    let mut ctx = Context {
+        renderer,
+        call,
+        lights: &lights,
+        viewer: t.viewer,
+        post: &post,
+        mirrored: t.to_lighting.determinant() < 0.0,
+        uvs: call.texture.and(call.mesh.uvs.as_deref()),
+    };
+    match call.shading {
+        Shading::Gouraud => draw_colors(target, &mut ctx, ColorSource::Vertex(None)),
+        Shading::Flat(FlatSource::LastVertex) => {
+            draw_colors(target, &mut ctx, ColorSource::Vertex(Some(ProvokingVertex::Last)))
+        }
+        Shading::Flat(FlatSource::FirstVertex) => {
+            draw_colors(target, &mut ctx, ColorSource::Vertex(Some(ProvokingVertex::First)))
+        }
+        Shading::Flat(FlatSource::Centroid) => draw_colors(target, &mut ctx, ColorSource::Centroid),
+        Shading::Phong => draw_phong(target, &mut ctx, None),
+        Shading::Debug(view) => draw_phong(target, &mut ctx, Some(view)),
+    }
+}
+
+/// The mesh's normals, or area-weighted vertex normals when it has none.
+fn vertex_normals(mesh: &Mesh) -> Cow<'_, [Vec3]> {
+    match &mesh.normals {
+        Some(n) if n.len() == mesh.positions.len() => Cow::Borrowed(n),
+        _ => {
+            let mut m = Mesh::new(mesh.positions.clone(), mesh.indices.clone());
+            m.compute_vertex_normals(NormalWeighting::Area);
+            Cow::Owned(m.normals.unwrap_or_default())
+        }
+    }
+}
+
+struct Context<'a> {
+    renderer: &'a mut Renderer,
+    call: &'a DrawCall<'a>,
+    lights: &'a [Light],
+    viewer: Viewer,
+    post: &'a PostTransform,
+    /// The model matrix flips orientation: face normals by cross product
+    /// point inwards and are negated.
+    mirrored: bool,
+    uvs: Option<&'a [Vec2]>,
+}
+
+impl Context<'_> {
+    fn two_sided(&self) -> bool {
+        self.call.light_model.two_sided
+    }
+
+    fn vertex_color(&self, i: usize) -> Option<Color> {
+        self.call
+            .mesh
+            .colors
+            .as_ref()
+            .and_then(|c| c.get(i).copied())
+    }
+}
+
+/// The lit colour of one side of a vertex or triangle, as the colour
+/// strategies interpolate it. Untextured: `lit` is the clamped colour and
+/// `add` is zero. Textured: `lit` is the part the texture multiplies
+/// (global ambient, ambient and diffuse terms) and `add` the part it does not
+/// (emission and specular), both unclamped; alpha rides in `lit.w`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+struct SideColor {
+    lit: Vec4,
+    add: Vec3,
+}
+
+/// Lights one point for one side.
+fn light_point(
+    ctx: &Context<'_>,
+    prepared: Option<&PreparedLights>,
+    material: &Material,
+    tint: Option<Color>,
+    p: Vec3,
+    n: Vec3,
+) -> SideColor {
+    let model = ctx.call.light_model;
+    let mut m = *material;
+    if let Some(c) = tint {
+        m.diffuse *= c;
+    }
+    if ctx.uvs.is_some() {
+        let t = lumen_light::shade_terms(model, ctx.lights, &m, p, n, &ctx.viewer);
+        let mut modulated = t.global_ambient;
+        let mut add = t.emission;
+        for l in t.lights() {
+            modulated += l.ambient + l.diffuse;
+            add += l.specular;
+        }
+        SideColor {
+            lit: Vec3::from(modulated).extend(m.alpha),
+            add: add.into(),
+        }
+    } else {
+        let c = match (prepared, tint) {
+            (Some(pl), None) => pl.shade(p, n, &ctx.viewer),
+            _ => shade(model, ctx.lights, &m, p, n, &ctx.viewer),
+        };
+        SideColor {
+            lit: Vec3::from(c).extend(m.alpha),
+            add: Vec3::ZERO,
+        }
+    }
+}
+
+enum ColorSource {
+    /// Light every vertex; interpolate (Gouraud), or take the provoking
+    /// vertex's colour (OpenGL flat shading).
+    Vertex(Option<ProvokingVertex>),
+    /// Light each triangle once at its centroid with its face normal.
+    Centroid,
+}
+
+/// Lanes: per side `r g b a` (and `ar ag ab` when textured), then `u v`.
+#[derive(Clone, Copy, Debug)]
+struct ColorLayout {
+    side_stride: usize,
+    sides: usize,
+    textured: bool,
+    uv: usize,
+}
+
+impl ColorLayout {
+    fn new(sides: usize, textured: bool) -> Self {
+        let side_stride = if textured { 7 } else { 4 };
+        Self {
+            side_stride,
+            sides,
+            textured,
+            uv: side_stride * sides,
+        }
+    }
+
+    fn lanes(&self, with_colors: bool) -> usize {
+        let colors = if with_colors {
+            self.side_stride * self.sides
+        } else {
+            0
+        };
+        colors + if self.textured { 2 } else { 0 }
+    }
+
+    fn write_side(&self, out: &mut [f32], side: usize, c: &SideColor) {
+        let o = side * self.side_stride;
+        out[o..o + 4].copy_from_slice(&c.lit.to_array());
+        if self.textured {
+            out[o + 4..o + 7].copy_from_slice(&c.add.to_array());
+        }
+    }
+
+    fn read_side(&self, lanes: &[f32], side: usize) -> SideColor {
+        let o = side * self.side_stride;
+        SideColor {
+            lit: Vec4::from_slice(&lanes[o..o + 4]),
+            add: if self.textured {
+                Vec3::from_slice(&lanes[o + 4..o + 7])
+            } else {
+                Vec3::ZERO
+            },
+        }
+    }
+}
+
+fn draw_colors(target: &mut Target, ctx: &mut Context<'_>, source: ColorSource) -> DrawStats {
+    let call = ctx.call;
+    let model = call.light_model;
+    let sides = if ctx.two_sided() { 2 } else { 1 };
+    let layout = ColorLayout::new(sides, ctx.uvs.is_some());
+    let prepared = [
+        PreparedLights::new(model, ctx.lights, &call.materials.front),
+        PreparedLights::new(model, ctx.lights, &call.materials.back),
+    ];
+    let mut state = call.raster;
+    let tri_colors;
+    let per_vertex;
+    match source {
+        ColorSource::Vertex(provoking) => {
+            // Light each unique vertex once, both sides when two-sided.
+            let n = ctx.post.position.len();
+            let mut colors = vec![[SideColor::default(); 2]; n];
+            colors
+                .par_chunks_mut(4096)
+                .enumerate()
+                .for_each(|(chunk, out)| {
+                    for (k, o) in out.iter_mut().enumerate() {
+                        let i = chunk * 4096 + k;
+                        let p = ctx.post.position[i];
+                        let nn = ctx.post.normal[i];
+                        let tint = ctx.vertex_color(i);
+                        for (side, slot) in o.iter_mut().enumerate().take(sides) {
+                            let (m, nside) = call.materials.for_facing(
+                                model,
+                                if side == 0 { Facing::Front } else { Facing::Back },
+                                nn,
+                            );
+                            *slot = light_point(ctx, Some(&prepared[side]), m, tint, p, nside);
+                        }
+                    }
+                });
+            if let Some(pv) = provoking {
+                let colour_lanes = layout.side_stride * sides;
+                state.flat_mask = (1u64 << colour_lanes) - 1;
+                state.provoking_vertex = pv;
+            }
+            per_vertex = Some(colors);
+            tri_colors = None;
+        }
+        ColorSource::Centroid => {
+            let tris = call.mesh.indices.len() / 3;
+            let mut colors = vec![[SideColor::default(); 2]; tris];
+            let npos = ctx.post.position.len();
+            colors
+                .par_chunks_mut(4096)
+                .enumerate()
+                .for_each(|(chunk, out)| {
+                    for (k, o) in out.iter_mut().enumerate() {
+                        let t = chunk * 4096 + k;
+                        let idx = &call.mesh.indices[3 * t..3 * t + 3];
+                        if idx.iter().any(|&i| i as usize >= npos) {
+                            continue; // the rasterizer skips this triangle
+                        }
+                        let [a, b, c] = [0, 1, 2].map(|j| ctx.post.position[idx[j] as usize]);
+                        let centroid = (a + b + c) / 3.0;
+                        let mut n = lumen_math::face_normal(a, b, c).unwrap_or(Vec3::Z);
+                        if ctx.mirrored {
+                            n = -n;
+                        }
+                        let tint = call.mesh.colors.as_ref().map(|cs| {
+                            let s = idx
+                                .iter()
+                                .map(|&i| cs.get(i as usize).copied().unwrap_or(Color::WHITE))
+                                .fold(Color::BLACK, |x, y| x + y);
+                            s * (1.0 / 3.0)
+                        });
+                        for (side, slot) in o.iter_mut().enumerate().take(sides) {
+                            let (m, nside) = call.materials.for_facing(
+                                model,
+                                if side == 0 { Facing::Front } else { Facing::Back },
+                                n,
+                            );
+                            *slot = light_point(ctx, Some(&prepared[side]), m, tint, centroid, nside);
+                        }
+                    }
+                });
+            per_vertex = None;
+            tri_colors = Some(colors);
+        }
+    }
+    let with_vertex_colors = per_vertex.is_some();
+    let lanes = layout.lanes(with_vertex_colors);
+    let shader = ColorShader {
+        layout,
+        with_vertex_colors,
+        tri_colors: tri_colors.as_deref(),
+        texture: call.texture.filter(|_| layout.textured),
+        encoding: call.encoding,
+        alpha_mode: call.alpha_mode,
+        two_sided: ctx.two_sided(),
+    };
+    set_blend(&mut state, call.alpha_mode);
+    let uvs = ctx.uvs;
+    let build = |out: &mut [f32], i: usize| {
+        if let Some(colors) = &per_vertex {
+            for (side, c) in colors[i].iter().enumerate().take(sides) {
+                layout.write_side(out, side, c);
+            }
+        }
+        if let Some(uvs) = uvs {
+            let uv = uvs.get(i).copied().unwrap_or(Vec2::ZERO);
+            let o = if with_vertex_colors { layout.uv } else { 0 };
+            out[o] = uv.x;
+            out[o + 1] = uv.y;
+        }
+    };
+    dispatch_lanes(target, ctx, &state, lanes, build, &shader)
+}
+
+fn set_blend(state: &mut RasterState, alpha: AlphaMode) {
+    state.blend = match alpha {
+        AlphaMode::Blend => BlendMode::SrcAlphaOver,
+        _ => BlendMode::Replace,
+    };
+}
+
+/// Picks the smallest supported lane count `>= lanes`, builds the
+/// post-transform vertices and rasterizes.
+fn dispatch_lanes<S: LaneShader>(
+    target: &mut Target,
+    ctx: &mut Context<'_>,
+    state: &RasterState,
+    lanes: usize,
+    build: impl Fn(&mut [f32], usize) + Sync,
+    shader: &S,
+) -> DrawStats {
+    macro_rules! go {
+        ($($n:literal),*) => {
+            $(if lanes <= $n {
+                return rasterize::<$n, S>(target, ctx, state, &build, shader);
+            })*
+        };
+    }
+    go!(0, 2, 4, 6, 8, 12, 16, 20);
+    // More lanes than any layout needs cannot happen: the largest layout is
+    // two textured sides (14) plus UVs (2), or Phong's 12.
+    DrawStats::default()
+}
+
+fn rasterize<const N: usize, S: LaneShader>(
+    target: &mut Target,
+    ctx: &mut Context<'_>,
+    state: &RasterState,
+    build: &(impl Fn(&mut [f32], usize) + Sync),
+    shader: &S,
+) -> DrawStats {
+    let post = ctx.post;
+    let mut verts = vec![Vertex::new(Vec4::ZERO, [0.0; N]); post.clip.len()];
+    verts
+        .par_chunks_mut(4096)
+        .enumerate()
+        .for_each(|(chunk, out)| {
+            for (k, v) in out.iter_mut().enumerate() {
+                let i = chunk * 4096 + k;
+                v.clip = post.clip[i];
+                build(&mut v.varyings, i);
+            }
+        });
+    let adapter = Adapter::<S, N> { shader };
+    ctx.renderer
+        .draw_indexed(target, state, &verts, &ctx.call.mesh.indices, &adapter)
+}
+
+/// A fragment shader over a runtime lane layout.
+trait LaneShader: Sync {
+    fn shade_lanes(&self, lanes: &[f32], frag: FragInfo) -> Option<[f32; 4]>;
+}
+
+#[derive(Clone, Copy, Debug)]
+struct FragInfo {
+    front_facing: bool,
+    primitive: u32,
+    depth: f32,
+}
+
+struct Adapter<'a, S, const N: usize> {
+    shader: &'a S,
+}
+
+impl<S: LaneShader, const N: usize> FragmentShader<N> for Adapter<'_, S, N> {
+    #[inline]
+    fn shade(&self, frag: &Fragment<N>) -> Option<[f32; 4]> {
+        self.shader.shade_lanes(
+            &frag.varyings,
+            FragInfo {
+                front_facing: frag.front_facing,
+                primitive: frag.primitive,
+                depth: frag.depth,
+            },
+        )
+    }
+}
+
+/// The final colour: alpha test, clamp, encoding.
+#[inline]
+fn finish(rgb: Vec3, alpha: f32, alpha_mode: AlphaMode, encoding: Encoding) -> Option<[f32; 4]> {
+    // A NaN alpha fails the mask test.
+    if let AlphaMode::Mask(cutoff) = alpha_mode
+        && alpha.partial_cmp(&cutoff).is_none_or(|o| o.is_lt())
+    {
+        return None;
+    }
+    let a = match alpha_mode {
+        AlphaMode::Opaque | AlphaMode::Mask(_) => 1.0,
+        AlphaMode::Blend => clamp01(alpha),
+    };
+    let c = [clamp01(rgb.x), clamp01(rgb.y), clamp01(rgb.z)];
+    Some(match encoding {
+        Encoding::Linear => [c[0], c[1], c[2], a],
+        Encoding::Srgb => [
+            linear_to_srgb(c[0]),
+            linear_to_srgb(c[1]),
+            linear_to_srgb(c[2]),
+            a,
+        ],
+    })
+}
+
+struct ColorShader<'a> {
+    layout: ColorLayout,
+    with_vertex_colors: bool,
+    tri_colors: Option<&'a [[SideColor; 2]]>,
+    texture: Option<&'a Texture>,
+    encoding: Encoding,
+    alpha_mode: AlphaMode,
+    two_sided: bool,
+}
+
+impl LaneShader for ColorShader<'_> {
+    #[inline]
+    fn shade_lanes(&self, lanes: &[f32], frag: FragInfo) -> Option<[f32; 4]> {
+        let side = usize::from(self.two_sided && !frag.front_facing);
+        let c = match self.tri_colors {
+            Some(tc) => tc.get(frag.primitive as usize)?[side],
+            None => self.layout.read_side(lanes, side),
+        };
+        let (rgb, alpha) = match self.texture {
+            Some(tex) => {
+                let o = if self.with_vertex_colors {
+                    self.layout.uv
+                } else {
+                    0
+                };
+                let t = tex.sample(Vec2::new(lanes[o], lanes[o + 1]));
+                (c.lit.truncate() * t.truncate() + c.add, c.lit.w * t.w)
+            }
+            None => (c.lit.truncate(), c.lit.w),
+        };
+        finish(rgb, alpha, self.alpha_mode, self.encoding)
+    }
+}
+
+/// Phong lanes: position (3), normal (3), then UV (2) and colour (4) when
+/// present.
+#[derive(Clone, Copy, Debug)]
+struct PhongLayout {
+    uv: Option<usize>,
+    color: Option<usize>,
+}
+
+fn draw_phong(target: &mut Target, ctx: &mut Context<'_>, debug: Option<DebugView>) -> DrawStats {
+    let call = ctx.call;
+    let model = call.light_model;
+    let mut lanes = 6;
+    let uv = ctx.uvs.map(|_| {
+        lanes += 2;
+        lanes - 2
+    });
+    let color = call
+        .mesh
+        .colors
+        .as_ref()
+        .filter(|c| c.len() == call.mesh.positions.len())
+        .map(|_| {
+            lanes += 4;
+            lanes - 4
+        });
+    let layout = PhongLayout { uv, color };
+    let shader = PhongShader {
+        layout,
+        prepared: [
+            PreparedLights::new(model, ctx.lights, &call.materials.front),
+            PreparedLights::new(model, ctx.lights, &call.materials.back),
+        ],
+        lights: ctx.lights,
+        materials: call.materials,
+        model,
+        viewer: ctx.viewer,
+        texture: call.texture.filter(|_| uv.is_some()),
+        encoding: call.encoding,
+        alpha_mode: call.alpha_mode,
+        debug,
+    };
+    let mut state = call.raster;
+    set_blend(&mut state, call.alpha_mode);
+    let post = ctx.post;
+    let uvs = ctx.uvs;
+    let build = |out: &mut [f32], i: usize| {
+        out[0..3].copy_from_slice(&post.position[i].to_array());
+        out[3..6].copy_from_slice(&post.normal[i].to_array());
+        if let (Some(o), Some(uvs)) = (layout.uv, uvs) {
+            let t = uvs.get(i).copied().unwrap_or(Vec2::ZERO);
+            out[o] = t.x;
+            out[o + 1] = t.y;
+        }
+        if let (Some(o), Some(cs)) = (layout.color, call.mesh.colors.as_ref()) {
+            let c = cs[i];
+            out[o..o + 4].copy_from_slice(&[c.r, c.g, c.b, 1.0]);
+        }
+    };
+    dispatch_lanes(target, ctx, &state, lanes, build, &shader)
+}
+
+struct PhongShader<'a> {
+    layout: PhongLayout,
+    prepared: [PreparedLights; 2],
+    lights: &'a [Light],
+    materials: &'a Materials,
+    model: &'a LightModel,
+    viewer: Viewer,
+    texture: Option<&'a Texture>,
+    encoding: Encoding,
+    alpha_mode: AlphaMode,
+    debug: Option<DebugView>,
+}
+
+impl LaneShader for PhongShader<'_> {
+    #[inline]
+    fn shade_lanes(&self, lanes: &[f32], frag: FragInfo) -> Option<[f32; 4]> {
+        let p = Vec3::from_slice(&lanes[0..3]);
+        // Renormalise the interpolated normal per pixel.
+        let n = Vec3::from_slice(&lanes[3..6])
+            .try_normalize()
+            .unwrap_or(Vec3::Z);
+        let facing = Facing::from_front(frag.front_facing);
+        let (material, n) = self.materials.for_facing(self.model, facing, n);
+        let side = usize::from(self.model.two_sided && !frag.front_facing);
+        match self.debug {
+            Some(DebugView::Normals) => {
+                return finish(n * 0.5 + 0.5, 1.0, AlphaMode::Opaque, Encoding::Linear);
+            }
+            Some(DebugView::Depth) => {
+                return finish(
+                    Vec3::splat(1.0 - frag.depth),
+                    1.0,
+                    AlphaMode::Opaque,
+                    Encoding::Linear,
+                );
+            }
+            _ => {}
+        }
+        let tex = match (self.texture, self.layout.uv) {
+            (Some(t), Some(o)) => Some(t.sample(Vec2::new(lanes[o], lanes[o + 1]))),
+            _ => None,
+        };
+        let tint = self
+            .layout
+            .color
+            .map(|o| Vec4::from_slice(&lanes[o..o + 4]));
+        let mut alpha = material.alpha;
+        let custom = tex.is_some() || tint.is_some();
+        let mut m = *material;
+        if let Some(t) = tex {
+            let c = Color::new(t.x, t.y, t.z);
+            m.diffuse *= c;
+            m.ambient *= c;
+            alpha *= t.w;
+        }
+        if let Some(c) = tint {
+            m.diffuse *= Color::new(c.x, c.y, c.z);
+            alpha *= c.w;
+        }
+        let rgb: Vec3 = match self.debug {
+            Some(DebugView::Term(term)) => {
+                let t = lumen_light::shade_terms(self.model, self.lights, &m, p, n, &self.viewer);
+                let c = match term {
+                    Term::Emission => t.emission,
+                    Term::Ambient => t
+                        .lights()
+                        .iter()
+                        .fold(t.global_ambient, |c, l| c + l.ambient),
+                    Term::Diffuse => t.lights().iter().fold(Color::BLACK, |c, l| c + l.diffuse),
+                    Term::Specular => t.lights().iter().fold(Color::BLACK, |c, l| c + l.specular),
+                };
+                return finish(c.into(), 1.0, AlphaMode::Opaque, self.encoding);
+            }
+            _ if custom => shade(self.model, self.lights, &m, p, n, &self.viewer).into(),
+            _ => self.prepared[side].shade(p, n, &self.viewer).into(),
+        };
+        finish(rgb, alpha, self.alpha_mode, self.encoding)
+    }
+}

@@ -1,0 +1,155 @@
+//! The vertex stage: transforms, the lighting space, and the post-transform
+//! buffer (each unique vertex transformed once).
+
+use glam::{DMat3, DMat4, Mat3, Mat4, Vec3, Vec4};
+use lumen_light::{Light, Viewer};
+use lumen_math::Mesh;
+use rayon::prelude::*;
+
+use crate::LightingSpace;
+
+/// Vertices per parallel work item of the vertex stage. Each vertex is
+/// independent, so the split does not change any result.
+const VERTEX_CHUNK: usize = 16 * 1024;
+
+/// The matrices of one draw: model (object to world), view (world to eye)
+/// and projection (eye to clip), with the derived products computed once in
+/// `f64` and rounded once.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Transforms {
+    /// Object space to lighting space (the modelview `MV = V M` for eye
+    /// space, `M` for world space).
+    pub to_lighting: Mat4,
+    /// The normal matrix of `to_lighting`: the inverse transpose of its
+    /// upper 3x3.
+    pub normal: Mat3,
+    /// Object space to clip space, `P V M`.
+    pub mvp: Mat4,
+    /// Eye space to lighting space (the identity for eye space, `V^-1` for
+    /// world space): converts lights given in eye space.
+    pub lighting_from_eye: Mat4,
+    /// World space to lighting space (`V` for eye space, the identity for
+    /// world space): converts lights given in world space.
+    pub lighting_from_world: Mat4,
+    /// The viewer in lighting space.
+    pub viewer: Viewer,
+}
+
+impl Transforms {
+    pub(crate) fn new(model: Mat4, view: Mat4, projection: Mat4, space: LightingSpace) -> Self {
+        let m = model.as_dmat4();
+        let v = view.as_dmat4();
+        let p = projection.as_dmat4();
+        let mv = v * m;
+        let mvp = p * mv;
+        // In eye space, lights given in world space are multiplied by V
+        // (OpenGL stores `V P` when a light is specified under the view
+        // matrix) and lights given in eye space are used as they are; in
+        // world space it is the other way round.
+        let (to_lighting, lighting_from_world, lighting_from_eye, viewer) = match space {
+            LightingSpace::Eye => (mv, v, DMat4::IDENTITY, Viewer::EYE),
+            LightingSpace::World => {
+                let inv_v = v.inverse();
+                let pos = inv_v.transform_point3(glam::DVec3::ZERO).as_vec3();
+                let dir = inv_v.transform_vector3(glam::DVec3::Z).as_vec3();
+                (m, DMat4::IDENTITY, inv_v, Viewer::new(pos, dir))
+            }
+        };
+        Self {
+            to_lighting: to_lighting.as_mat4(),
+            normal: normal_matrix_f64(to_lighting).as_mat3(),
+            mvp: mvp.as_mat4(),
+            lighting_from_eye: lighting_from_eye.as_mat4(),
+            lighting_from_world: lighting_from_world.as_mat4(),
+            viewer,
+        }
+    }
+
+    /// World-space and eye-space lights converted to the lighting space.
+    pub(crate) fn lights(&self, world: &[Light], eye: &[Light]) -> Vec<Light> {
+        world
+            .iter()
+            .map(|l| l.transformed(&self.lighting_from_world))
+            .chain(eye.iter().map(|l| l.transformed(&self.lighting_from_eye)))
+            .collect()
+    }
+}
+
+/// The inverse transpose of the upper 3x3 of `m`; for a singular matrix the
+/// transpose of the adjugate direction is meaningless, so the upper 3x3
+/// itself is used (normals are renormalised afterwards either way).
+fn normal_matrix_f64(m: DMat4) -> DMat3 {
+    let m3 = DMat3::from_mat4(m);
+    let det = m3.determinant();
+    if det == 0.0 || !det.is_finite() {
+        m3
+    } else {
+        m3.inverse().transpose()
+    }
+}
+
+/// The post-transform buffer: for each unique vertex of the mesh, its clip
+/// position, its lighting-space position and its unit lighting-space
+/// normal.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct PostTransform {
+    pub clip: Vec<Vec4>,
+    pub position: Vec<Vec3>,
+    pub normal: Vec<Vec3>,
+}
+
+impl PostTransform {
+    /// Transforms every vertex of `mesh` once. `normals` are the mesh's
+    /// normals (or computed ones); a zero or non-finite transformed normal
+    /// becomes `+Z`, never NaN.
+    pub(crate) fn new(mesh: &Mesh, normals: &[Vec3], t: &Transforms) -> Self {
+        let n = mesh.positions.len();
+        let mut out = Self {
+            clip: vec![Vec4::ZERO; n],
+            position: vec![Vec3::ZERO; n],
+            normal: vec![Vec3::Z; n],
+        };
+        out.clip
+            .par_chunks_mut(VERTEX_CHUNK)
+            .zip(out.position.par_chunks_mut(VERTEX_CHUNK))
+            .zip(out.normal.par_chunks_mut(VERTEX_CHUNK))
+            .enumerate()
+            .for_each(|(chunk, ((clip, pos), nrm))| {
+                let start = chunk * VERTEX_CHUNK;
+                for i in 0..clip.len() {
+                    let p = mesh.positions[start + i];
+                    clip[i] = t.mvp * p.extend(1.0);
+                    pos[i] = t.to_lighting.transform_point3(p);
+                    let nn = normals.get(start + i).copied().unwrap_or(Vec3::Z);
+                    nrm[i] = (t.normal * nn).try_normalize().unwrap_or(Vec3::Z);
+                }
+            });
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn eye_and_world_spaces_agree_on_geometry() {
+        let model = Mat4::from_scale(Vec3::new(2.0, 1.0, 0.5));
+        let view = Mat4::from_translation(Vec3::new(0.0, 0.0, -5.0));
+        let proj = Mat4::IDENTITY;
+        let e = Transforms::new(model, view, proj, LightingSpace::Eye);
+        let w = Transforms::new(model, view, proj, LightingSpace::World);
+        let p = Vec3::new(1.0, 1.0, 1.0);
+        // Eye-space position is V times the world-space one.
+        let pe = e.to_lighting.transform_point3(p);
+        let pw = w.to_lighting.transform_point3(p);
+        assert!((view.transform_point3(pw) - pe).length() < 1e-6);
+        // The normal matrix undoes the non-uniform scale for normals.
+        let n = (e.normal * Vec3::new(1.0, 0.0, 1.0)).normalize();
+        let tangent = model.transform_vector3(Vec3::new(1.0, 0.0, -1.0));
+        assert!(n.dot(tangent).abs() < 1e-6);
+        // The world-space viewer sits at the camera.
+        assert!((w.viewer.position - Vec3::new(0.0, 0.0, 5.0)).length() < 1e-6);
+        assert!((w.viewer.direction - Vec3::Z).length() < 1e-6);
+    }
+}

@@ -1,0 +1,222 @@
+//! `render`: composes the camera, the scene's objects and lights and the
+//! options into draw calls of `lumen-shade`, and resolves supersampling.
+
+use image::RgbaImage;
+use lumen_math::{Color, linear_to_srgb, quantize, srgb_to_linear};
+use lumen_raster::{CullMode, DepthFunc, DrawStats, RasterError, RasterState, Renderer, Target};
+use lumen_shade::{AlphaMode, DrawCall, Encoding, draw};
+
+use crate::{Camera, Culling, MAX_SIZE, Object, RenderOptions, Scene};
+
+/// Why a scene could not be rendered.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// The output size is zero or above [`MAX_SIZE`] on a side.
+    #[error("invalid output size {width}x{height}: each side must be 1 to {MAX_SIZE} pixels")]
+    InvalidSize {
+        /// Requested width.
+        width: u32,
+        /// Requested height.
+        height: u32,
+    },
+    /// The supersampling factor is outside 1 to 4.
+    #[error("invalid supersampling factor {0}: it must be 1 to 4")]
+    InvalidSsaa(u32),
+    /// The rasterizer refused the target.
+    #[error(transparent)]
+    Raster(#[from] RasterError),
+}
+
+/// A reusable frame renderer: keeps the rasterizer's buffers, thread pool
+/// and colour and depth buffers between frames (for animations and
+/// benchmarks).
+#[derive(Debug, Default)]
+pub struct FrameRenderer {
+    renderer: Option<(Option<usize>, Renderer)>,
+    target: Option<Target>,
+    stats: DrawStats,
+}
+
+impl FrameRenderer {
+    /// A frame renderer with no buffers yet.
+    #[must_use]
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The statistics of the last frame, summed over its draw calls.
+    #[must_use]
+    pub fn stats(&self) -> DrawStats {
+        self.stats
+    }
+
+    /// Renders one frame at `options.ssaa` times the output size and returns
+    /// the internal target (not yet downsampled; see [`resolve`]).
+    ///
+    /// # Errors
+    /// [`Error::InvalidSize`], [`Error::InvalidSsaa`], or the rasterizer's
+    /// refusal of the target, all before anything is allocated.
+    pub fn render(
+        &mut self,
+        scene: &Scene,
+        camera: &Camera,
+        options: &RenderOptions,
+    ) -> Result<&Target, Error> {
+        let (w, h) = (options.width, options.height);
+        if w == 0 || h == 0 || w > MAX_SIZE || h > MAX_SIZE {
+            return Err(Error::InvalidSize {
+                width: w,
+                height: h,
+            });
+        }
+        if !(1..=4).contains(&options.ssaa) {
+            return Err(Error::InvalidSsaa(options.ssaa));
+        }
+        let (iw, ih) = (w * options.ssaa, h * options.ssaa);
+        let target = match self.target.take() {
+            Some(t) if t.width() == iw && t.height() == ih => t,
+            _ => Target::new(iw, ih)?,
+        };
+        let target = self.target.insert(target);
+        let renderer = match &mut self.renderer {
+            Some((threads, r)) if *threads == options.threads => r,
+            slot => {
+                let r = match options.threads {
+                    None => Renderer::new(),
+                    Some(n) => Renderer::with_threads(n.max(1)),
+                };
+                &mut slot.insert((options.threads, r)).1
+            }
+        };
+        target.clear(encode_rgba(scene.background, options.encoding), 1.0);
+        let projection = camera.projection.matrix(w as f32 / h as f32);
+        let mut stats = DrawStats::default();
+        // Opaque and masked objects in order, then blended ones back to
+        // front by the eye-space depth of their bounds' centre.
+        let mut blended: Vec<(f32, &Object)> = scene
+            .objects
+            .iter()
+            .filter(|o| o.alpha_mode == AlphaMode::Blend)
+            .map(|o| {
+                let z = o
+                    .world_bounds()
+                    .map_or(0.0, |(lo, hi)| camera.view.transform_point3((lo + hi) * 0.5).z);
+                (z, o)
+            })
+            .collect();
+        blended.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let opaque = scene
+            .objects
+            .iter()
+            .filter(|o| o.alpha_mode != AlphaMode::Blend);
+        for object in opaque.chain(blended.into_iter().map(|(_, o)| o)) {
+            let raster = RasterState {
+                cull: cull_mode(options.culling, object),
+                depth_func: DepthFunc::Less,
+                depth_write: object.alpha_mode != AlphaMode::Blend,
+                ..RasterState::default()
+            };
+            let call = DrawCall {
+                mesh: &object.mesh,
+                model: object.transform,
+                view: camera.view,
+                projection,
+                materials: &object.materials,
+                texture: object.texture.as_deref(),
+                lights: &scene.lights,
+                camera_lights: &scene.camera_lights,
+                light_model: &options.light_model,
+                shading: options.shading,
+                space: options.lighting_space,
+                encoding: options.encoding,
+                alpha_mode: object.alpha_mode,
+                raster,
+            };
+            stats.accumulate(&draw(renderer, target, &call));
+        }
+        self.stats = stats;
+        Ok(target)
+    }
+}
+
+fn cull_mode(culling: Culling, object: &Object) -> CullMode {
+    match culling {
+        Culling::PerObject if object.double_sided => CullMode::None,
+        Culling::PerObject => CullMode::Back,
+        Culling::None => CullMode::None,
+        Culling::Back => CullMode::Back,
+        Culling::Front => CullMode::Front,
+    }
+}
+
+fn encode_rgba(c: Color, encoding: Encoding) -> [u8; 4] {
+    let c = match encoding {
+        Encoding::Linear => c,
+        Encoding::Srgb => c.map(linear_to_srgb),
+    };
+    let [r, g, b] = c.to_rgb8();
+    [r, g, b, 255]
+}
+
+/// Renders `scene` as seen by `camera` and returns the image (row 0 at the
+/// top).
+///
+/// With `options.ssaa = s > 1` the scene is rendered at `s` times the size
+/// per axis and each output pixel is the mean of its `s x s` samples,
+/// averaged in linear light (sRGB samples are decoded first).
+///
+/// # Errors
+/// See [`FrameRenderer::render`].
+pub fn render(scene: &Scene, camera: &Camera, options: &RenderOptions) -> Result<RgbaImage, Error> {
+    let mut frame = FrameRenderer::new();
+    let target = frame.render(scene, camera, options)?;
+    Ok(resolve(target, options.ssaa, options.encoding))
+}
+
+/// Box-filters a target rendered at `ssaa` times the output size down to the
+/// output image, averaging in linear light.
+#[must_use]
+pub fn resolve(target: &Target, ssaa: u32, encoding: Encoding) -> RgbaImage {
+    let s = ssaa.max(1);
+    let (w, h) = (target.width() / s, target.height() / s);
+    if s == 1 {
+        return RgbaImage::from_raw(w, h, target.color_bytes().to_vec())
+            .unwrap_or_else(|| RgbaImage::new(w, h));
+    }
+    let decode: Box<dyn Fn(u8) -> f32> = match encoding {
+        Encoding::Linear => Box::new(|v| f32::from(v) / 255.0),
+        Encoding::Srgb => {
+            let lut: Vec<f32> = (0..=255u8)
+                .map(|v| srgb_to_linear(f32::from(v) / 255.0))
+                .collect();
+            Box::new(move |v| lut[v as usize])
+        }
+    };
+    let encode = |v: f32| match encoding {
+        Encoding::Linear => quantize(v),
+        Encoding::Srgb => quantize(linear_to_srgb(v)),
+    };
+    let color = target.color();
+    let tw = target.width() as usize;
+    let n = (s * s) as f32;
+    let mut out = RgbaImage::new(w, h);
+    for (x, y, px) in out.enumerate_pixels_mut() {
+        let mut acc = [0.0f32; 4];
+        for dy in 0..s {
+            for dx in 0..s {
+                let c = color[(y * s + dy) as usize * tw + (x * s + dx) as usize];
+                for k in 0..3 {
+                    acc[k] += decode(c[k]);
+                }
+                acc[3] += f32::from(c[3]) / 255.0;
+            }
+        }
+        *px = image::Rgba([
+            encode(acc[0] / n),
+            encode(acc[1] / n),
+            encode(acc[2] / n),
+            quantize(acc[3] / n),
+        ]);
+    }
+    out
+}
