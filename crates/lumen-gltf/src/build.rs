@@ -1,0 +1,685 @@
+//! From a parsed document to a lumen scene: scene graph traversal, mesh and
+//! material caches, lights, cameras and the defaults.
+
+use std::collections::HashMap;
+use std::path::Path;
+use std::sync::Arc;
+
+use glam::Quat;
+use gltf::json;
+use json::validation::Checked;
+use lumen::shade::{AlphaMode, Texture};
+use lumen::{Camera, Object, Projection, Scene};
+use lumen_light::{Attenuation, Light, Materials, Spot};
+use lumen_math::{Color, Mat4, Mesh, Vec2, Vec3};
+
+use crate::accessor::Reader;
+use crate::error::{ErrorKind, data};
+use crate::material::{PbrMaterial, alpha_mode, default_material, sampler, texture_transform};
+use crate::primitive::{self, UvSpec};
+use crate::{CameraCounts, Info, LightCounts, LoadOptions, Loaded, SceneSelector, source};
+
+/// The extensions whose content lumen reads (or, for
+/// `KHR_mesh_quantization`, whose data it accepts); a file requiring any
+/// other is refused.
+pub const SUPPORTED_EXTENSIONS: &[&str] = &[
+    "KHR_lights_punctual",
+    "KHR_materials_emissive_strength",
+    "KHR_materials_ior",
+    "KHR_materials_specular",
+    "KHR_mesh_quantization",
+    "KHR_texture_transform",
+];
+
+/// A material as drawn: lumen materials, texture and flags.
+#[derive(Clone)]
+struct DrawMaterial {
+    materials: Materials,
+    texture: Option<Arc<Texture>>,
+    double_sided: bool,
+    alpha_mode: AlphaMode,
+    uv: Option<UvSpec>,
+}
+
+pub(crate) struct Builder<'a> {
+    root: &'a json::Root,
+    reader: Reader<'a>,
+    base: Option<&'a Path>,
+    opts: &'a LoadOptions,
+    warnings: Vec<String>,
+    prims: HashMap<(usize, usize), Option<Arc<Mesh>>>,
+    materials: HashMap<Option<usize>, DrawMaterial>,
+    textures: HashMap<usize, Arc<Texture>>,
+}
+
+/// The local matrix of a node: `matrix` (column-major) or `T * R * S`
+/// (the rotation quaternion normalised; a zero quaternion is the identity).
+#[must_use]
+pub fn local_matrix(node: &json::Node) -> Mat4 {
+    if let Some(m) = node.matrix {
+        return Mat4::from_cols_array(&m);
+    }
+    let t = Vec3::from_array(node.translation.unwrap_or([0.0; 3]));
+    let q = node.rotation.map_or(Quat::IDENTITY, |r| {
+        let q = Quat::from_array(r.0);
+        let len = q.length();
+        if len > 0.0 && len.is_finite() {
+            q / len
+        } else {
+            Quat::IDENTITY
+        }
+    });
+    let s = Vec3::from_array(node.scale.unwrap_or([1.0; 3]));
+    Mat4::from_scale_rotation_translation(s, q, t)
+}
+
+/// The default rig's eye-space headlight: a white directional light of
+/// this colour from the viewer (`(0, 0, 1, 0)` in eye space).
+pub const HEADLIGHT: f32 = 0.5;
+/// The default rig's world-space key light: a directional light of this
+/// colour from above, left and front ([`KEY_DIRECTION`]).
+pub const KEY_LIGHT: f32 = 0.5;
+/// The direction towards the default key light, world space (glTF is
+/// `+Y` up, and the default camera looks from `+Z`).
+pub const KEY_DIRECTION: Vec3 = Vec3::new(-0.5, 1.0, 0.7);
+
+/// The default light rig for a file without lights: a headlight in
+/// `camera_lights` and a key light in `lights`, both directional and
+/// white (no ambient: the light model's global ambient supplies it).
+#[must_use]
+pub fn default_lights() -> (Vec<Light>, Vec<Light>) {
+    let key = Light::directional(KEY_DIRECTION.normalize(), Color::splat(KEY_LIGHT));
+    let head = Light::directional(Vec3::Z, Color::splat(HEADLIGHT));
+    (vec![key], vec![head])
+}
+
+/// A camera that frames the bounds `(min, max)` (or the unit cube around
+/// the origin for an empty scene): perspective, 45 degrees vertical field
+/// of view, looking at the centre from `+Z` and 20 degrees above, at the
+/// distance `d = 1.1 r / sin(22.5 deg)` where the bounding sphere of radius
+/// `r` (half the diagonal) fits the view; near `max(d - r, 0) / 2` (at least
+/// `d / 1000`), far `d + 2 r`.
+#[must_use]
+pub fn framing_camera(bounds: Option<(Vec3, Vec3)>) -> Camera {
+    let (lo, hi) = bounds.unwrap_or((Vec3::splat(-1.0), Vec3::splat(1.0)));
+    let c = (lo + hi) * 0.5;
+    let mut r = (hi - lo).length() * 0.5;
+    if !(r > 0.0 && r.is_finite()) {
+        r = 1.0;
+    }
+    let fov = 45.0f32;
+    let d = 1.1 * r / (fov.to_radians() / 2.0).sin();
+    let elev = 20f32.to_radians();
+    let dir = Vec3::new(0.0, elev.sin(), elev.cos());
+    let eye = c + dir * d;
+    let near = ((d - r) * 0.5).max(d * 1e-3);
+    Camera {
+        view: lumen::look_at(eye, c, Vec3::Y),
+        projection: Projection::Perspective {
+            fovy_deg: fov,
+            aspect: None,
+            near,
+            far: Some(d + 2.0 * r),
+        },
+    }
+}
+
+/// The view matrix of a camera node: the inverse of its world matrix with
+/// any scale removed (glTF cameras look down their local `-Z`, `+Y` up).
+fn camera_view(world: &Mat4) -> Option<Mat4> {
+    let (_, rot, t) = world.to_scale_rotation_translation();
+    let len = rot.length();
+    if !(len > 0.0 && len.is_finite()) {
+        return None;
+    }
+    let rot = rot / len;
+    let v = Mat4::from_rotation_translation(rot, t).inverse();
+    v.is_finite().then_some(v)
+}
+
+/// A glTF camera as a lumen projection, or `None` when its parameters are
+/// unusable (the reason is returned).
+fn projection(c: &json::Camera) -> Result<Projection, String> {
+    let pos = |v: f32| v.is_finite() && v > 0.0;
+    if let (Checked::Valid(json::camera::Type::Orthographic), Some(o)) = (&c.type_, &c.orthographic)
+    {
+        let (x, y) = (o.xmag.abs(), o.ymag.abs());
+        if !pos(x) || !pos(y) || !o.znear.is_finite() || !(o.zfar > o.znear) || !o.zfar.is_finite()
+        {
+            return Err(format!(
+                "orthographic xmag {} ymag {} znear {} zfar {}",
+                o.xmag, o.ymag, o.znear, o.zfar
+            ));
+        }
+        return Ok(Projection::Orthographic {
+            half_height: y,
+            aspect: Some(x / y),
+            near: o.znear,
+            far: o.zfar,
+        });
+    }
+    if let (Checked::Valid(json::camera::Type::Perspective), Some(p)) = (&c.type_, &c.perspective) {
+        if !pos(p.yfov) || p.yfov >= std::f32::consts::PI || !pos(p.znear) {
+            return Err(format!("perspective yfov {} znear {}", p.yfov, p.znear));
+        }
+        return Ok(Projection::Perspective {
+            fovy_deg: p.yfov.to_degrees(),
+            aspect: p.aspect_ratio.filter(|&a| pos(a)),
+            near: p.znear,
+            far: p.zfar.filter(|&f| f.is_finite() && f > p.znear),
+        });
+    }
+    Err("no perspective or orthographic parameters of its type".into())
+}
+
+/// A `KHR_lights_punctual` light placed by its node's world matrix: at the
+/// node's origin, shining down its `-Z`. Its colour is
+/// `color * intensity * exposure` (see [`LoadOptions::exposure`]); point
+/// and spot lights fall off with the inverse square law
+/// ([`Attenuation::INVERSE_SQUARE`]) and glTF's `range` window; spot cones
+/// become [`Spot::Cone`] with `0 <= inner < outer <= pi / 2`.
+fn punctual(
+    l: &json::extensions::scene::khr_lights_punctual::Light,
+    world: &Mat4,
+    exposure: f32,
+) -> Result<(Light, &'static str), String> {
+    use json::extensions::scene::khr_lights_punctual::Type;
+    let intensity = if l.intensity.is_finite() {
+        l.intensity.max(0.0)
+    } else {
+        return Err(format!("intensity {}", l.intensity));
+    };
+    let rgb = l
+        .color
+        .map(|c| if c.is_finite() { c.max(0.0) } else { 0.0 });
+    let color = Color::from_array(rgb) * (intensity * exposure);
+    let pos = world.transform_point3(Vec3::ZERO);
+    let Some(dir) = world.transform_vector3(Vec3::NEG_Z).try_normalize() else {
+        return Err("its node's transform is singular".into());
+    };
+    let range = l.range.filter(|r| r.is_finite() && *r > 0.0);
+    let positional = |p: Vec3| {
+        Light::point(p, color)
+            .with_attenuation(Attenuation::INVERSE_SQUARE)
+            .with_range(range)
+    };
+    match l.type_ {
+        Checked::Valid(Type::Directional) => Ok((Light::directional(-dir, color), "directional")),
+        Checked::Valid(Type::Point) => Ok((positional(pos), "point")),
+        Checked::Valid(Type::Spot) => {
+            let s = l.spot.clone().unwrap_or_default();
+            let half_pi = std::f32::consts::FRAC_PI_2;
+            let outer = if s.outer_cone_angle.is_finite() {
+                s.outer_cone_angle.clamp(1e-4, half_pi)
+            } else {
+                std::f32::consts::FRAC_PI_4
+            };
+            let inner = if s.inner_cone_angle.is_finite() {
+                s.inner_cone_angle.clamp(0.0, outer * 0.9999)
+            } else {
+                0.0
+            };
+            Ok((
+                positional(pos).with_spot(Spot::Cone {
+                    direction: dir,
+                    inner_cone_angle: inner,
+                    outer_cone_angle: outer,
+                }),
+                "spot",
+            ))
+        }
+        Checked::Invalid => Err("unknown type".into()),
+    }
+}
+
+impl<'a> Builder<'a> {
+    pub(crate) fn new(
+        root: &'a json::Root,
+        buffers: &'a [Vec<u8>],
+        base: Option<&'a Path>,
+        opts: &'a LoadOptions,
+        warnings: Vec<String>,
+    ) -> Self {
+        Self {
+            root,
+            reader: Reader { root, buffers },
+            base,
+            opts,
+            warnings,
+            prims: HashMap::new(),
+            materials: HashMap::new(),
+            textures: HashMap::new(),
+        }
+    }
+
+    /// Decodes the image of texture `index` into a lumen texture (sRGB
+    /// decoded to linear) with its sampler.
+    fn texture(&mut self, index: usize) -> Result<Arc<Texture>, ErrorKind> {
+        if let Some(t) = self.textures.get(&index) {
+            return Ok(t.clone());
+        }
+        let t = self
+            .root
+            .textures
+            .get(index)
+            .ok_or_else(|| data(format!("texture {index} does not exist")))?;
+        let img_index = t.source.value();
+        let img =
+            self.root.images.get(img_index).ok_or_else(|| {
+                data(format!("texture {index}: image {img_index} does not exist"))
+            })?;
+        let what = format!("image {img_index}");
+        let bytes: Vec<u8> = match (&img.uri, img.buffer_view) {
+            (Some(uri), _) => source::read_uri(uri, self.base, &what)?,
+            (None, Some(v)) => self.reader.view_bytes(v.value(), &what)?.to_vec(),
+            (None, None) => return Err(data(format!("{what} has neither uri nor bufferView"))),
+        };
+        let decoded = image::load_from_memory(&bytes).map_err(|e| ErrorKind::Image {
+            index: img_index,
+            message: e.to_string(),
+        })?;
+        let rgba = decoded.to_rgba8();
+        let smp = sampler(t.sampler.and_then(|s| self.root.samplers.get(s.value())));
+        let tex = Texture::from_rgba8(rgba.width(), rgba.height(), rgba.as_raw(), true, smp)
+            .ok_or_else(|| ErrorKind::Image {
+                index: img_index,
+                message: "empty image".into(),
+            })?;
+        let tex = Arc::new(tex);
+        self.textures.insert(index, tex.clone());
+        Ok(tex)
+    }
+
+    fn material(&mut self, index: Option<usize>) -> Result<DrawMaterial, ErrorKind> {
+        if let Some(m) = self.materials.get(&index) {
+            return Ok(m.clone());
+        }
+        let Some(i) = index else {
+            let m = DrawMaterial {
+                materials: default_material(),
+                texture: None,
+                double_sided: false,
+                alpha_mode: AlphaMode::Opaque,
+                uv: None,
+            };
+            self.materials.insert(None, m.clone());
+            return Ok(m);
+        };
+        let m = self
+            .root
+            .materials
+            .get(i)
+            .ok_or_else(|| data(format!("material {i} does not exist")))?;
+        let pbr = &m.pbr_metallic_roughness;
+        let mut p = PbrMaterial {
+            base_color: pbr.base_color_factor.0,
+            metallic: pbr.metallic_factor.0,
+            roughness: pbr.roughness_factor.0,
+            emissive: m.emissive_factor.0,
+            ..PbrMaterial::default()
+        };
+        if let Some(ext) = &m.extensions {
+            if let Some(s) = &ext.emissive_strength {
+                p.emissive_strength = s.emissive_strength.0;
+            }
+            if let Some(s) = &ext.specular {
+                p.specular_factor = s.specular_factor.0;
+                p.specular_color = s.specular_color_factor.0;
+            }
+            if let Some(ior) = ext
+                .others
+                .get("KHR_materials_ior")
+                .and_then(|v| v.get("ior"))
+                .and_then(serde_json_f64)
+            {
+                p.ior = ior as f32;
+            }
+        }
+        let (texture, uv) = match &pbr.base_color_texture {
+            Some(info) => {
+                let tex = self.texture(info.index.value())?;
+                let mut set = info.tex_coord;
+                let mut transform = None;
+                if let Some(tt) = info
+                    .extensions
+                    .as_ref()
+                    .and_then(|e| e.texture_transform.as_ref())
+                {
+                    if let Some(s) = tt.tex_coord {
+                        set = s;
+                    }
+                    let t = texture_transform(
+                        Vec2::from_array(tt.offset.0),
+                        tt.rotation.0,
+                        Vec2::from_array(tt.scale.0),
+                    );
+                    if t.is_finite() {
+                        transform = Some(t);
+                    } else {
+                        self.warnings.push(format!(
+                            "material {i}: non-finite KHR_texture_transform ignored"
+                        ));
+                    }
+                }
+                (Some(tex), Some(UvSpec { set, transform }))
+            }
+            None => (None, None),
+        };
+        let dm = DrawMaterial {
+            materials: Materials::same(p.to_material(self.opts.normalize_specular)),
+            texture,
+            double_sided: m.double_sided,
+            alpha_mode: alpha_mode(m),
+            uv,
+        };
+        self.materials.insert(index, dm.clone());
+        Ok(dm)
+    }
+
+    fn primitive(
+        &mut self,
+        mesh: usize,
+        prim: usize,
+        uv: Option<UvSpec>,
+    ) -> Result<Option<Arc<Mesh>>, ErrorKind> {
+        if let Some(m) = self.prims.get(&(mesh, prim)) {
+            return Ok(m.clone());
+        }
+        let p = &self.root.meshes[mesh].primitives[prim];
+        if p.targets.as_ref().is_some_and(|t| !t.is_empty()) {
+            self.warnings.push(format!(
+                "mesh {mesh} primitive {prim}: morph targets ignored (the base shape is drawn)"
+            ));
+        }
+        let built = primitive::build(
+            &self.reader,
+            mesh,
+            prim,
+            p,
+            uv,
+            self.opts.smooth_normals_when_missing,
+            &mut self.warnings,
+        )?
+        .map(Arc::new);
+        self.prims.insert((mesh, prim), built.clone());
+        Ok(built)
+    }
+
+    /// Builds the scene chosen by the options.
+    pub(crate) fn build(mut self, file: &str) -> Result<Loaded, ErrorKind> {
+        let root = self.root;
+        let (roots, scene_label): (Vec<usize>, String) = match &self.opts.scene {
+            Some(SceneSelector::Index(i)) => {
+                let s = root.scenes.get(*i).ok_or_else(|| {
+                    ErrorKind::Scene(format!(
+                        "scene {i} does not exist (the file has {})",
+                        root.scenes.len()
+                    ))
+                })?;
+                (
+                    s.nodes.iter().map(|n| n.value()).collect(),
+                    scene_name(*i, s),
+                )
+            }
+            Some(SceneSelector::Name(name)) => {
+                let (i, s) = root
+                    .scenes
+                    .iter()
+                    .enumerate()
+                    .find(|(_, s)| s.name.as_deref() == Some(name.as_str()))
+                    .ok_or_else(|| ErrorKind::Scene(format!("no scene is named {name:?}")))?;
+                (
+                    s.nodes.iter().map(|n| n.value()).collect(),
+                    scene_name(i, s),
+                )
+            }
+            None => {
+                let i = root.scene.map_or(0, |s| s.value());
+                match root.scenes.get(i) {
+                    Some(s) => (
+                        s.nodes.iter().map(|n| n.value()).collect(),
+                        scene_name(i, s),
+                    ),
+                    None if root.scene.is_some() => {
+                        return Err(ErrorKind::Scene(format!(
+                            "the default scene {i} does not exist (the file has {})",
+                            root.scenes.len()
+                        )));
+                    }
+                    None => {
+                        // No scenes: draw every node that is nobody's child.
+                        let mut child = vec![false; root.nodes.len()];
+                        for n in &root.nodes {
+                            for c in n.children.iter().flatten() {
+                                if let Some(f) = child.get_mut(c.value()) {
+                                    *f = true;
+                                }
+                            }
+                        }
+                        if !root.nodes.is_empty() {
+                            self.warnings
+                                .push("the file has no scenes; drawing every root node".into());
+                        }
+                        (
+                            (0..root.nodes.len()).filter(|&i| !child[i]).collect(),
+                            "(root nodes)".into(),
+                        )
+                    }
+                }
+            }
+        };
+
+        let mut scene = Scene::new();
+        let mut cameras = Vec::new();
+        let mut light_counts = LightCounts::default();
+        let mut camera_counts = CameraCounts::default();
+        let mut visited = vec![false; root.nodes.len()];
+        let mut stack: Vec<(usize, Mat4)> =
+            roots.iter().rev().map(|&n| (n, Mat4::IDENTITY)).collect();
+        let mut skinned = false;
+        // Depth-first, in document order of the children.
+        while let Some((ni, parent)) = stack.pop() {
+            let node = root.nodes.get(ni).ok_or_else(|| {
+                ErrorKind::Scene(format!(
+                    "node {ni} does not exist (the file has {})",
+                    root.nodes.len()
+                ))
+            })?;
+            if std::mem::replace(&mut visited[ni], true) {
+                return Err(ErrorKind::Scene(format!(
+                    "node {ni} is reached twice (a cycle, or a node with two parents): the node hierarchy must be a tree"
+                )));
+            }
+            let world = parent * local_matrix(node);
+            if !world.is_finite() {
+                return Err(ErrorKind::Scene(format!(
+                    "node {ni} has a non-finite transform"
+                )));
+            }
+            let name = node.name.clone().unwrap_or_else(|| format!("node {ni}"));
+            if let Some(mi) = node.mesh.map(|m| m.value()) {
+                let mesh = root.meshes.get(mi).ok_or_else(|| {
+                    ErrorKind::Scene(format!("node {ni}: mesh {mi} does not exist"))
+                })?;
+                skinned |= node.skin.is_some();
+                for pi in 0..mesh.primitives.len() {
+                    let mat = self.material(mesh.primitives[pi].material.map(|m| m.value()))?;
+                    let Some(m) = self.primitive(mi, pi, mat.uv)? else {
+                        continue;
+                    };
+                    // A mirroring transform: bake it into a copy of the mesh
+                    // (Mesh::transform flips the winding), so the renderer
+                    // sees counter-clockwise fronts and a proper rotation.
+                    let (m, transform) = if world.determinant() < 0.0 {
+                        (Arc::new(m.transformed(&world)), Mat4::IDENTITY)
+                    } else {
+                        (m, world)
+                    };
+                    let label = match (&mesh.name, mesh.primitives.len()) {
+                        (Some(n), 1) => format!("{name}/{n}"),
+                        (Some(n), _) => format!("{name}/{n}/{pi}"),
+                        (None, _) => format!("{name}/mesh {mi}/{pi}"),
+                    };
+                    scene.add(Object {
+                        name: label,
+                        mesh: m,
+                        transform,
+                        materials: mat.materials,
+                        texture: mat.texture.clone(),
+                        double_sided: mat.double_sided,
+                        alpha_mode: mat.alpha_mode,
+                    });
+                }
+            }
+            if let Some(ci) = node.camera.map(|c| c.value()) {
+                match root.cameras.get(ci) {
+                    None => self
+                        .warnings
+                        .push(format!("node {ni}: camera {ci} does not exist, ignored")),
+                    Some(c) => match (projection(c), camera_view(&world)) {
+                        (Ok(p), Some(view)) => {
+                            match p {
+                                Projection::Orthographic { .. } => camera_counts.orthographic += 1,
+                                _ => camera_counts.perspective += 1,
+                            }
+                            let label = node
+                                .name
+                                .clone()
+                                .or_else(|| c.name.clone())
+                                .unwrap_or_else(|| format!("camera {ci}"));
+                            cameras.push((
+                                label,
+                                Camera {
+                                    view,
+                                    projection: p,
+                                },
+                            ));
+                        }
+                        (Err(why), _) => self
+                            .warnings
+                            .push(format!("camera {ci} (node {ni}) ignored: {why}")),
+                        (_, None) => self.warnings.push(format!(
+                            "camera {ci} (node {ni}) ignored: singular transform"
+                        )),
+                    },
+                }
+            }
+            if let Some(li) = node
+                .extensions
+                .as_ref()
+                .and_then(|e| e.khr_lights_punctual.as_ref())
+                .map(|l| l.light.value())
+            {
+                let light = root
+                    .extensions
+                    .as_ref()
+                    .and_then(|e| e.khr_lights_punctual.as_ref())
+                    .and_then(|l| l.lights.get(li));
+                match light {
+                    None => self
+                        .warnings
+                        .push(format!("node {ni}: light {li} does not exist, ignored")),
+                    Some(l) => match punctual(l, &world, self.opts.exposure) {
+                        Ok((light, kind)) => {
+                            match kind {
+                                "directional" => light_counts.directional += 1,
+                                "point" => light_counts.point += 1,
+                                _ => light_counts.spot += 1,
+                            }
+                            scene.add_light(light);
+                        }
+                        Err(why) => self
+                            .warnings
+                            .push(format!("light {li} (node {ni}) ignored: {why}")),
+                    },
+                }
+            }
+            for c in node.children.iter().flatten().rev() {
+                stack.push((c.value(), world));
+            }
+        }
+        if skinned {
+            self.warnings
+                .push("skins are ignored: skinned meshes are drawn in their bind pose".into());
+        }
+        let textures_ignored = root
+            .materials
+            .iter()
+            .filter(|m| {
+                m.normal_texture.is_some()
+                    || m.occlusion_texture.is_some()
+                    || m.emissive_texture.is_some()
+                    || m.pbr_metallic_roughness
+                        .metallic_roughness_texture
+                        .is_some()
+            })
+            .count();
+        if textures_ignored > 0 {
+            self.warnings.push(format!(
+                "{textures_ignored} material(s) have normal, occlusion, emissive or metallic-roughness textures, which lumen ignores (only base colour textures are used)"
+            ));
+        }
+        let mut used_default_lights = false;
+        if scene.lights.is_empty() && self.opts.default_lights {
+            let (world, eye) = default_lights();
+            scene.lights = world;
+            scene.camera_lights = eye;
+            used_default_lights = true;
+            self.warnings.push(
+                "no lights in the scene: using lumen's default rig (a headlight and a key light)"
+                    .into(),
+            );
+        }
+        let default_camera = cameras
+            .first()
+            .map_or_else(|| framing_camera(scene.bounds()), |(_, c)| *c);
+        let used_default_camera = cameras.is_empty();
+        let unique_triangles = self
+            .prims
+            .values()
+            .flatten()
+            .map(|m| m.triangle_count())
+            .sum();
+        let info = Info {
+            file: file.to_owned(),
+            generator: root.asset.generator.clone(),
+            scene: scene_label,
+            scenes: root.scenes.len(),
+            meshes: root.meshes.len(),
+            primitives: root.meshes.iter().map(|m| m.primitives.len()).sum(),
+            objects: scene.objects.len(),
+            triangles: scene.triangle_count(),
+            unique_triangles,
+            nodes: root.nodes.len(),
+            materials: root.materials.len(),
+            textures: root.textures.len(),
+            images: root.images.len(),
+            lights: light_counts,
+            cameras: camera_counts,
+            extensions_used: root.extensions_used.clone(),
+            extensions_required: root.extensions_required.clone(),
+            default_lights: used_default_lights,
+            default_camera: used_default_camera,
+            warnings: self.warnings.clone(),
+        };
+        Ok(Loaded {
+            scene,
+            cameras,
+            default_camera,
+            used_default_lights,
+            warnings: self.warnings,
+            info,
+        })
+    }
+}
+
+fn serde_json_f64(v: &json::Value) -> Option<f64> {
+    v.as_f64()
+}
+
+fn scene_name(i: usize, s: &json::Scene) -> String {
+    match &s.name {
+        Some(n) => format!("{i} ({n:?})"),
+        None => i.to_string(),
+    }
+}

@@ -1,0 +1,202 @@
+//! glTF mesh primitives to lumen meshes: topology conversion, attributes,
+//! normals when missing.
+
+use gltf::json;
+use json::accessor::Type;
+use json::mesh::{Mode, Semantic};
+use json::validation::Checked;
+use lumen_math::{Color, Mat3, Mesh, NormalOptions, NormalWeighting, Vec2, Vec3};
+
+use crate::accessor::Reader;
+use crate::error::{ErrorKind, data};
+
+/// What a primitive needs from its material to be built.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct UvSpec {
+    /// The `TEXCOORD_n` set the base colour texture uses.
+    pub(crate) set: u32,
+    /// `KHR_texture_transform`, applied to the UVs.
+    pub(crate) transform: Option<Mat3>,
+}
+
+/// Triangle list indices from a strip: triangle `i` is
+/// `(v_i, v_{i+1}, v_{i+2})` for even `i` and `(v_i, v_{i+2}, v_{i+1})` for
+/// odd `i`, so every triangle keeps the strip's winding (glTF 2.0, 3.7.2.1).
+#[must_use]
+pub fn strip_to_list(strip: &[u32]) -> Vec<u32> {
+    let n = strip.len().saturating_sub(2);
+    let mut out = Vec::with_capacity(3 * n);
+    for i in 0..n {
+        if i % 2 == 0 {
+            out.extend_from_slice(&[strip[i], strip[i + 1], strip[i + 2]]);
+        } else {
+            out.extend_from_slice(&[strip[i], strip[i + 2], strip[i + 1]]);
+        }
+    }
+    out
+}
+
+/// Triangle list indices from a fan: triangle `i` is
+/// `(v_{i+1}, v_{i+2}, v_0)` (glTF 2.0, 3.7.2.1).
+#[must_use]
+pub fn fan_to_list(fan: &[u32]) -> Vec<u32> {
+    let n = fan.len().saturating_sub(2);
+    let mut out = Vec::with_capacity(3 * n);
+    for i in 0..n {
+        out.extend_from_slice(&[fan[i + 1], fan[i + 2], fan[0]]);
+    }
+    out
+}
+
+fn attribute(p: &json::mesh::Primitive, s: Semantic) -> Option<usize> {
+    p.attributes.get(&Checked::Valid(s)).map(|i| i.value())
+}
+
+/// Builds primitive `(mesh, prim)`. `Ok(None)` (with a warning pushed)
+/// for primitives lumen does not draw: points, lines, no `POSITION`.
+pub(crate) fn build(
+    r: &Reader<'_>,
+    mesh: usize,
+    prim: usize,
+    p: &json::mesh::Primitive,
+    uv: Option<UvSpec>,
+    smooth_normals: bool,
+    warnings: &mut Vec<String>,
+) -> Result<Option<Mesh>, ErrorKind> {
+    let here = format!("mesh {mesh} primitive {prim}");
+    let mode = match p.mode {
+        Checked::Valid(m) => m,
+        Checked::Invalid => return Err(data(format!("{here}: invalid mode"))),
+    };
+    if matches!(
+        mode,
+        Mode::Points | Mode::Lines | Mode::LineLoop | Mode::LineStrip
+    ) {
+        warnings.push(format!(
+            "{here}: {mode:?} skipped (lumen draws triangles only)"
+        ));
+        return Ok(None);
+    }
+    let Some(pos) = attribute(p, Semantic::Positions) else {
+        warnings.push(format!("{here}: no POSITION attribute, skipped"));
+        return Ok(None);
+    };
+    let (_, pv) = r.floats(pos, &format!("{here} POSITION"), &[Type::Vec3])?;
+    let positions: Vec<Vec3> = pv.chunks_exact(3).map(Vec3::from_slice).collect();
+    let n = positions.len();
+    let same_len = |what: &str, len: usize| {
+        if len == n {
+            Ok(())
+        } else {
+            Err(data(format!(
+                "{here}: {what} has {len} elements but POSITION has {n}"
+            )))
+        }
+    };
+    let normals = match attribute(p, Semantic::Normals) {
+        Some(i) => {
+            let (_, v) = r.floats(i, &format!("{here} NORMAL"), &[Type::Vec3])?;
+            let v: Vec<Vec3> = v
+                .chunks_exact(3)
+                .map(|c| {
+                    Vec3::from_slice(c)
+                        .try_normalize()
+                        .unwrap_or(Mesh::FALLBACK_NORMAL)
+                })
+                .collect();
+            same_len("NORMAL", v.len())?;
+            Some(v)
+        }
+        None => None,
+    };
+    let colors = match attribute(p, Semantic::Colors(0)) {
+        Some(i) => {
+            let (k, v) = r.floats(i, &format!("{here} COLOR_0"), &[Type::Vec3, Type::Vec4])?;
+            let c: Vec<Color> = v
+                .chunks_exact(k)
+                .map(|c| {
+                    Color::new(c[0], c[1], c[2])
+                        .map(|x| if x.is_finite() { x.max(0.0) } else { 0.0 })
+                })
+                .collect();
+            same_len("COLOR_0", c.len())?;
+            Some(c)
+        }
+        None => None,
+    };
+    let uvs = match uv.and_then(|u| attribute(p, Semantic::TexCoords(u.set)).map(|i| (u, i))) {
+        Some((u, i)) => {
+            let (_, v) = r.floats(i, &format!("{here} TEXCOORD_{}", u.set), &[Type::Vec2])?;
+            let mut t: Vec<Vec2> = v.chunks_exact(2).map(Vec2::from_slice).collect();
+            same_len("TEXCOORD", t.len())?;
+            if let Some(m) = u.transform {
+                for x in &mut t {
+                    *x = m.transform_point2(*x);
+                }
+            }
+            Some(t)
+        }
+        None => None,
+    };
+    let raw: Vec<u32> = match p.indices {
+        Some(i) => r.indices(i.value())?,
+        None => {
+            (0..u32::try_from(n).map_err(|_| data(format!("{here}: too many vertices")))?).collect()
+        }
+    };
+    let mut indices = match mode {
+        Mode::TriangleStrip => strip_to_list(&raw),
+        Mode::TriangleFan => fan_to_list(&raw),
+        _ => raw,
+    };
+    if indices.len() % 3 != 0 {
+        warnings.push(format!(
+            "{here}: {} indices, not a multiple of 3; the last {} ignored",
+            indices.len(),
+            indices.len() % 3
+        ));
+        indices.truncate(indices.len() / 3 * 3);
+    }
+    let mut m = Mesh {
+        positions,
+        normals,
+        colors,
+        uvs,
+        indices,
+    };
+    m.validate().map_err(|error| ErrorKind::Mesh {
+        mesh,
+        primitive: prim,
+        error,
+    })?;
+    if m.normals.is_none() {
+        if smooth_normals {
+            m.compute_normals(&NormalOptions::new(NormalWeighting::Area));
+        } else {
+            m = m.flat_shaded();
+        }
+    }
+    Ok(Some(m))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn strips_and_fans_keep_the_winding() {
+        assert_eq!(
+            strip_to_list(&[0, 1, 2, 3, 4]),
+            vec![0, 1, 2, 1, 3, 2, 2, 3, 4]
+        );
+        assert_eq!(fan_to_list(&[0, 1, 2, 3]), vec![1, 2, 0, 2, 3, 0]);
+        assert!(strip_to_list(&[0, 1]).is_empty());
+        assert!(fan_to_list(&[]).is_empty());
+        // A strip over a planar quad: every triangle faces +Z.
+        let p = [Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::new(1.0, 1.0, 0.0)];
+        let m = Mesh::new(p.to_vec(), strip_to_list(&[0, 1, 2, 3]));
+        assert!(m.face_normals().iter().all(|n| *n == Vec3::Z));
+        let m = Mesh::new(p.to_vec(), fan_to_list(&[0, 1, 3, 2]));
+        assert!(m.face_normals().iter().all(|n| *n == Vec3::Z));
+    }
+}
