@@ -59,8 +59,8 @@ pub(crate) struct LinePlot {
     pub(crate) series: Vec<Series>,
     /// Value range of the y axis as `(bottom, top)`. `None` fits the finite samples and
     /// widens the range to whole tick steps. A reversed range is swapped; a range that
-    /// is empty (`lo == hi`) or not finite is replaced by the automatic one (an empty
-    /// one is widened by ±0.5 around its value).
+    /// is not finite is replaced by the automatic one. An empty range (`lo == hi`, given
+    /// or fitted) is widened to `v ± max(0.5, 5 %·|v|)` around its value `v`.
     pub(crate) y_range: Option<(f32, f32)>,
     /// Values of the first and last sample on the x axis; `None` for sample indices.
     /// A non-finite or empty range falls back to sample indices.
@@ -204,7 +204,7 @@ impl LinePlot {
             if lo < hi {
                 return (lo, hi);
             }
-            return (lo - 0.5, hi + 0.5);
+            return widen(lo);
         }
         let finite = self
             .series
@@ -218,7 +218,7 @@ impl LinePlot {
             return (0.0, 1.0);
         }
         if lo == hi {
-            return (lo - 0.5, hi + 0.5);
+            return widen(lo);
         }
         let step = nice_step((hi - lo) / 5.0);
         let (nlo, nhi) = ((lo / step).floor() * step, (hi / step).ceil() * step);
@@ -559,8 +559,17 @@ fn nice_step(raw: f64) -> f64 {
         .unwrap_or(10.0 * magnitude)
 }
 
+/// `v ± max(0.5, 5 %·|v|)`: a non-empty range around `v` even where 0.5 is below the
+/// precision of `v`.
+fn widen(v: f64) -> (f64, f64) {
+    let d = (0.05 * v.abs()).max(0.5);
+    (v - d, v + d)
+}
+
 /// Tick values in `[lo, hi]` (either order) at a nice step giving about `target`
-/// intervals, each with its label (as many decimals as the step needs, at most 6).
+/// intervals, each with its label. Labels have as many decimals as the step needs;
+/// when the values reach 10⁶ or the step is below 10⁻⁶ they are written in scientific
+/// notation with as many significant digits as the step needs (at most 7).
 /// At most [`MAX_TICKS`] ticks; none for a non-finite or empty range.
 fn ticks(lo: f64, hi: f64, target: usize) -> Vec<(f64, String)> {
     let (lo, hi) = (lo.min(hi), lo.max(hi));
@@ -568,18 +577,29 @@ fn ticks(lo: f64, hi: f64, target: usize) -> Vec<(f64, String)> {
         return Vec::new();
     }
     let step = nice_step((hi - lo) / target.max(1) as f64);
-    let decimals = (-step.log10().floor()).clamp(0.0, 6.0) as usize;
+    let step_exp = step.log10().floor();
+    let max_exp = lo.abs().max(hi.abs()).log10().floor();
+    let scientific = max_exp >= 6.0 || step_exp < -6.0;
+    let decimals = if scientific {
+        (max_exp - step_exp).clamp(0.0, 6.0) as usize
+    } else {
+        (-step_exp).clamp(0.0, 6.0) as usize
+    };
     let first = (lo / step - 1e-9).ceil();
     let mut out = Vec::new();
     for k in 0..MAX_TICKS {
-        let v = (first + k as f64) * step;
+        let mut v = (first + k as f64) * step;
         if v > hi + step * 1e-9 {
             break;
         }
-        let mut label = format!("{v:.decimals$}");
-        if label.starts_with('-') && label[1..].chars().all(|c| c == '0' || c == '.') {
-            label.remove(0);
+        if v.abs() < step * 1e-6 {
+            v = 0.0; // no "-0.0"
         }
+        let label = if scientific {
+            format!("{v:.decimals$e}")
+        } else {
+            format!("{v:.decimals$}")
+        };
         out.push((v, label));
     }
     out
@@ -852,6 +872,9 @@ mod tests {
         assert_eq!(p.effective_y_range(), (-1.0, 1.0));
         p.y_range = Some((2.0, 2.0));
         assert_eq!(p.effective_y_range(), (1.5, 2.5));
+        p.y_range = Some((1e38, 1e38));
+        let (lo, hi) = p.effective_y_range();
+        assert!(lo < 1e38 && hi > 1e38 && (hi - lo - 1e37).abs() < 1e30);
         p.y_range = Some((f32::NAN, 2.0));
         assert_eq!(p.effective_y_range(), (0.0, 1.0));
         assert_eq!(p.effective_x_range(), (0.0, 1.0));
@@ -888,6 +911,15 @@ mod tests {
         assert!(ticks(0.0, f64::NAN, 5).is_empty());
         assert!(ticks(1.0, 1.0, 5).is_empty());
         assert!(ticks(0.0, 1e300, 5).len() <= MAX_TICKS);
+        assert_eq!(labels(0.0, 3e7, 3), ["0e0", "1e7", "2e7", "3e7"]);
+        assert_eq!(
+            labels(0.0, 3e6, 6),
+            [
+                "0.0e0", "5.0e5", "1.0e6", "1.5e6", "2.0e6", "2.5e6", "3.0e6"
+            ]
+        );
+        assert_eq!(labels(1e-7, 5e-7, 2), ["2e-7", "4e-7"]);
+        assert_eq!(labels(-1e38, 1e38, 2), ["-1e38", "0e0", "1e38"]);
         assert_eq!(nice_step(0.148), 0.2);
         assert_eq!(nice_step(3.0), 5.0);
         assert_eq!(nice_step(7.0), 10.0);

@@ -371,14 +371,7 @@ pub(crate) fn caption(image: &RgbaImage, text: &str) -> RgbaImage {
 /// adds no band: the result is a copy of `image`. Sizes saturate at `u32::MAX`.
 #[must_use]
 pub(crate) fn caption_with(image: &RgbaImage, text: &str, style: &CaptionStyle) -> RgbaImage {
-    let lines = wrap_text(
-        text,
-        image
-            .width()
-            .saturating_sub(style.padding.saturating_mul(2)),
-        style.scale,
-    );
-    if lines.is_empty() {
+    if text.trim().is_empty() {
         return image.clone();
     }
     let pad2 = style.padding.saturating_mul(2);
