@@ -202,17 +202,23 @@ impl Aabb {
 /// `None` for a degenerate triangle (zero area or non-finite positions).
 #[inline]
 fn face_contribution(p: [Vec3; 3], weighting: NormalWeighting) -> Option<(Vec3, [f32; 3])> {
-    // Scale the edges to a largest component of 1 so that the cross product
-    // neither underflows (tiny triangles) nor overflows (huge ones).
     let (e01, e02) = (p[1] - p[0], p[2] - p[0]);
-    let scale = e01.abs().max(e02.abs()).max_element();
-    if !(scale > 0.0 && scale.is_finite()) {
-        return None;
-    }
-    let (a, b) = (e01 / scale, e02 / scale);
-    let cross = a.cross(b);
-    let n = crate::try_normalize(cross)?;
-    let len = cross.length();
+    let cross = e01.cross(e02);
+    let l2 = cross.length_squared();
+    let (a, b, n, len, scale) = if (1e-30..=1e30).contains(&l2) {
+        let len = l2.sqrt();
+        (e01, e02, cross * len.recip(), len, 1.0)
+    } else {
+        // Scale the edges to a largest component of 1 so that the cross
+        // product neither underflows (tiny triangles) nor overflows (huge).
+        let scale = e01.abs().max(e02.abs()).max_element();
+        if !(scale > 0.0 && scale.is_finite()) {
+            return None;
+        }
+        let (a, b) = (e01 / scale, e02 / scale);
+        let cross = a.cross(b);
+        (a, b, crate::try_normalize(cross)?, cross.length(), scale)
+    };
     let w = match weighting {
         NormalWeighting::Uniform => [1.0; 3],
         // Saturate: an infinite weight times a zero component would be NaN.
@@ -238,6 +244,37 @@ fn canonical_bits(v: f32) -> u32 {
 }
 
 const NONE: u32 = u32::MAX;
+
+/// A small fast hasher for the integer keys of the welding grid and the
+/// vertex-split table (the Fx hash of rustc: rotate, xor, multiply). Not
+/// resistant to adversarial keys, which do not arise here.
+#[derive(Default, Clone, Copy)]
+struct FxHasher(u64);
+
+impl std::hash::Hasher for FxHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(u64::from(b));
+        }
+    }
+    fn write_u32(&mut self, v: u32) {
+        self.write_u64(u64::from(v));
+    }
+    fn write_i64(&mut self, v: i64) {
+        self.write_u64(v as u64);
+    }
+    fn write_u64(&mut self, v: u64) {
+        self.0 = (self.0.rotate_left(5) ^ v).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+    fn write_usize(&mut self, v: usize) {
+        self.write_u64(v as u64);
+    }
+}
+
+type FastMap<K, V> = HashMap<K, V, std::hash::BuildHasherDefault<FxHasher>>;
 
 /// The entries of an optional attribute at the given vertices.
 fn gather<T: Copy>(a: Option<&[T]>, at: impl Iterator<Item = usize>) -> Option<Vec<T>> {
@@ -539,7 +576,7 @@ impl Mesh {
         // smooth groups.
         let mut normals = vec![Self::FALLBACK_NORMAL; n];
         let mut owner = vec![NONE; n];
-        let mut copies: HashMap<(u32, u32), u32> = HashMap::new();
+        let mut copies: FastMap<(u32, u32), u32> = FastMap::default();
         for (c, &k) in cluster.iter().enumerate() {
             if k == NONE {
                 continue;
@@ -601,13 +638,14 @@ impl Mesh {
     /// greedy: each vertex joins the first earlier group representative
     /// within `epsilon`, so a chain of points each within `epsilon` of the
     /// next may form several groups. Expected time linear in the number of
-    /// vertices (a hash grid of cell size `epsilon`).
+    /// vertices (a hash grid of cell size `8 epsilon`).
     #[must_use]
     pub fn position_groups(&self, epsilon: f32) -> Vec<u32> {
         let n = self.positions.len();
         let mut rep = Vec::with_capacity(n);
         if !(epsilon.is_finite() && epsilon > 0.0) {
-            let mut map: HashMap<[u32; 3], u32> = HashMap::with_capacity(n);
+            let mut map: FastMap<[u32; 3], u32> =
+                FastMap::with_capacity_and_hasher(n, Default::default());
             for (i, p) in self.positions.iter().enumerate() {
                 let i = i as u32;
                 if !p.is_finite() {
@@ -623,47 +661,48 @@ impl Mesh {
             }
             return rep;
         }
-        let inv = 1.0 / f64::from(epsilon);
+        // Cells of 8 epsilon: the epsilon-ball around a point overlaps one
+        // cell per axis with probability 3/4, so about 2 cells are searched.
+        let cell_size = 8.0 * f64::from(epsilon);
         let eps2 = epsilon * epsilon;
         // Float-to-int casts saturate, so huge coordinates stay defined.
-        let cell = |p: Vec3| {
-            [
-                (f64::from(p.x) * inv).floor() as i64,
-                (f64::from(p.y) * inv).floor() as i64,
-                (f64::from(p.z) * inv).floor() as i64,
-            ]
-        };
-        let mut grid: HashMap<[i64; 3], Vec<u32>> = HashMap::new();
+        let cell = |x: f32, d: f64| ((f64::from(x) + d) / cell_size).floor() as i64;
+        let e = f64::from(epsilon);
+        // Each cell holds the first representative in it; `next` chains the
+        // others (no allocation per cell).
+        let mut grid: FastMap<[i64; 3], u32> =
+            FastMap::with_capacity_and_hasher(n, Default::default());
+        let mut next = vec![NONE; n];
         for (i, &p) in self.positions.iter().enumerate() {
             let i = i as u32;
             if !p.is_finite() {
                 rep.push(i);
                 continue;
             }
-            let c = cell(p);
+            let (lo, hi) = (
+                [cell(p.x, -e), cell(p.y, -e), cell(p.z, -e)],
+                [cell(p.x, e), cell(p.y, e), cell(p.z, e)],
+            );
             let mut best = NONE;
-            for dx in -1..=1i64 {
-                for dy in -1..=1i64 {
-                    for dz in -1..=1i64 {
-                        let key = [
-                            c[0].saturating_add(dx),
-                            c[1].saturating_add(dy),
-                            c[2].saturating_add(dz),
-                        ];
-                        if let Some(list) = grid.get(&key) {
-                            for &r in list {
-                                if r < best
-                                    && (self.positions[r as usize] - p).length_squared() <= eps2
-                                {
-                                    best = r;
-                                }
+            for cx in lo[0]..=hi[0] {
+                for cy in lo[1]..=hi[1] {
+                    for cz in lo[2]..=hi[2] {
+                        let mut r = grid.get(&[cx, cy, cz]).copied().unwrap_or(NONE);
+                        while r != NONE {
+                            if r < best && (self.positions[r as usize] - p).length_squared() <= eps2
+                            {
+                                best = r;
                             }
+                            r = next[r as usize];
                         }
                     }
                 }
             }
+            let c = [cell(p.x, 0.0), cell(p.y, 0.0), cell(p.z, 0.0)];
             if best == NONE {
-                grid.entry(c).or_default().push(i);
+                if let Some(head) = grid.insert(c, i) {
+                    next[i as usize] = head;
+                }
                 rep.push(i);
             } else {
                 rep.push(best);

@@ -66,6 +66,11 @@ pub fn normalize_or(v: Vec3, fallback: Vec3) -> Vec3 {
 #[must_use]
 #[inline]
 pub fn try_normalize(v: Vec3) -> Option<Vec3> {
+    // Fast path: |v|^2 is a normal float, so 1/|v| is accurate.
+    let l2 = v.length_squared();
+    if (1e-30..=1e30).contains(&l2) {
+        return Some(v * l2.sqrt().recip());
+    }
     let m = v.abs().max_element();
     if !(m > 0.0 && m.is_finite()) {
         return None;

@@ -298,3 +298,34 @@ fn fine_meshes_converge_to_the_exact_normals() {
         assert!(worst < 0.01, "{worst}");
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    #[test]
+    fn position_groups_match_a_brute_force_search(
+        pts in prop::collection::vec((0u8..6, 0u8..6, 0u8..3), 1..60),
+        eps in prop::sample::select(vec![0.0f32, 0.05, 0.1, 0.25, 0.7, 3.0]),
+        jitter in prop::collection::vec(-0.02f32..0.02, 60),
+    ) {
+        // Points on a coarse lattice (spacing 0.25) with a little jitter, so
+        // that many pairs are near the epsilon boundary and the grid cells.
+        let pos: Vec<Vec3> = pts
+            .iter()
+            .enumerate()
+            .map(|(k, &(x, y, z))| {
+                Vec3::new(x as f32, y as f32, z as f32) * 0.25 + Vec3::splat(jitter[k] * (k % 2) as f32)
+            })
+            .collect();
+        let m = Mesh::new(pos.clone(), vec![]);
+        let got = m.position_groups(eps);
+        let mut want: Vec<u32> = Vec::new();
+        for (i, p) in pos.iter().enumerate() {
+            let r = (0..i)
+                .filter(|&r| want[r] == r as u32)
+                .find(|&r| if eps > 0.0 { (pos[r] - *p).length_squared() <= eps * eps } else { pos[r] == *p });
+            want.push(r.map_or(i as u32, |r| r as u32));
+        }
+        prop_assert_eq!(got, want);
+    }
+}
