@@ -106,7 +106,11 @@ impl Renderer {
         } else {
             None
         };
-        let threads = if threads > 1 && pool.is_none() { 0 } else { threads };
+        let threads = if threads > 1 && pool.is_none() {
+            0
+        } else {
+            threads
+        };
         Self {
             threads,
             pool,
@@ -172,7 +176,8 @@ impl Renderer {
         let threads = self.threads();
         match self.pool.take() {
             Some(pool) => {
-                let s = pool.install(|| self.run_in(target, state, vertices, tris, shader, threads));
+                let s =
+                    pool.install(|| self.run_in(target, state, vertices, tris, shader, threads));
                 self.pool = Some(pool);
                 s
             }
@@ -303,8 +308,14 @@ fn setup_range<const N: usize>(
             records.push(*s);
             bin(s, ri, tiles_x, bins);
         };
-        let (outcome, clipped) =
-            setup_triangle(vp, state.cull, t as u32, idx, [a.clip, b.clip, c.clip], &mut emit);
+        let (outcome, clipped) = setup_triangle(
+            vp,
+            state.cull,
+            t as u32,
+            idx,
+            [a.clip, b.clip, c.clip],
+            &mut emit,
+        );
         stats.clipped += clipped as u64;
         match outcome {
             Outcome::Invalid => stats.skipped_invalid += 1,

@@ -85,8 +85,14 @@ pub fn draw_indexed_scanline<const N: usize, S: FragmentShader<N>>(
             continue;
         };
         let mut emit = |s: &Setup, p: &Piece| scan_piece(&vp, &mut band, s, p, [a, b, c]);
-        let (outcome, clipped) =
-            setup_triangle(&vp, state.cull, t as u32, idx, [a.clip, b.clip, c.clip], &mut emit);
+        let (outcome, clipped) = setup_triangle(
+            &vp,
+            state.cull,
+            t as u32,
+            idx,
+            [a.clip, b.clip, c.clip],
+            &mut emit,
+        );
         stats.clipped += clipped as u64;
         match outcome {
             Outcome::Invalid => stats.skipped_invalid += 1,

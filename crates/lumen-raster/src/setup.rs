@@ -66,11 +66,14 @@ impl Viewport {
         ]
     }
 
-    /// The unsnapped PNG window position (y down) of a clip-space point:
-    /// `(x_w, H - y_w)`.
+    /// The unsnapped PNG window position (y down) of a clip-space point,
+    /// in f64: `((x/w + 1) W/2, (1 - y/w) H/2)`.
     pub fn window_png(&self, c: [f32; 4]) -> [f64; 2] {
-        let [x, y] = self.window_gl(c);
-        [x as f64, self.height as f64 - y as f64]
+        let (x, y, w) = (c[0] as f64, c[1] as f64, c[3] as f64);
+        [
+            (x / w + 1.0) * self.half_w as f64,
+            (1.0 - y / w) * self.half_h as f64,
+        ]
     }
 
     /// The snapped fixed-point PNG position: `round(256 x_w)` and
@@ -229,6 +232,10 @@ fn outcode(vp: &Viewport, c: Vec4) -> u32 {
     o
 }
 
+/// The signed distance of a homogeneous point to a clip plane, given the
+/// guard band `(gx, gy)` in NDC.
+type PlaneDist = fn(&[f64; 4], f64, f64) -> f64;
+
 /// A clip-polygon vertex: homogeneous position and barycentrics.
 #[derive(Clone, Copy, Debug, Default)]
 struct ClipVert {
@@ -381,7 +388,13 @@ impl Planes {
 
     /// The planes relative to the pixel centre `(rx, ry)`, in f32.
     fn at(&self, rx: f64, ry: f64) -> ([[f32; 3]; 3], [f32; 3]) {
-        let rel = |r: &[f64; 3]| [(r[0] * rx + r[1] * ry + r[2]) as f32, r[0] as f32, r[1] as f32];
+        let rel = |r: &[f64; 3]| {
+            [
+                (r[0] * rx + r[1] * ry + r[2]) as f32,
+                r[0] as f32,
+                r[1] as f32,
+            ]
+        };
         (
             [rel(&self.rows[0]), rel(&self.rows[1]), rel(&self.rows[2])],
             rel(&self.z),
@@ -442,7 +455,14 @@ pub(crate) fn setup_triangle(
     if any & NEEDS_CLIP == 0 {
         let clip = c.map(|v| v.to_array());
         let drawn = emit_piece(vp, &planes, prim, vidx, front, clip, ID, emit);
-        return (if drawn { Outcome::Drawn } else { Outcome::Empty }, false);
+        return (
+            if drawn {
+                Outcome::Drawn
+            } else {
+                Outcome::Empty
+            },
+            false,
+        );
     }
 
     // The clipper: only the planes some vertex violates.
@@ -457,7 +477,7 @@ pub(crate) fn setup_triangle(
     let mut n = 3;
     let gx = vp.gx as f64;
     let gy = vp.gy as f64;
-    let planes_list: [(u32, fn(&[f64; 4], f64, f64) -> f64); 7] = [
+    let planes_list: [(u32, PlaneDist); 7] = [
         (NEAR, |p, _, _| p[2] + p[3]),
         (FAR, |p, _, _| p[3] - p[2]),
         (W_LOW, |p, _, _| p[3] - W_EPSILON),
@@ -489,7 +509,14 @@ pub(crate) fn setup_triangle(
         let bary = [a[0].b, a[k].b, a[k + 1].b];
         drawn |= emit_piece(vp, &planes, prim, vidx, front, clip, bary, emit);
     }
-    (if drawn { Outcome::Drawn } else { Outcome::Empty }, true)
+    (
+        if drawn {
+            Outcome::Drawn
+        } else {
+            Outcome::Empty
+        },
+        true,
+    )
 }
 
 #[cfg(test)]

@@ -132,8 +132,7 @@ impl Target {
     }
 
     fn index(&self, x: u32, y: u32) -> Option<usize> {
-        (x < self.width && y < self.height)
-            .then(|| y as usize * self.width as usize + x as usize)
+        (x < self.width && y < self.height).then(|| y as usize * self.width as usize + x as usize)
     }
 
     /// The colour buffer, one `[r, g, b, a]` per pixel, row 0 at the top.

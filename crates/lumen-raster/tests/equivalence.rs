@@ -1,0 +1,194 @@
+//! The traversals and thread counts agree: the scanline reference covers
+//! exactly the pixels of the block traversal with the same values (within a
+//! stated tolerance), and any number of threads gives the single-threaded
+//! image bit for bit.
+
+mod common;
+
+use common::*;
+use lumen_math::Vec4;
+use lumen_raster::{
+    CullMode, DepthFunc, Fragment, RasterState, Renderer, Vertex, draw_indexed,
+    draw_indexed_scanline,
+};
+use proptest::prelude::*;
+
+/// Random triangles in clip space: mostly on screen, with perspective
+/// (w in [0.25, 4]) and some crossing the near plane.
+fn scene(seed: u64, n: usize, near_cross: bool) -> (Vec<Vertex<4>>, Vec<u32>) {
+    let mut rng = XorShift(seed | 1);
+    let mut v = Vec::new();
+    for _ in 0..3 * n {
+        let w = 0.25 + rng.unit() as f32 * 3.75;
+        let x = (rng.unit() as f32 * 2.4 - 1.2) * w;
+        let y = (rng.unit() as f32 * 2.4 - 1.2) * w;
+        let z = if near_cross && rng.range(0, 4) == 0 {
+            -2.0 * w
+        } else {
+            (rng.unit() as f32 * 1.8 - 0.9) * w
+        };
+        let a = [
+            rng.unit() as f32,
+            rng.unit() as f32,
+            rng.unit() as f32,
+            rng.unit() as f32,
+        ];
+        v.push(Vertex::new(Vec4::new(x, y, z, w), a));
+    }
+    // Some small triangles: move the second and third vertex near the first.
+    for t in 0..n {
+        if rng.range(0, 2) == 0 {
+            let base = v[3 * t].clip;
+            for k in 1..3 {
+                let d = Vec4::new(
+                    (rng.unit() as f32 - 0.5) * 0.1,
+                    (rng.unit() as f32 - 0.5) * 0.1,
+                    0.0,
+                    0.0,
+                ) * base.w;
+                v[3 * t + k].clip = base + d;
+            }
+        }
+    }
+    let idx = (0..3 * n as u32).collect();
+    (v, idx)
+}
+
+/// The window-space gradient `(dz_w/dx, dz_w/dy)` (per pixel) of triangle
+/// `c`'s depth, in f64 from its clip positions (valid for any w).
+fn depth_gradient(c: [Vec4; 3], w: u32, h: u32) -> [f64; 2] {
+    let m = c.map(|c| {
+        let (x, y, ww) = (c.x as f64, c.y as f64, c.w as f64);
+        [(x + ww) * w as f64 / 2.0, (ww - y) * h as f64 / 2.0, ww]
+    });
+    let cross = |a: [f64; 3], b: [f64; 3]| {
+        [
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ]
+    };
+    let r = [cross(m[1], m[2]), cross(m[2], m[0]), cross(m[0], m[1])];
+    let det = m[0][0] * r[0][0] + m[0][1] * r[0][1] + m[0][2] * r[0][2];
+    let g = |k: usize| {
+        (0..3)
+            .map(|i| 0.5 * c[i].z as f64 * r[i][k] / det)
+            .sum::<f64>()
+    };
+    [g(0), g(1)]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    /// Coverage is identical (the same (triangle, pixel) set) and so are the
+    /// statistics and flat lanes. Values are f32 plane equations relative to
+    /// the bounding box corner against f64 edge/span interpolation, so they
+    /// differ by f32 rounding of terms as large as the gradient times the
+    /// distance to the corner: depth agrees within
+    /// `1e-6 + 4e-7 |grad z_w| d` (d = the target's larger side), and
+    /// barycentrics and varyings in [0, 1] within 2e-3.
+    #[test]
+    fn scanline_matches_blocks(seed in any::<u64>(), n in 1usize..40, near in any::<bool>(),
+                               cull in prop::sample::select(vec![CullMode::None, CullMode::Back])) {
+        let (w, h) = (80, 60);
+        let (v, idx) = scene(seed, n, near);
+        let state = RasterState { cull, flat_mask: 0b1000, ..no_depth() };
+        let a = Recorder::<4>::new();
+        let b = Recorder::<4>::new();
+        let sa = draw_indexed(&mut target(w, h), &state, &v, &idx, &a);
+        let sb = draw_indexed_scanline(&mut target(w, h), &state, &v, &idx, &b);
+        prop_assert_eq!(sa, sb);
+        let (fa, fb) = (a.sorted(), b.sorted());
+        prop_assert_eq!(fa.len(), fb.len());
+        for (p, q) in fa.iter().zip(&fb) {
+            prop_assert_eq!((p.primitive, p.x, p.y, p.front_facing), (q.primitive, q.x, q.y, q.front_facing));
+            let t = 3 * p.primitive as usize;
+            let g = depth_gradient([v[t].clip, v[t + 1].clip, v[t + 2].clip], w, h);
+            let tol = 1e-6 + 4e-7 * (g[0].abs() + g[1].abs()) * w.max(h) as f64;
+            prop_assert!(((p.depth - q.depth).abs() as f64) <= tol, "{:?} {:?} {}", p, q, tol);
+            for k in 0..3 {
+                prop_assert!((p.barycentric[k] - q.barycentric[k]).abs() <= 2e-3, "{:?} {:?}", p, q);
+            }
+            for k in 0..4 {
+                prop_assert!((p.varyings[k] - q.varyings[k]).abs() <= 2e-3, "{:?} {:?}", p, q);
+            }
+            prop_assert_eq!(p.varyings[3], q.varyings[3]);
+        }
+    }
+
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// With the depth test on and overlapping triangles, 2, 3 and 4 threads
+    /// give the single-threaded colour and depth buffers bit for bit.
+    #[test]
+    fn threads_match_single_threaded(seed in any::<u64>(), n in 1usize..200,
+                                     func in prop::sample::select(vec![DepthFunc::Less, DepthFunc::LessEqual, DepthFunc::Always])) {
+        let (w, h) = (150, 130);
+        let (v, idx) = scene(seed, n, true);
+        let state = RasterState { depth_func: func, ..RasterState::default() };
+        let shader = |f: &Fragment<4>| Some(f.varyings);
+        let mut t1 = target(w, h);
+        let s1 = Renderer::with_threads(1).draw_indexed(&mut t1, &state, &v, &idx, &shader);
+        for threads in 2..5 {
+            let mut tn = target(w, h);
+            let sn = Renderer::with_threads(threads).draw_indexed(&mut tn, &state, &v, &idx, &shader);
+            prop_assert_eq!(s1, sn);
+            prop_assert!(t1 == tn, "{} threads differ", threads);
+        }
+    }
+}
+
+/// Many triangles (several setup chunks per thread) with equal depths, so
+/// the submission order decides every pixel: still bit for bit, and a
+/// renderer reused across draws gives the same result.
+#[test]
+fn many_triangles_and_reuse_match_single_threaded() {
+    let (w, h) = (300, 200);
+    let (mut v, idx) = scene(7, 40_000, true);
+    for x in v.iter_mut() {
+        x.clip.z = 0.25 * x.clip.w;
+    }
+    let state = RasterState {
+        depth_func: DepthFunc::LessEqual,
+        ..RasterState::default()
+    };
+    let shader = |f: &Fragment<4>| Some(f.varyings);
+    let mut t1 = target(w, h);
+    let s1 = Renderer::with_threads(1).draw_indexed(&mut t1, &state, &v, &idx, &shader);
+    assert!(s1.drawn > 30_000);
+    let mut r = Renderer::with_threads(2);
+    for _ in 0..2 {
+        let mut t2 = target(w, h);
+        let s2 = r.draw_indexed(&mut t2, &state, &v, &idx, &shader);
+        assert_eq!(s1, s2);
+        assert!(t1 == t2);
+    }
+    let mut t3 = target(w, h);
+    Renderer::new().draw_indexed(&mut t3, &state, &v, &idx, &shader);
+    assert!(t1 == t3);
+}
+
+/// A shrunk proptest failure, kept: a sliver whose depth changes by about 9
+/// per pixel, where the f32 depth plane is 1e-5 off at 18 pixels from the
+/// bounding box corner (within the stated tolerance).
+#[test]
+fn regression_steep_depth_sliver() {
+    let (v, _) = scene(307168695434380730, 17, false);
+    let tri = [v[12], v[13], v[14]];
+    let g = depth_gradient(tri.map(|v| v.clip), 80, 60);
+    assert!(g[0].abs() + g[1].abs() > 10.0);
+    let (a, b) = (Recorder::<4>::new(), Recorder::<4>::new());
+    draw_indexed(&mut target(80, 60), &no_depth(), &tri, &[0, 1, 2], &a);
+    draw_indexed_scanline(&mut target(80, 60), &no_depth(), &tri, &[0, 1, 2], &b);
+    let (fa, fb) = (a.sorted(), b.sorted());
+    assert_eq!(fa.len(), fb.len());
+    let tol = 1e-6 + 4e-7 * (g[0].abs() + g[1].abs()) * 80.0;
+    for (p, q) in fa.iter().zip(&fb) {
+        assert_eq!((p.x, p.y), (q.x, q.y));
+        assert!(((p.depth - q.depth).abs() as f64) <= tol);
+    }
+}
