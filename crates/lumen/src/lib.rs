@@ -6,6 +6,7 @@ mod camera;
 mod options;
 mod render;
 mod scene;
+pub mod scene_file;
 
 pub use camera::{Camera, Projection, look_at, mat4_from_rows_f64};
 pub use options::{Culling, MAX_SIZE, RenderOptions};
