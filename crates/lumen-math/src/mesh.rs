@@ -442,7 +442,6 @@ impl Mesh {
     ///   `[0, pi]`, and `pi` also means no creases. Around a vertex shared by
     ///   more than 4096 triangle corners the grouping compares each triangle
     ///   only with the first triangle of each group, to bound the work.
-    #[allow(clippy::missing_panics_doc)] // slice lengths are equal by construction
     pub fn compute_normals(&mut self, options: &NormalOptions) {
         let n = self.positions.len();
         let groups: Option<Vec<u32>> = options.weld_epsilon.map(|e| self.position_groups(e));
