@@ -50,6 +50,7 @@ pub(crate) struct Builder<'a> {
     prims: HashMap<(usize, usize), Option<Arc<Mesh>>>,
     materials: HashMap<Option<usize>, DrawMaterial>,
     textures: HashMap<usize, Arc<Texture>>,
+    means: HashMap<(usize, bool), [f32; 3]>,
 }
 
 /// The local matrix of a node: `matrix` (column-major) or `T * R * S`
@@ -249,15 +250,13 @@ impl<'a> Builder<'a> {
             prims: HashMap::new(),
             materials: HashMap::new(),
             textures: HashMap::new(),
+            means: HashMap::new(),
         }
     }
 
-    /// Decodes the image of texture `index` into a lumen texture (sRGB
-    /// decoded to linear) with its sampler.
-    fn texture(&mut self, index: usize) -> Result<Arc<Texture>, ErrorKind> {
-        if let Some(t) = self.textures.get(&index) {
-            return Ok(t.clone());
-        }
+    /// Decodes the image of texture `index` to RGBA8; returns it with the
+    /// image's index.
+    fn decode(&self, index: usize) -> Result<(image::RgbaImage, usize), ErrorKind> {
         let t = self
             .root
             .textures
@@ -278,7 +277,46 @@ impl<'a> Builder<'a> {
             index: img_index,
             message: e.to_string(),
         })?;
-        let rgba = decoded.to_rgba8();
+        Ok((decoded.to_rgba8(), img_index))
+    }
+
+    /// The mean texel of texture `index`, RGB, decoded from sRGB to linear
+    /// when `srgb`: the constant that stands in for a texture lumen cannot
+    /// apply per pixel.
+    fn texture_mean(&mut self, index: usize, srgb: bool) -> Result<[f32; 3], ErrorKind> {
+        if let Some(m) = self.means.get(&(index, srgb)) {
+            return Ok(*m);
+        }
+        let (rgba, _) = self.decode(index)?;
+        let mut lut = [0f64; 256];
+        for (i, v) in lut.iter_mut().enumerate() {
+            let x = i as f32 / 255.0;
+            *v = f64::from(if srgb {
+                lumen_math::srgb_to_linear(x)
+            } else {
+                x
+            });
+        }
+        let mut sum = [0f64; 3];
+        for p in rgba.pixels() {
+            for (k, s) in sum.iter_mut().enumerate() {
+                *s += lut[p.0[k] as usize];
+            }
+        }
+        let n = (f64::from(rgba.width()) * f64::from(rgba.height())).max(1.0);
+        let mean = sum.map(|s| (s / n) as f32);
+        self.means.insert((index, srgb), mean);
+        Ok(mean)
+    }
+
+    /// Decodes the image of texture `index` into a lumen texture (sRGB
+    /// decoded to linear) with its sampler.
+    fn texture(&mut self, index: usize) -> Result<Arc<Texture>, ErrorKind> {
+        if let Some(t) = self.textures.get(&index) {
+            return Ok(t.clone());
+        }
+        let (rgba, img_index) = self.decode(index)?;
+        let t = &self.root.textures[index];
         let smp = sampler(t.sampler.and_then(|s| self.root.samplers.get(s.value())));
         let tex = Texture::from_rgba8(rgba.width(), rgba.height(), rgba.as_raw(), true, smp)
             .ok_or_else(|| ErrorKind::Image {
@@ -318,6 +356,20 @@ impl<'a> Builder<'a> {
             emissive: m.emissive_factor.0,
             ..PbrMaterial::default()
         };
+        // Textures lumen cannot apply per pixel scale their factors by
+        // their mean texel: metallic is blue, roughness green (linear);
+        // emission is sRGB.
+        if let Some(info) = &pbr.metallic_roughness_texture {
+            let [_, g, b] = self.texture_mean(info.index.value(), false)?;
+            p.roughness *= g;
+            p.metallic *= b;
+        }
+        if let Some(info) = &m.emissive_texture {
+            let mean = self.texture_mean(info.index.value(), true)?;
+            for (e, t) in p.emissive.iter_mut().zip(mean) {
+                *e *= t;
+            }
+        }
         if let Some(ext) = &m.extensions {
             if let Some(s) = &ext.emissive_strength {
                 p.emissive_strength = s.emissive_strength.0;
@@ -605,18 +657,26 @@ impl<'a> Builder<'a> {
         let textures_ignored = root
             .materials
             .iter()
+            .filter(|m| m.normal_texture.is_some() || m.occlusion_texture.is_some())
+            .count();
+        if textures_ignored > 0 {
+            self.warnings.push(format!(
+                "{textures_ignored} material(s) have normal or occlusion textures, which lumen ignores"
+            ));
+        }
+        let textures_averaged = root
+            .materials
+            .iter()
             .filter(|m| {
-                m.normal_texture.is_some()
-                    || m.occlusion_texture.is_some()
-                    || m.emissive_texture.is_some()
+                m.emissive_texture.is_some()
                     || m.pbr_metallic_roughness
                         .metallic_roughness_texture
                         .is_some()
             })
             .count();
-        if textures_ignored > 0 {
+        if textures_averaged > 0 {
             self.warnings.push(format!(
-                "{textures_ignored} material(s) have normal, occlusion, emissive or metallic-roughness textures, which lumen ignores (only base colour textures are used)"
+                "{textures_averaged} material(s) have emissive or metallic-roughness textures: lumen uses each texture's mean texel as a constant factor"
             ));
         }
         let mut used_default_lights = false;
