@@ -74,9 +74,11 @@ mod build;
 mod locate;
 mod raw;
 
-/// The largest number of triangles a scene file may describe, `2^24`
-/// (16,777,216) over all its objects.
-pub const MAX_TRIANGLES: usize = 1 << 24;
+/// The largest number of triangles a scene file may describe over all its
+/// objects, `2^22` (4,194,304): with flat normals (three vertices of their
+/// own per triangle) such a scene takes about 450 MB. Procedural meshes are
+/// refused before they are built; model files are counted once loaded.
+pub const MAX_TRIANGLES: usize = 1 << 22;
 
 /// The largest scene file [`load`] and [`parse`] accept, 16 MiB.
 pub const MAX_FILE_BYTES: usize = 16 << 20;

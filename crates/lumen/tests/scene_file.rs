@@ -216,7 +216,8 @@ cutoff = 180
     else {
         panic!("expected a cone: {:?}", l[1].spot)
     };
-    assert_eq!(direction, Vec3::new(0.0, -2.0, 0.0));
+    // Directions are normalised.
+    assert_eq!(direction, Vec3::NEG_Y);
     assert!(close(inner_cone_angle, 10f32.to_radians()));
     assert!(close(outer_cone_angle, 40f32.to_radians()));
     assert_eq!(l[1].range, Some(12.0));
@@ -1049,10 +1050,20 @@ fn syntax_errors_give_the_line() {
 #[test]
 fn too_many_triangles_are_refused_before_they_are_built() {
     let one = "[[object]]\nmesh = \"sphere\"\nslices = 1024\nstacks = 1024\n";
-    // 1024 * 2046 triangles each: the ninth sphere passes 2^24.
-    let text = one.repeat(9);
-    let e = bad(&text);
-    assert_eq!(e.key.as_deref(), Some("object[8]"));
+    // 1024 * 2046 triangles each: the third sphere passes 2^22.
+    let e = bad(&one.repeat(3));
+    assert_eq!(e.key.as_deref(), Some("object[2]"));
+    assert_eq!(e.line, Some(9));
+    assert!(e.message.contains("triangles"), "{e}");
+    // Model files are counted once loaded.
+    let mut big = |_: &Path| -> Result<Vec<Object>, String> {
+        let n = scene_file::MAX_TRIANGLES / 2 + 1;
+        let mesh = Mesh::new(vec![Vec3::ZERO, Vec3::X, Vec3::Y], [0, 1, 2].repeat(n));
+        Ok(vec![Object::new("big", mesh, Default::default())])
+    };
+    let text = "[[object]]\nfile = \"a.glb\"\n[[object]]\nfile = \"b.glb\"\n";
+    let e = scene_file::parse(text, Path::new("."), &mut big).unwrap_err();
+    assert_eq!(e.key.as_deref(), Some("object[1]"));
     assert!(e.message.contains("triangles"), "{e}");
 }
 

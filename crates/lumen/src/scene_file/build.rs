@@ -74,11 +74,14 @@ impl Ctx<'_, '_> {
         ))
     }
 
-    /// A vector that must not be zero (an axis, a direction).
+    /// A direction or axis, normalised (in `f64`, so that neither a tiny
+    /// nor a huge vector under- or overflows); the zero vector is an error.
     fn direction(&self, path: &KeyPath, v: [f64; 3]) -> R<Vec3> {
-        let d = self.vec3(path, v)?;
-        if d.length_squared() > 0.0 && d.length_squared().is_finite() {
-            Ok(d)
+        self.vec3(path, v)?;
+        let d = glam::DVec3::from_array(v);
+        let len = d.length();
+        if len > 0.0 && len.is_finite() {
+            Ok((d / len).as_vec3())
         } else {
             Err(self.value_err(path, "a direction must not be the zero vector"))
         }
@@ -120,6 +123,16 @@ impl Ctx<'_, '_> {
         }
     }
 
+    fn too_many_triangles(&self, path: &KeyPath) -> SceneFileError {
+        self.value_err(
+            path,
+            format!(
+                "the scene has more than {MAX_TRIANGLES} triangles with this object (lower its \
+                 tessellation)"
+            ),
+        )
+    }
+
     fn conflict(&self, path: &KeyPath, message: &str) -> SceneFileError {
         self.value_err(path, message)
     }
@@ -151,17 +164,11 @@ impl Ctx<'_, '_> {
         let mut triangles = 0usize;
         for (i, o) in raw.object.iter().enumerate() {
             let path = root().key("object").index(i);
-            let objects = self.object(&path, i, o, &materials, base_dir, load_model)?;
+            let objects = self.object(&path, i, o, &materials, base_dir, load_model, triangles)?;
             for obj in objects {
                 triangles = triangles.saturating_add(obj.mesh.triangle_count());
                 if triangles > MAX_TRIANGLES {
-                    return Err(self.value_err(
-                        &path,
-                        format!(
-                            "the scene has more than {MAX_TRIANGLES} triangles with this object \
-                             (lower its tessellation)"
-                        ),
-                    ));
+                    return Err(self.too_many_triangles(&path));
                 }
                 scene.objects.push(obj);
             }
@@ -590,6 +597,7 @@ impl Ctx<'_, '_> {
         materials: &BTreeMap<String, Materials>,
         base_dir: &Path,
         load_model: ModelLoader<'_>,
+        triangles_so_far: usize,
     ) -> R<Vec<Object>> {
         let transform = self.transform(p, o)?;
         let material = match &o.material {
@@ -663,7 +671,7 @@ impl Ctx<'_, '_> {
                         ));
                     }
                 }
-                let mut mesh = self.mesh(p, kind, o)?;
+                let mut mesh = self.mesh(p, kind, o, triangles_so_far)?;
                 normals.apply(&mut mesh);
                 let mut obj = Object::new(
                     o.name
@@ -724,31 +732,48 @@ impl Ctx<'_, '_> {
         }
     }
 
-    fn mesh(&self, p: &KeyPath, kind: MeshKind, o: &RawObject) -> R<Mesh> {
+    /// The procedural mesh, refused before it is built when it would take
+    /// the scene past [`MAX_TRIANGLES`] (the triangle counts of the format's
+    /// documentation, as lumen-math builds them).
+    fn mesh(&self, p: &KeyPath, kind: MeshKind, o: &RawObject, so_far: usize) -> R<Mesh> {
         let radius = |this: &Self, key: &str, v: Option<f64>, default: f64| -> R<f32> {
             let v = v.unwrap_or(default);
             this.num(&p.key(key), v, v > 0.0, &format!("a {key} > 0"))
+        };
+        let budget = |count: u64| -> R<()> {
+            if (so_far as u64).saturating_add(count) > MAX_TRIANGLES as u64 {
+                Err(self.too_many_triangles(p))
+            } else {
+                Ok(())
+            }
         };
         Ok(match kind {
             MeshKind::Sphere => {
                 let slices = self.int(&p.key("slices"), o.slices, 32, 3, 1024)?;
                 let stacks = self.int(&p.key("stacks"), o.stacks, 16, 2, 1024)?;
                 let r = radius(self, "radius", o.radius, 1.0)?;
+                budget(u64::from(slices) * (2 * u64::from(stacks) - 2))?;
                 lumen_math::uv_sphere_with_radius(slices, stacks, r)
             }
             MeshKind::Icosphere => {
                 let level = self.int(&p.key("level"), o.level, 3, 0, 7)?;
                 let r = radius(self, "radius", o.radius, 1.0)?;
+                budget(20 * 4u64.pow(level))?;
                 lumen_math::icosphere_with_radius(level, r)
             }
             MeshKind::Plane => {
                 let n = self.int(&p.key("n"), o.n, 1, 1, 1024)?;
                 let size = radius(self, "size", o.size, 2.0)?;
+                budget(2 * u64::from(n) * u64::from(n))?;
                 lumen_math::plane_grid(n, size)
             }
-            MeshKind::Cube => lumen_math::cube(),
+            MeshKind::Cube => {
+                budget(12)?;
+                lumen_math::cube()
+            }
             MeshKind::Cylinder => {
                 let slices = self.int(&p.key("slices"), o.slices, 32, 3, 65536)?;
+                budget(4 * u64::from(slices))?;
                 lumen_math::cylinder(slices)
             }
             MeshKind::Torus => {
@@ -756,6 +781,7 @@ impl Ctx<'_, '_> {
                 let small = self.int(&p.key("minor_segments"), o.minor_segments, 24, 3, 1024)?;
                 let rr = radius(self, "major_radius", o.major_radius, 1.0)?;
                 let r = radius(self, "minor_radius", o.minor_radius, 0.25)?;
+                budget(2 * u64::from(big) * u64::from(small))?;
                 lumen_math::torus(big, small, rr, r)
             }
         })
@@ -795,7 +821,7 @@ impl Ctx<'_, '_> {
             let pr = p.key("rotate");
             let axis = self.direction(&pr.key("axis"), rot.axis)?;
             let angle = self.finite(&pr.key("angle"), rot.angle)?;
-            Mat4::from_axis_angle(axis.normalize(), angle.to_radians())
+            Mat4::from_axis_angle(axis, angle.to_radians())
         } else if let Some(e) = o.euler {
             let a = self.vec3(&p.key("euler"), e)?;
             Mat4::from_rotation_z(a.z.to_radians())
