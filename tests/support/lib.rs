@@ -2,6 +2,8 @@
 //! locating `../shared` (skipping with a message when it is absent) and
 //! comparing images.
 
+pub mod glref;
+
 use std::path::PathBuf;
 
 /// The `shared/` reference folder beside the repository, if present.
@@ -18,3 +20,4 @@ pub fn shared_dir() -> Option<PathBuf> {
     let p = root.join("..").join("shared");
     p.is_dir().then_some(p)
 }
+pub mod glscene;

@@ -54,18 +54,6 @@ impl Viewport {
         }
     }
 
-    /// OpenGL window coordinates (y up) of a clip-space point with `w > 0`:
-    /// `x_w = (x/w + 1) W/2`, `y_w = (y/w + 1) H/2`, evaluated in f32 as
-    /// `(x * (1/w)) * W/2 + W/2`.
-    #[inline]
-    pub fn window_gl(&self, c: [f32; 4]) -> [f32; 2] {
-        let iw = 1.0 / c[3];
-        [
-            (c[0] * iw) * self.half_w + self.half_w,
-            (c[1] * iw) * self.half_h + self.half_h,
-        ]
-    }
-
     /// The unsnapped PNG window position (y down) of a clip-space point,
     /// in f64: `((x/w + 1) W/2, (1 - y/w) H/2)`.
     pub fn window_png(&self, c: [f32; 4]) -> [f64; 2] {
@@ -76,15 +64,23 @@ impl Viewport {
         ]
     }
 
-    /// The snapped fixed-point PNG position: `round(256 x_w)` and
-    /// `256 H - round(256 y_w)` (rounding to nearest, ties to even, in GL
-    /// coordinates as llvmpipe does), clamped to the guard band.
+    /// The snapped fixed-point PNG position of a clip-space point with
+    /// `w > 0`: `round(256 x_w)` and `round(256 (H - y_w))`, rounding to
+    /// nearest with ties to even, clamped to the guard band.
+    ///
+    /// The window coordinates are evaluated in f32 exactly as Mesa does for
+    /// a top-down framebuffer: `x_w = (x * (1/w)) * W/2 + W/2` and
+    /// `H - y_w = (y * (1/w)) * (-H/2) + H/2`. (Computing `y_w` first and
+    /// subtracting it from `H` rounds differently; the glref comparison
+    /// found such a pixel.)
     #[inline]
     fn snap(&self, c: [f32; 4]) -> [i32; 2] {
-        let [x, y] = self.window_gl(c);
+        let iw = 1.0 / c[3];
+        let x = (c[0] * iw) * self.half_w + self.half_w;
+        let y = (c[1] * iw) * -self.half_h + self.half_h;
         let fx = ((x * ONE as f32).round_ties_even() as i32).clamp(-FIXED_LIMIT, FIXED_LIMIT);
         let fy = ((y * ONE as f32).round_ties_even() as i32).clamp(-FIXED_LIMIT, FIXED_LIMIT);
-        [fx, ((self.height as i32) << SUBPIXEL_BITS) - fy]
+        [fx, fy]
     }
 }
 
@@ -596,9 +592,14 @@ mod tests {
         assert_eq!(s[0], 256); // 256.5 -> 256 (even)
         let s = vp.snap([(1.0 + 1.5 / 256.0) / 2.0 - 1.0, 0.0, 0.0, 1.0]);
         assert_eq!(s[0], 258); // 257.5 -> 258 (even)
-        // y: GL y_w = 2 maps to PNG 4*256 - 512.
+        // y: NDC 0 is PNG row position 2; NDC 0.5 (up) is 1.
         assert_eq!(vp.snap([0.0, 0.0, 0.0, 1.0])[1], 512);
         assert_eq!(vp.snap([0.0, 0.5, 0.0, 1.0])[1], 256);
+        // A y that rounds differently in PNG space than in GL space (from
+        // the glref comparison): y_png = 508.6074... in f32 is a tie.
+        let y = -0.9867477f32;
+        let s = Viewport::new(512, 512).snap([0.0, y, 0.0, 1.0]);
+        assert_eq!(s[1], 130204);
         // Huge values are clamped to the guard band.
         assert_eq!(vp.snap([1e30, 0.0, 0.0, 1.0])[0], FIXED_LIMIT);
     }
