@@ -145,7 +145,11 @@ fn projection(c: &json::Camera) -> Result<Projection, String> {
     if let (Checked::Valid(json::camera::Type::Orthographic), Some(o)) = (&c.type_, &c.orthographic)
     {
         let (x, y) = (o.xmag.abs(), o.ymag.abs());
-        if !pos(x) || !pos(y) || !o.znear.is_finite() || !(o.zfar > o.znear) || !o.zfar.is_finite()
+        if !pos(x)
+            || !pos(y)
+            || !o.znear.is_finite()
+            || o.zfar.partial_cmp(&o.znear) != Some(std::cmp::Ordering::Greater)
+            || !o.zfar.is_finite()
         {
             return Err(format!(
                 "orthographic xmag {} ymag {} znear {} zfar {}",

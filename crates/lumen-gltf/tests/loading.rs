@@ -332,11 +332,11 @@ fn sparse_accessors_replace_elements() {
     let base = d.vec3(&[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [9.0, 9.0, 9.0]]);
     let si = d.view(&u16s(&[2]));
     let sv = d.view(&f32s(&[0.0, 1.0, 0.0]));
-    let json = d.json(&format!(
-        r#""scenes": [{{"nodes": [0, 1]}}], "nodes": [{{"mesh": 0}}, {{"mesh": 1}}],
-  "meshes": [{{"primitives": [{{"attributes": {{"POSITION": 1}}}}]}},
-             {{"primitives": [{{"attributes": {{"POSITION": 2}}}}]}}]"#
-    ));
+    let json = d.json(
+        r#""scenes": [{"nodes": [0, 1]}], "nodes": [{"mesh": 0}, {"mesh": 1}],
+  "meshes": [{"primitives": [{"attributes": {"POSITION": 1}}]},
+             {"primitives": [{"attributes": {"POSITION": 2}}]}]"#,
+    );
     // Accessor 1: the base with element 2 replaced; accessor 2: zeros with
     // element 2 replaced (no buffer view).
     let json = json.replace(

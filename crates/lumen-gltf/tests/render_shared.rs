@@ -5,7 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
-use lumen::shade::{Encoding, Shading};
+use lumen::shade::{Encoding, FlatSource, Shading};
 use lumen::{Projection, RenderOptions, render};
 use lumen_gltf::{LoadOptions, load};
 
@@ -75,6 +75,22 @@ fn every_shared_model_renders() {
         let background = img.get_pixel(0, 0).0;
         let covered = img.pixels().filter(|p| p.0 != background).count();
         assert!(covered > 256, "{name}: only {covered} pixels drawn");
+        // Every other strategy renders too (small, for time).
+        for shading in [
+            Shading::Gouraud,
+            Shading::Flat(FlatSource::LastVertex),
+            Shading::Flat(FlatSource::Centroid),
+        ] {
+            let small = RenderOptions {
+                shading,
+                ..options.with_size(48, 48)
+            };
+            let img = render(&loaded.scene, &camera, &small).unwrap();
+            assert!(
+                img.pixels().any(|p| p.0 != background),
+                "{name} {shading:?}"
+            );
+        }
         rendered += 1;
     }
     assert!(rendered >= 19, "{rendered} models rendered");

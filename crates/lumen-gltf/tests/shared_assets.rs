@@ -118,9 +118,8 @@ fn every_shared_model_loads_with_the_readme_counts() {
             "{}",
             row.name
         );
-        assert_eq!(
+        assert!(
             loaded.scene.lights.len() + loaded.scene.camera_lights.len() > 0,
-            true,
             "{}",
             row.name
         );
