@@ -7,8 +7,8 @@ use glam::{Mat4, Vec2, Vec3, Vec4};
 use lumen_light::{Facing, Light, LightModel, Material, Materials, PreparedLights, Viewer, shade};
 use lumen_math::{Color, Mesh, NormalWeighting, clamp01, linear_to_srgb};
 use lumen_raster::{
-    BlendMode, DrawStats, Fragment, FragmentShader, ProvokingVertex, RasterState, Renderer,
-    Target, Vertex,
+    BlendMode, DrawStats, Fragment, FragmentShader, ProvokingVertex, RasterState, Renderer, Target,
+    Vertex,
 };
 use rayon::prelude::*;
 
@@ -47,6 +47,9 @@ pub struct DrawCall<'a> {
     pub encoding: Encoding,
     /// How the material's alpha is used.
     pub alpha_mode: AlphaMode,
+    /// The eye-space distance range `(near, far)` the depth debug view maps
+    /// to white and black; `None` uses the range of this mesh's vertices.
+    pub depth_range: Option<(f32, f32)>,
     /// Culling, depth test and write. Its flat lanes, provoking vertex and
     /// blending are set by the strategy.
     pub raster: RasterState,
@@ -75,12 +78,16 @@ pub fn draw(renderer: &mut Renderer, target: &mut Target, call: &DrawCall<'_>) -
     };
     match call.shading {
         Shading::Gouraud => draw_colors(target, &mut ctx, ColorSource::Vertex(None)),
-        Shading::Flat(FlatSource::LastVertex) => {
-            draw_colors(target, &mut ctx, ColorSource::Vertex(Some(ProvokingVertex::Last)))
-        }
-        Shading::Flat(FlatSource::FirstVertex) => {
-            draw_colors(target, &mut ctx, ColorSource::Vertex(Some(ProvokingVertex::First)))
-        }
+        Shading::Flat(FlatSource::LastVertex) => draw_colors(
+            target,
+            &mut ctx,
+            ColorSource::Vertex(Some(ProvokingVertex::Last)),
+        ),
+        Shading::Flat(FlatSource::FirstVertex) => draw_colors(
+            target,
+            &mut ctx,
+            ColorSource::Vertex(Some(ProvokingVertex::First)),
+        ),
         Shading::Flat(FlatSource::Centroid) => draw_colors(target, &mut ctx, ColorSource::Centroid),
         Shading::Phong => draw_phong(target, &mut ctx, None),
         Shading::Debug(view) => draw_phong(target, &mut ctx, Some(view)),
@@ -261,7 +268,11 @@ fn draw_colors(target: &mut Target, ctx: &mut Context<'_>, source: ColorSource) 
                         for (side, slot) in o.iter_mut().enumerate().take(sides) {
                             let (m, nside) = call.materials.for_facing(
                                 model,
-                                if side == 0 { Facing::Front } else { Facing::Back },
+                                if side == 0 {
+                                    Facing::Front
+                                } else {
+                                    Facing::Back
+                                },
                                 nn,
                             );
                             *slot = light_point(ctx, Some(&prepared[side]), m, tint, p, nside);
@@ -306,10 +317,15 @@ fn draw_colors(target: &mut Target, ctx: &mut Context<'_>, source: ColorSource) 
                         for (side, slot) in o.iter_mut().enumerate().take(sides) {
                             let (m, nside) = call.materials.for_facing(
                                 model,
-                                if side == 0 { Facing::Front } else { Facing::Back },
+                                if side == 0 {
+                                    Facing::Front
+                                } else {
+                                    Facing::Back
+                                },
                                 n,
                             );
-                            *slot = light_point(ctx, Some(&prepared[side]), m, tint, centroid, nside);
+                            *slot =
+                                light_point(ctx, Some(&prepared[side]), m, tint, centroid, nside);
                         }
                     }
                 });
@@ -409,7 +425,6 @@ trait LaneShader: Sync {
 struct FragInfo {
     front_facing: bool,
     primitive: u32,
-    depth: f32,
 }
 
 struct Adapter<'a, S, const N: usize> {
@@ -424,7 +439,6 @@ impl<S: LaneShader, const N: usize> FragmentShader<N> for Adapter<'_, S, N> {
             FragInfo {
                 front_facing: frag.front_facing,
                 primitive: frag.primitive,
-                depth: frag.depth,
             },
         )
     }
@@ -515,6 +529,7 @@ fn draw_phong(target: &mut Target, ctx: &mut Context<'_>, debug: Option<DebugVie
             lanes - 4
         });
     let layout = PhongLayout { uv, color };
+    let post = ctx.post;
     let shader = PhongShader {
         layout,
         prepared: [
@@ -529,10 +544,17 @@ fn draw_phong(target: &mut Target, ctx: &mut Context<'_>, debug: Option<DebugVie
         encoding: call.encoding,
         alpha_mode: call.alpha_mode,
         debug,
+        depth_range: call.depth_range.unwrap_or_else(|| {
+            post.position
+                .iter()
+                .map(|&p| eye_distance(&ctx.viewer, p))
+                .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), d| {
+                    (a.min(d), b.max(d))
+                })
+        }),
     };
     let mut state = call.raster;
     set_blend(&mut state, call.alpha_mode);
-    let post = ctx.post;
     let uvs = ctx.uvs;
     let build = |out: &mut [f32], i: usize| {
         out[0..3].copy_from_slice(&post.position[i].to_array());
@@ -561,6 +583,8 @@ struct PhongShader<'a> {
     encoding: Encoding,
     alpha_mode: AlphaMode,
     debug: Option<DebugView>,
+    /// The depth view's `(near, far)` eye distances.
+    depth_range: (f32, f32),
 }
 
 impl LaneShader for PhongShader<'_> {
@@ -579,12 +603,10 @@ impl LaneShader for PhongShader<'_> {
                 return finish(n * 0.5 + 0.5, 1.0, AlphaMode::Opaque, Encoding::Linear);
             }
             Some(DebugView::Depth) => {
-                return finish(
-                    Vec3::splat(1.0 - frag.depth),
-                    1.0,
-                    AlphaMode::Opaque,
-                    Encoding::Linear,
-                );
+                let d = eye_distance(&self.viewer, p);
+                let (near, far) = self.depth_range;
+                let g = 1.0 - (d - near) / (far - near).max(f32::MIN_POSITIVE);
+                return finish(Vec3::splat(g), 1.0, AlphaMode::Opaque, Encoding::Linear);
             }
             _ => {}
         }
@@ -628,4 +650,10 @@ impl LaneShader for PhongShader<'_> {
         };
         finish(rgb, alpha, self.alpha_mode, self.encoding)
     }
+}
+
+/// The distance of `p` in front of the viewer, along its viewing axis
+/// (`-z` in eye space).
+fn eye_distance(viewer: &Viewer, p: Vec3) -> f32 {
+    (viewer.position - p).dot(viewer.direction)
 }

@@ -47,7 +47,7 @@
 //!     mesh: &mesh,
 //!     model: Mat4::IDENTITY,
 //!     view: Mat4::from_translation(Vec3::new(0.0, 0.0, -3.0)),
-//!     projection: Mat4::perspective_rh_gl(45f32.to_radians(), 1.0, 0.1, 10.0),
+//!     projection: lumen_math::glam::camera::rh::proj::opengl::perspective(45f32.to_radians(), 1.0, 0.1, 10.0),
 //!     materials: &materials,
 //!     texture: None,
 //!     lights: &lights,
@@ -57,6 +57,7 @@
 //!     space: LightingSpace::Eye,
 //!     encoding: Encoding::Linear,
 //!     alpha_mode: AlphaMode::Opaque,
+//!     depth_range: None,
 //!     raster: RasterState::default(),
 //! };
 //! let stats = draw(&mut Renderer::new(), &mut target, &call);

@@ -38,8 +38,10 @@ pub enum DebugView {
     /// The interpolated, renormalised eye-space normal as a colour,
     /// `0.5 n + 0.5` per channel.
     Normals,
-    /// Window-space depth as grey: near plane white, far plane black,
-    /// `1 - z_w`.
+    /// Eye-space depth as grey, linear in distance from white to black
+    /// over the draw's depth range (the facade passes the range of the
+    /// scene's bounds; see
+    /// [`DrawCall::depth_range`](crate::DrawCall::depth_range)).
     Depth,
     /// One term of the lighting sum, lit per pixel as Phong shading does.
     Term(Term),
@@ -61,7 +63,6 @@ pub enum Shading {
     /// A debug view.
     Debug(DebugView),
 }
-
 
 /// How linear colours are stored in the 8-bit output.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]

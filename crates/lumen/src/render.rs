@@ -91,6 +91,7 @@ impl FrameRenderer {
         target.clear(encode_rgba(scene.background, options.encoding), 1.0);
         let projection = camera.projection.matrix(w as f32 / h as f32);
         let mut stats = DrawStats::default();
+        let depth_range = depth_range(scene, camera);
         // Opaque and masked objects in order, then blended ones back to
         // front by the eye-space depth of their bounds' centre.
         let mut blended: Vec<(f32, &Object)> = scene
@@ -98,9 +99,9 @@ impl FrameRenderer {
             .iter()
             .filter(|o| o.alpha_mode == AlphaMode::Blend)
             .map(|o| {
-                let z = o
-                    .world_bounds()
-                    .map_or(0.0, |(lo, hi)| camera.view.transform_point3((lo + hi) * 0.5).z);
+                let z = o.world_bounds().map_or(0.0, |(lo, hi)| {
+                    camera.view.transform_point3((lo + hi) * 0.5).z
+                });
                 (z, o)
             })
             .collect();
@@ -130,6 +131,7 @@ impl FrameRenderer {
                 space: options.lighting_space,
                 encoding: options.encoding,
                 alpha_mode: object.alpha_mode,
+                depth_range,
                 raster,
             };
             stats.accumulate(&draw(renderer, target, &call));
@@ -137,6 +139,23 @@ impl FrameRenderer {
         self.stats = stats;
         Ok(target)
     }
+}
+
+/// The eye-space distances of the nearest and farthest corner of the
+/// scene's bounds (for the depth view), never closer than 0.
+fn depth_range(scene: &Scene, camera: &Camera) -> Option<(f32, f32)> {
+    let (lo, hi) = scene.bounds()?;
+    let mut range = (f32::INFINITY, f32::NEG_INFINITY);
+    for i in 0..8 {
+        let corner = lumen_math::Vec3::new(
+            if i & 1 == 0 { lo.x } else { hi.x },
+            if i & 2 == 0 { lo.y } else { hi.y },
+            if i & 4 == 0 { lo.z } else { hi.z },
+        );
+        let d = -camera.view.transform_point3(corner).z;
+        range = (range.0.min(d), range.1.max(d));
+    }
+    Some((range.0.max(0.0), range.1.max(0.0)))
 }
 
 fn cull_mode(culling: Culling, object: &Object) -> CullMode {
