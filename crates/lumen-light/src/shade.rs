@@ -163,7 +163,7 @@ impl PreparedSpot {
                 cos_cutoff,
                 exponent,
             } => {
-                let sd = (-l).dot(direction);
+                let sd = dp3(-l, direction);
                 if sd > cos_cutoff {
                     sd.powf(exponent)
                 } else {
@@ -182,6 +182,17 @@ impl PreparedSpot {
             }
         }
     }
+}
+
+/// The dot product `a . b` summed as Mesa's fixed-function `DP3` sums it on
+/// llvmpipe, `a.x b.x + (a.y b.y + a.z b.z)` (glam's `dot` sums left to
+/// right). The order decides the sign of an `n . l` whose terms cancel, as
+/// on the terminator of a symmetric mesh, and with it OpenGL's `f` (the
+/// whole specular term at shininess 0) and a spot's strict cutoff test;
+/// measured against glref (`tests/gl_conformance.rs`).
+#[inline(always)]
+fn dp3(a: Vec3, b: Vec3) -> f32 {
+    a.x * b.x + (a.y * b.y + a.z * b.z)
 }
 
 /// Mesa's `_CosCutoff`: `cos(cutoff * pi / 180)` in double, rounded to
@@ -324,12 +335,12 @@ fn light_contribution(
     let (l, attenuation) = pl.direction_and_attenuation(p);
     let spot = pl.spot.factor(l);
     let att = attenuation * spot;
-    let nl = n.dot(l);
+    let nl = dp3(n, l);
     let ambient = pl.ambient;
     let diffuse = pl.diffuse * nl.max(0.0);
     let specular = if pl.has_specular && (nl > 0.0 || !model.specular_needs_lit) {
         let cos = match model.specular {
-            SpecularModel::BlinnPhong => n.dot(halfway(l, v)),
+            SpecularModel::BlinnPhong => dp3(n, halfway(l, v)),
             SpecularModel::Phong => reflect(l, n).dot(v),
         };
         pl.specular * specular_factor(model, cos, shininess)
@@ -567,5 +578,39 @@ impl PreparedLights {
             n,
             v,
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Vertex 618 of glref's `uvsphere 32 24` lies on the terminator of the
+    /// light `(-1, 1, 1, 0)`: its `y` and `z` products cancel exactly and
+    /// only the tiny `x` term is left, so `n . l > 0` and, at shininess 0,
+    /// Mesa adds the whole specular term. Summed left to right the tiny
+    /// term is lost and `f` would be 0.
+    #[test]
+    fn n_dot_l_is_summed_as_mesa_sums_it() {
+        let n = Vec3::new(-1.298_934e-16, -0.707_106_77, 0.707_106_77);
+        let l = Vec3::new(-1.0, 1.0, 1.0).normalize();
+        assert_eq!(n.dot(l), 0.0);
+        assert!(dp3(n, l) > 0.0);
+        let light = Light::directional(Vec3::new(-1.0, 1.0, 1.0), Color::WHITE);
+        let m = Material {
+            ambient: Color::BLACK,
+            diffuse: Color::BLACK,
+            specular: Color::splat(0.25),
+            ..Material::GL_DEFAULT
+        };
+        let c = shade(
+            &LightModel::OPENGL,
+            &[light],
+            &m,
+            Vec3::ZERO,
+            n,
+            &Viewer::EYE,
+        );
+        assert_eq!(c, Color::splat(0.25));
     }
 }
