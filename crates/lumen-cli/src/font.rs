@@ -12,10 +12,6 @@
 //! caption never loses a character silently; `\n` starts a new line and `\r` is
 //! ignored (so CRLF text lays out like LF text).
 
-// Temporary: the `lumen` binary does not call these utilities yet (its main.rs is a
-// placeholder). The unit tests exercise every item; remove this once main.rs uses them.
-#![cfg_attr(not(test), allow(dead_code))]
-
 use image::{Rgba, RgbaImage};
 
 /// Width of a glyph in font pixels.

@@ -5,10 +5,6 @@
 //! axes with "nice" tick labels (1, 2 or 5 times a power of ten), light grid lines and
 //! one anti-aliased polyline per [`Series`].
 
-// Temporary: the `lumen` binary does not call these utilities yet (its main.rs is a
-// placeholder). The unit tests exercise every item; remove this once main.rs uses them.
-#![cfg_attr(not(test), allow(dead_code))]
-
 use image::RgbaImage;
 
 use crate::font::{
@@ -751,9 +747,10 @@ mod tests {
                 image::Rgba([v, v, v, 255])
             });
             let figure = crate::sheet::vstack(&[strip, img], 6, [255, 255, 255, 255]);
-            crate::sheet::caption(
+            crate::sheet::caption_with(
                 &figure,
                 "Figure 3: flat shading makes steps, Gouraud kinks, Phong a smooth highlight",
+                &crate::sheet::CaptionStyle::default(),
             )
             .save(dir.join("figure_test.png"))
             .expect("write figure preview");

@@ -1,32 +1,20 @@
 //! Picture composition: contact sheets of labelled tiles, captioned figures, and
-//! vertical/horizontal stacks of images.
+//! vertical stacks of images.
 //!
 //! All output is straight-alpha RGBA; pictures are blended (source-over) onto the
 //! background, so translucent tiles show the background through. Text uses the
 //! built-in bitmap font of [`crate::font`].
 
-// Temporary: the `lumen` binary does not call these utilities yet (its main.rs is a
-// placeholder). The unit tests exercise every item; remove this once main.rs uses them.
-#![cfg_attr(not(test), allow(dead_code))]
-
 use image::RgbaImage;
 
-use crate::font::{self, blend_pixel, draw_text, line_height, text_height, text_width, wrap_text};
+use crate::font::{
+    self, block_height, blend_pixel, draw_text, line_height, text_width, wrap_text,
+};
 
 /// Pixels between a tile and its label band.
 pub(crate) const LABEL_PAD: u32 = 4;
 /// Pixels between the title band and the grid.
 pub(crate) const TITLE_PAD: u32 = 8;
-
-/// Where a tile's label goes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) enum LabelPosition {
-    /// Under the tile, first line [`LABEL_PAD`] pixels below the tile area.
-    Below,
-    /// Over the tile, the last line ending just above the tile area (labels with fewer
-    /// lines than the tallest label are pushed down to sit on their tile).
-    Above,
-}
 
 /// A grid of equally sized cells, each holding one picture (centred in its cell) and
 /// its word-wrapped label, with an optional title above the grid.
@@ -70,8 +58,6 @@ pub(crate) struct ContactSheet {
     pub(crate) label_scale: u32,
     /// Font scale of the title.
     pub(crate) title_scale: u32,
-    /// Whether labels go under or over their tiles.
-    pub(crate) label_position: LabelPosition,
     /// Smallest cell width, so that small tiles still get readable labels.
     pub(crate) min_cell_width: u32,
     tiles: Vec<(RgbaImage, String)>,
@@ -138,7 +124,6 @@ impl ContactSheet {
             gap: 12,
             label_scale: 2,
             title_scale: 3,
-            label_position: LabelPosition::Below,
             min_cell_width: 0,
             tiles: Vec::new(),
         }
@@ -148,18 +133,6 @@ impl ContactSheet {
     pub(crate) fn add(&mut self, image: RgbaImage, label: impl Into<String>) -> &mut Self {
         self.tiles.push((image, label.into()));
         self
-    }
-
-    /// Number of tiles added so far.
-    #[must_use]
-    pub(crate) fn len(&self) -> usize {
-        self.tiles.len()
-    }
-
-    /// Whether no tile has been added.
-    #[must_use]
-    pub(crate) fn is_empty(&self) -> bool {
-        self.tiles.is_empty()
     }
 
     fn title_lines(&self, grid_width: u32) -> Vec<String> {
@@ -262,18 +235,9 @@ impl ContactSheet {
             let (cx, cy) = layout.cell_origin(index);
             let (cx, cy) = (i64::from(cx), i64::from(cy));
             let lines = wrap_text(label, layout.cell_width, self.label_scale);
-            let (tile_top, mut label_top) = match self.label_position {
-                LabelPosition::Below => (
-                    cy,
-                    cy + i64::from(layout.tile_height) + i64::from(LABEL_PAD),
-                ),
-                LabelPosition::Above => (
-                    cy + i64::from(layout.label_height),
-                    cy + (i64::from(layout.label_lines) - lines.len() as i64) * lh,
-                ),
-            };
+            let mut label_top = cy + i64::from(layout.tile_height) + i64::from(LABEL_PAD);
             let tx = cx + centred(layout.cell_width, tile.width());
-            let ty = tile_top + centred(layout.tile_height, tile.height());
+            let ty = cy + centred(layout.tile_height, tile.height());
             blit(&mut out, tile, tx, ty);
             for line in &lines {
                 let lx = cx + centred(layout.cell_width, text_width(line, self.label_scale));
@@ -356,12 +320,6 @@ impl Default for CaptionStyle {
     }
 }
 
-/// [`caption_with`] in the default [`CaptionStyle`].
-#[must_use]
-pub(crate) fn caption(image: &RgbaImage, text: &str) -> RgbaImage {
-    caption_with(image, text, &CaptionStyle::default())
-}
-
 /// Adds a band with `text` (word-wrapped, each line centred) under `image`.
 ///
 /// The output is `w × (image height + band)`, with `w = max(image width,
@@ -379,11 +337,7 @@ pub(crate) fn caption_with(image: &RgbaImage, text: &str, style: &CaptionStyle) 
         .width()
         .max(pad2.saturating_add(font::GLYPH_WIDTH.saturating_mul(style.scale.max(1))));
     let lines = wrap_text(text, width - pad2, style.scale);
-    let n = u32::try_from(lines.len()).unwrap_or(u32::MAX);
-    let block = (n - 1)
-        .saturating_mul(line_height(style.scale))
-        .saturating_add(text_height(style.scale));
-    let band = pad2.saturating_add(block);
+    let band = pad2.saturating_add(block_height(&lines.join("\n"), style.scale));
     let mut out = RgbaImage::from_pixel(
         width,
         image.height().saturating_add(band),
@@ -412,19 +366,6 @@ pub(crate) fn caption_with(image: &RgbaImage, text: &str, style: &CaptionStyle) 
 /// result is a single background pixel.
 #[must_use]
 pub(crate) fn vstack(images: &[RgbaImage], gap: u32, background: [u8; 4]) -> RgbaImage {
-    stack(images, gap, background, true)
-}
-
-/// Stacks `images` left to right with `gap` pixels between them, each centred
-/// vertically, on `background`. Output: height of the tallest image, width = sum of
-/// widths + gaps. Images with zero width or height are skipped; with none left the
-/// result is a single background pixel.
-#[must_use]
-pub(crate) fn hstack(images: &[RgbaImage], gap: u32, background: [u8; 4]) -> RgbaImage {
-    stack(images, gap, background, false)
-}
-
-fn stack(images: &[RgbaImage], gap: u32, background: [u8; 4], vertical: bool) -> RgbaImage {
     let parts: Vec<&RgbaImage> = images
         .iter()
         .filter(|i| i.width() > 0 && i.height() > 0)
@@ -432,36 +373,17 @@ fn stack(images: &[RgbaImage], gap: u32, background: [u8; 4], vertical: bool) ->
     if parts.is_empty() {
         return RgbaImage::from_pixel(1, 1, background.into());
     }
-    // (along, across) extents of each part.
-    let extent = |i: &RgbaImage| {
-        if vertical {
-            (i.height(), i.width())
-        } else {
-            (i.width(), i.height())
-        }
-    };
-    let across = parts.iter().map(|i| extent(i).1).max().unwrap_or(1);
+    let width = parts.iter().map(|i| i.width()).max().unwrap_or(1);
     let count = u32::try_from(parts.len()).unwrap_or(u32::MAX);
-    let along = parts
+    let height = parts
         .iter()
-        .fold(0u32, |acc, i| acc.saturating_add(extent(i).0))
+        .fold(0u32, |acc, i| acc.saturating_add(i.height()))
         .saturating_add((count - 1).saturating_mul(gap));
-    let (w, h) = if vertical {
-        (across, along)
-    } else {
-        (along, across)
-    };
-    let mut out = RgbaImage::from_pixel(w, h, background.into());
-    let mut pos = 0i64;
+    let mut out = RgbaImage::from_pixel(width, height, background.into());
+    let mut y = 0i64;
     for part in parts {
-        let (a, c) = extent(part);
-        let off = centred(across, c);
-        if vertical {
-            blit(&mut out, part, off, pos);
-        } else {
-            blit(&mut out, part, pos, off);
-        }
-        pos += i64::from(a) + i64::from(gap);
+        blit(&mut out, part, centred(width, part.width()), y);
+        y += i64::from(part.height()) + i64::from(gap);
     }
     out
 }
@@ -543,15 +465,9 @@ mod tests {
             img.dimensions(),
             (sheet.layout().width, sheet.layout().height)
         );
-        sheet.label_position = LabelPosition::Above;
-        sheet.label_scale = 1;
-        let above = sheet.render();
         if let Some(dir) = std::env::var_os("LUMEN_PREVIEW_DIR") {
             let dir = std::path::Path::new(&dir);
             img.save(dir.join("sheet_test.png"))
-                .expect("write sheet preview");
-            above
-                .save(dir.join("sheet_above_test.png"))
                 .expect("write sheet preview");
         }
     }
@@ -611,25 +527,6 @@ mod tests {
     }
 
     #[test]
-    fn labels_above_sit_on_their_tile() {
-        let mut sheet = ContactSheet::new(2);
-        sheet.label_position = LabelPosition::Above;
-        sheet.label_scale = 1;
-        sheet.add(solid(30, 10, colour(3)), "one two three four");
-        sheet.add(solid(30, 10, colour(4)), "x");
-        let l = sheet.layout();
-        // "one two three four" wraps into 30 px (5 chars a line): one/two/three/four.
-        assert_eq!(l.label_lines, 4);
-        assert_eq!(l.label_height, LABEL_PAD + 4 * 11);
-        let img = sheet.render();
-        let (cx, cy) = l.cell_origin(1);
-        // The one-line label is on the last line slot, right above the tile.
-        assert!(!has_ink(&img, cx, cy, cx + 30, cy + 33, WHITE));
-        assert!(has_ink(&img, cx, cy + 33, cx + 30, cy + 42, WHITE));
-        assert_eq!(img.get_pixel(cx + 1, cy + l.label_height).0, colour(4));
-    }
-
-    #[test]
     fn long_labels_wrap_to_the_cell() {
         let mut sheet = ContactSheet::new(2);
         sheet.gap = 0;
@@ -650,7 +547,6 @@ mod tests {
     #[test]
     fn degenerate_sheets() {
         let empty = ContactSheet::new(0);
-        assert!(empty.is_empty());
         assert_eq!(empty.render().dimensions(), (32, 32));
         let mut bare = ContactSheet::new(4);
         bare.margin = 0;
@@ -665,7 +561,6 @@ mod tests {
         let mut one = ContactSheet::new(0);
         one.add(RgbaImage::new(0, 0), "")
             .add(solid(3, 3, colour(7)), "");
-        assert_eq!(one.len(), 2);
         let l = one.layout();
         assert_eq!((l.columns, l.rows, l.label_height), (1, 2, 0));
         assert_eq!(one.render().dimensions(), (32 + 3, 32 + 3 + 12 + 3));
@@ -687,8 +582,8 @@ mod tests {
     fn captions() {
         // "Figure 1: Gouraud" is 17 characters: (17·6 − 1)·2 = 202 px ≤ 240 − 2·6.
         let img = solid(240, 40, colour(8));
-        let out = caption(&img, "Figure 1: Gouraud");
         let s = CaptionStyle::default();
+        let out = caption_with(&img, "Figure 1: Gouraud", &s);
         assert_eq!(out.dimensions(), (240, 40 + 2 * s.padding + 18));
         assert_eq!(out.get_pixel(239, 39).0, colour(8));
         // Centred: ink spans x = 19..221 of the band, 6 px below the image.
@@ -697,15 +592,16 @@ mod tests {
         assert!(!has_ink(&out, 0, 40, 19, 70, s.background));
         assert!(!has_ink(&out, 221, 40, 240, 70, s.background));
         // Long text wraps to more lines; blank text adds nothing.
-        let long = caption(
+        let long = caption_with(
             &img,
             "a caption that is far too long for two hundred and forty pixels",
+            &s,
         );
         // 19 characters a line: "a caption that is" / "far too long for" / "two hundred and" / "forty pixels".
         assert_eq!(long.height(), 40 + 12 + 3 * 22 + 18);
-        assert_eq!(caption(&img, "  "), img);
+        assert_eq!(caption_with(&img, "  ", &s), img);
         // A zero-width image still gets room for a glyph.
-        let thin = caption(&RgbaImage::new(0, 0), "x");
+        let thin = caption_with(&RgbaImage::new(0, 0), "x", &s);
         assert_eq!(thin.dimensions(), (12 + 10, 12 + 18));
         let style = CaptionStyle {
             scale: 1,
@@ -726,14 +622,9 @@ mod tests {
         assert_eq!(v.get_pixel(2, 6).0, WHITE, "b is centred: starts at x = 3");
         assert_eq!(v.get_pixel(7, 6).0, WHITE);
         assert_eq!(v.get_pixel(0, 4).0, WHITE, "gap");
-        let h = hstack(&[a, b], 1, WHITE);
-        assert_eq!(h.dimensions(), (10 + 1 + 4, 6));
-        assert_eq!(h.get_pixel(0, 1).0, colour(1));
-        assert_eq!(h.get_pixel(0, 0).0, WHITE, "a is centred: starts at y = 1");
-        assert_eq!(h.get_pixel(11, 0).0, colour(2));
         assert_eq!(vstack(&[], 3, WHITE).dimensions(), (1, 1));
         assert_eq!(
-            hstack(&[RgbaImage::new(5, 0)], 3, WHITE).dimensions(),
+            vstack(&[RgbaImage::new(5, 0)], 3, WHITE).dimensions(),
             (1, 1)
         );
     }
@@ -751,7 +642,6 @@ mod tests {
             margin in 0u32..10,
             gap in 0u32..6,
             label_scale in 0u32..3,
-            above in any::<bool>(),
             title in prop::option::of("[ -~]{0,40}"),
         ) {
             let mut sheet = ContactSheet::new(columns);
@@ -759,9 +649,6 @@ mod tests {
             sheet.gap = gap;
             sheet.label_scale = label_scale;
             sheet.title = title;
-            if above {
-                sheet.label_position = LabelPosition::Above;
-            }
             for (i, &(w, h)) in sizes.iter().enumerate() {
                 sheet.add(solid(w, h, colour(i)), labels[i].clone());
             }
@@ -772,7 +659,7 @@ mod tests {
             prop_assert_eq!(l.rows, (sizes.len() as u32).div_ceil(cols));
             for (i, &(w, h)) in sizes.iter().enumerate() {
                 let (cx, cy) = l.cell_origin(i);
-                let top = if above { cy + l.label_height } else { cy };
+                let top = cy;
                 let x = cx + (l.cell_width - w) / 2;
                 let y = top + (l.tile_height - h) / 2;
                 prop_assert_eq!(img.get_pixel(x, y).0, colour(i));
