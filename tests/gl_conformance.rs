@@ -22,8 +22,9 @@
 //! its two images and a difference heat-map there.
 //!
 //! Besides the built-in cases, the scenes of `shared/glref/scenes` run, and
-//! every `NAME.scene` in the directory named by `$LUMEN_GL_CASES` runs with
-//! `NAME.mesh` or the mesh named by a `# mesh: FILE` comment line.
+//! every `NAME.scene` in `tests/gl_cases` and in the directory named by
+//! `$LUMEN_GL_CASES` runs with `NAME.mesh` or the mesh named by a
+//! `# mesh: FILE` comment line.
 //!
 //! Without glref (`target/glref/glref`, or `$LUMEN_GLREF`) or without
 //! `../shared` the glref comparisons skip with a message. The reader and
@@ -38,8 +39,8 @@ use std::sync::Mutex;
 use lumen::math::{Mesh, Vec3};
 use lumen_suite::glscene::{
     Comparison, GlCull, GlLight, GlMaterial, GlProjection, GlScene, GlShade, GlView, Glref,
-    MAX_LIGHTS, coverage, heatmap, load_mesh, mesh_comment, parse_mesh, rgb_of_rgb, rgb_of_rgba,
-    write_mesh,
+    LumenSetup, MAX_LIGHTS, coverage, heatmap, load_mesh, mesh_comment, parse_mesh, rgb_of_rgb,
+    rgb_of_rgba, write_mesh,
 };
 use lumen_suite::shared_dir;
 use proptest::prelude::*;
@@ -204,6 +205,19 @@ fn compare_files(
     mesh: &Path,
     overrides: &[&str],
 ) -> CaseResult {
+    compare_files_with(env, name, scene, mesh, overrides, &|_| {})
+}
+
+/// [`compare_files`] with lumen's setup changed by `tweak` (to check that
+/// the bar catches a wrong setting).
+fn compare_files_with(
+    env: &Env,
+    name: &str,
+    scene: &Path,
+    mesh: &Path,
+    overrides: &[&str],
+    tweak: &dyn Fn(&mut LumenSetup),
+) -> CaseResult {
     let fail = |shade, why: String| CaseResult {
         name: name.to_owned(),
         shade,
@@ -240,8 +254,10 @@ fn compare_files(
         (Ok(a), Ok(b)) => (a, b),
         (Err(e), _) | (_, Err(e)) => return fail(gl.shade, e),
     };
-    let setup = gl.to_lumen(&m);
-    let setup2 = gl2.to_lumen(&m);
+    let mut setup = gl.to_lumen(&m);
+    let mut setup2 = gl2.to_lumen(&m);
+    tweak(&mut setup);
+    tweak(&mut setup2);
     let (l1, l2) = match (setup.render(), setup2.render()) {
         (Ok(a), Ok(b)) => (a, b),
         (Err(e), _) | (_, Err(e)) => return fail(gl.shade, format!("lumen: {e}")),
@@ -342,10 +358,7 @@ fn report(env: &Env, test: &str, mut results: Vec<CaseResult>) {
         .iter()
         .filter_map(|r| r.failure.as_ref().map(|f| format!("{}: {f}", r.name)))
         .collect();
-    assert!(
-        !results.is_empty() || test == "lumen_gl_cases",
-        "{test}: no case ran"
-    );
+    assert!(!results.is_empty(), "{test}: no case ran");
     assert!(
         failed.is_empty(),
         "{} of {} cases miss the bar (heat-maps in {}):\n{}",
@@ -468,6 +481,17 @@ material back diffuse 0.9 0.6 0.2
 material back specular 0.3 0.3 0.3
 material back emission 0 0.03 0
 material back shininess 5";
+
+/// The inside of the bowl lit from below and behind, one-sided: back faces
+/// keep their outward normals, so `n . l > 0` where `n . h <= 0`, and at
+/// shininess 0 OpenGL still adds the full specular term there.
+const SHIN0_INSIDE: &str = "\
+lookat 0.6 2.4 2.6  0 -0.1 0  0 1 0
+light 0 position 0.2 -1 -1 0
+light 0 diffuse 0.3 0.3 0.3
+light 0 specular 0.5 0.45 0.4
+material front specular 0.6 0.6 0.6
+material front shininess 0";
 
 /// One built-in case: a mesh and lines applied over [`BASE`].
 struct Case {
@@ -615,6 +639,13 @@ fn lighting_cases() -> Vec<Case> {
             "material front specular 0.2 0.25 0.3",
             "material front shininess 0",
         ],
+        &[Flat, Smooth, Phong],
+    );
+    modes(
+        &mut c,
+        "shininess_0_n_dot_h_negative",
+        MeshSpec::Bowl,
+        &[SHIN0_INSIDE],
         &[Flat, Smooth, Phong],
     );
     modes(
@@ -829,6 +860,109 @@ fn gl_gltf_models_match_mesa() {
     run_cases("gl_gltf", gltf_cases());
 }
 
+/// The comparison is sharp enough to see each OpenGL rule: lumen with one
+/// rule changed misses the bar on the case that exercises it.
+#[test]
+fn the_bar_catches_each_deviation_from_opengl() {
+    use lumen::light::SpecularModel;
+    use lumen::shade::{FlatSource, Shading};
+    let test = "bar_negative";
+    let Some(env) = env(test) else { return };
+    type Tweak = fn(&mut LumenSetup);
+    let deviations: Vec<(&str, MeshSpec, &[&str], Tweak)> = vec![
+        (
+            "first_provoking_vertex",
+            TILTED,
+            &[ATTEN, "shade flat"],
+            |s| {
+                s.options.shading = Shading::Flat(FlatSource::FirstVertex);
+            },
+        ),
+        (
+            "lecture_flat_centroid",
+            SPHERE,
+            &[MULTI, "shade flat"],
+            |s| {
+                s.options.shading = Shading::Flat(FlatSource::Centroid);
+            },
+        ),
+        ("phong_specular", SPHERE, &[DIR, "shade smooth"], |s| {
+            s.options.light_model.specular = SpecularModel::Phong;
+        }),
+        (
+            "unattenuated_ambient",
+            SPHERE,
+            &[ATTEN, "shade smooth"],
+            |s| {
+                s.options.light_model.ambient_attenuated = false;
+            },
+        ),
+        (
+            "specular_without_f",
+            SPHERE,
+            &[DIR, "material front shininess 2", "shade smooth"],
+            |s| {
+                s.options.light_model.specular_needs_lit = false;
+            },
+        ),
+        (
+            "shininess_0_is_0",
+            MeshSpec::Bowl,
+            &[SHIN0_INSIDE, "shade smooth"],
+            |s| {
+                s.options.light_model.shininess_zero_is_one = false;
+            },
+        ),
+        ("local_viewer_on", SPHERE, &[POINT, "shade smooth"], |s| {
+            s.options.light_model.local_viewer = true;
+        }),
+        (
+            "one_sided",
+            MeshSpec::Bowl,
+            &[MULTI, BOWL_VIEW, BACK_MATERIAL, "shade smooth"],
+            |s| {
+                s.options.light_model.two_sided = false;
+            },
+        ),
+        (
+            "world_lights_as_eye",
+            SPHERE,
+            &[MULTI, "lookat 2 1.5 3  0 0 0  0 1 0", "shade smooth"],
+            |s| {
+                s.scene.camera_lights = std::mem::take(&mut s.scene.lights);
+            },
+        ),
+        ("phong_for_gouraud", SPHERE, &[DIR, "shade smooth"], |s| {
+            s.options.shading = Shading::Phong;
+        }),
+    ];
+    let results: Vec<CaseResult> = deviations
+        .par_iter()
+        .map(|(name, mesh, lines, tweak)| {
+            let text = format!("{BASE}{}\n", lines.join("\n"));
+            let scene = GlScene::parse(&text, name).expect("case parses");
+            let path = env.work.path().join(format!("neg_{name}.scene"));
+            std::fs::write(&path, scene.to_text()).expect("write scene");
+            let mesh = env.mesh(*mesh);
+            // Without the tweak the case passes ...
+            let exact = compare_files(&env, name, &path, &mesh, &[]);
+            assert!(exact.failure.is_none(), "{name}: {:?}", exact.failure);
+            compare_files_with(&env, &format!("neg_{name}"), &path, &mesh, &[], tweak)
+        })
+        .collect();
+    for r in &results {
+        println!(
+            "{}: {:.4}% identical, max difference {} -> {}",
+            r.name,
+            r.cmp.identical_percent(),
+            r.cmp.max_diff,
+            r.failure.as_deref().unwrap_or("passes")
+        );
+        // ... and with it, it does not.
+        assert!(r.failure.is_some(), "{} is not caught by the bar", r.name);
+    }
+}
+
 /// glref's own scenes, at smaller sizes and with smaller meshes where the
 /// originals are big (the lighting is theirs, unchanged).
 #[test]
@@ -896,28 +1030,24 @@ fn glref_scenes_match_mesa() {
     report(&env, test, results);
 }
 
-/// Every `NAME.scene` in `$LUMEN_GL_CASES`, with `NAME.mesh` or the mesh of
-/// its `# mesh: FILE` line (relative to the directory).
-#[test]
-fn lumen_gl_cases() {
-    let test = "lumen_gl_cases";
-    let Some(dir) = std::env::var_os("LUMEN_GL_CASES").map(PathBuf::from) else {
-        println!("SKIP {test}: LUMEN_GL_CASES is not set (a directory of glref .scene files)");
-        return;
-    };
-    let Some(env) = env(test) else { return };
-    let mut scenes: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .unwrap_or_else(|e| panic!("LUMEN_GL_CASES={}: {e}", dir.display()))
+/// The scenes of a case directory: every `NAME.scene`, paired with
+/// `NAME.mesh` or with the mesh its `# mesh: FILE` line names (relative to
+/// the directory).
+fn run_case_dir(env: &Env, dir: &Path, prefix: &str) -> Vec<CaseResult> {
+    let mut scenes: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap_or_else(|e| panic!("case directory {}: {e}", dir.display()))
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|x| x == "scene"))
         .collect();
     scenes.sort();
-    let results: Vec<CaseResult> = scenes
+    println!("{}: {} scene(s)", dir.display(), scenes.len());
+    scenes
         .par_iter()
         .map(|scene| {
             let stem = scene
                 .file_stem()
                 .map_or_else(String::new, |s| s.to_string_lossy().into_owned());
+            let name = format!("{prefix}{stem}");
             let text = std::fs::read_to_string(scene).unwrap_or_default();
             let mesh = match mesh_comment(&text) {
                 Some(m) => dir.join(m),
@@ -925,7 +1055,7 @@ fn lumen_gl_cases() {
             };
             if !mesh.is_file() {
                 return CaseResult {
-                    name: stem,
+                    name,
                     shade: GlShade::Smooth,
                     cmp: Comparison::default(),
                     coverage_diff: 0,
@@ -933,10 +1063,24 @@ fn lumen_gl_cases() {
                     failure: Some(format!("no mesh {}", mesh.display())),
                 };
             }
-            compare_files(&env, &stem, scene, &mesh, &[])
+            compare_files(env, &name, scene, &mesh, &[])
         })
-        .collect();
-    println!("{test}: {} scene(s) in {}", results.len(), dir.display());
+        .collect()
+}
+
+/// The case files of the repository (`tests/gl_cases`), and every scene in
+/// the directory named by `$LUMEN_GL_CASES`, so that cases can be added
+/// without code.
+#[test]
+fn gl_case_directories_match_mesa() {
+    let test = "gl_cases";
+    let Some(env) = env(test) else { return };
+    let ours = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/gl_cases");
+    let mut results = run_case_dir(&env, &ours, "");
+    match std::env::var_os("LUMEN_GL_CASES") {
+        Some(dir) => results.extend(run_case_dir(&env, Path::new(&dir), "env_")),
+        None => println!("LUMEN_GL_CASES is not set: only tests/gl_cases runs"),
+    }
     report(&env, test, results);
 }
 
