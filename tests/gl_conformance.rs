@@ -19,7 +19,8 @@
 //! Each case prints pixels compared, % identical, max difference and PSNR
 //! (`cargo test --test gl_conformance -- --nocapture`); the table is also
 //! written to `target/gl-conformance/<test>.md`, and a failing case leaves
-//! its two images and a difference heat-map there.
+//! its scene, mesh, two images and a difference heat-map there (every case
+//! does with `LUMEN_GL_KEEP=1`).
 //!
 //! Besides the built-in cases, the scenes of `shared/glref/scenes` run, and
 //! every `NAME.scene` in `tests/gl_cases` and in the directory named by
@@ -285,7 +286,12 @@ fn compare_files_with(
     };
     let coverage_diff = cov_diff.iter().filter(|&&d| d).count() as u64;
     let failure = check_bar(gl.shade, &cmp, coverage_diff);
-    if failure.is_some() {
+    // `LUMEN_GL_KEEP=1` keeps every case's files, for inspection with
+    // glref's verify_pixel.py.
+    if failure.is_some() || std::env::var_os("LUMEN_GL_KEEP").is_some() {
+        for (from, ext) in [(scene, "scene"), (mesh, "mesh")] {
+            let _ = std::fs::copy(from, env.out.join(format!("{name}.{ext}")));
+        }
         let save = |what: &str, r: image::ImageResult<()>| {
             if let Err(e) = r {
                 println!("{name}: cannot write the {what}: {e}");
