@@ -61,7 +61,7 @@ pub trait FragmentShader<const N: usize>: Sync {
     fn shade(&self, frag: &Fragment<N>) -> Option<[f32; 4]>;
 
     /// Shades a batch of fragments of one triangle (distinct pixels of one
-    /// 8x8 block, at most [`BATCH`](crate::BATCH)), writing `out[i]` for
+    /// rectangle of at most 8x8 pixels, at most [`BATCH`](crate::BATCH)), writing `out[i]` for
     /// `frags[i]`; `out.len() == frags.len()`. The default calls
     /// [`FragmentShader::shade`] for each. Override it to shade several pixels
     /// at once (SIMD); the results must equal `shade`'s to keep the traversals

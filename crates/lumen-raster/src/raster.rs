@@ -192,6 +192,11 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             self.state.flat_mask,
             self.state.provoking_vertex.index(),
         );
+        if x1 - x0 < BLOCK && y1 - y0 < BLOCK {
+            // Small: the whole rectangle is one block (one shading batch).
+            self.block(s, &e, &lanes, [x0, y0, x1, y1]);
+            return;
+        }
         let mut by = y0 - y0 % BLOCK;
         while by <= y1 {
             let ry0 = by.max(y0);

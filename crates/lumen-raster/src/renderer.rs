@@ -3,7 +3,7 @@
 
 use crate::fragment::{FragmentShader, Vertex};
 use crate::raster::Band;
-use crate::setup::{Edge, Outcome, Piece, Setup, Viewport, setup_triangle};
+use crate::setup::{Edge, Outcome, Piece, PreVertex, Setup, Viewport, setup_triangle};
 use crate::state::{DrawStats, RasterState};
 use crate::target::Target;
 use rayon::prelude::*;
@@ -66,6 +66,8 @@ pub struct Renderer {
     threads: usize,
     pool: Option<rayon::ThreadPool>,
     chunks: Vec<Chunk>,
+    /// Per-vertex outcodes and snapped positions of the current draw.
+    pre: Vec<PreVertex>,
 }
 
 impl Default for Renderer {
@@ -90,6 +92,7 @@ impl Renderer {
             threads: 0,
             pool: None,
             chunks: Vec::new(),
+            pre: Vec::new(),
         }
     }
 
@@ -115,6 +118,7 @@ impl Renderer {
             threads,
             pool,
             chunks: Vec::new(),
+            pre: Vec::new(),
         }
     }
 
@@ -209,6 +213,25 @@ impl Renderer {
         self.chunks.resize_with(nchunks, Chunk::default);
         let per = count.div_ceil(nchunks);
 
+        // Each vertex's outcode and snapped position, once.
+        self.pre.clear();
+        self.pre.resize(vertices.len(), PreVertex::default());
+        let prepare = |(pre, vs): (&mut [PreVertex], &[Vertex<N>])| {
+            for (p, v) in pre.iter_mut().zip(vs) {
+                *p = PreVertex::new(&vp, v.clip);
+            }
+        };
+        const VCHUNK: usize = 16384;
+        if parallel {
+            self.pre
+                .par_chunks_mut(VCHUNK)
+                .zip(vertices.par_chunks(VCHUNK))
+                .for_each(prepare);
+        } else {
+            prepare((&mut self.pre, vertices));
+        }
+        let pre = &self.pre;
+
         // Setup and binning.
         let setup_chunk = |(ci, chunk): (usize, &mut Chunk)| {
             chunk.records.clear();
@@ -220,6 +243,7 @@ impl Renderer {
                 &vp,
                 state,
                 vertices,
+                pre,
                 tris,
                 start..end,
                 tiles_x,
@@ -286,6 +310,7 @@ fn setup_range<const N: usize>(
     vp: &Viewport,
     state: &RasterState,
     vertices: &[Vertex<N>],
+    pre: &[PreVertex],
     tris: Tris<'_>,
     range: std::ops::Range<usize>,
     tiles_x: usize,
@@ -308,14 +333,13 @@ fn setup_range<const N: usize>(
             records.push(*s);
             bin(s, ri, tiles_x, bins);
         };
-        let (outcome, clipped) = setup_triangle(
-            vp,
-            state.cull,
-            t as u32,
-            idx,
-            [a.clip, b.clip, c.clip],
-            &mut emit,
-        );
+        let p = [
+            pre[idx[0] as usize],
+            pre[idx[1] as usize],
+            pre[idx[2] as usize],
+        ];
+        let clip = [a.clip, b.clip, c.clip];
+        let (outcome, clipped) = setup_triangle(vp, state.cull, t as u32, idx, clip, p, &mut emit);
         stats.clipped += clipped as u64;
         match outcome {
             Outcome::Invalid => stats.skipped_invalid += 1,

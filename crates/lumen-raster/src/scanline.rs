@@ -5,7 +5,7 @@
 
 use crate::fragment::{Fragment, FragmentShader, Vertex};
 use crate::raster::Band;
-use crate::setup::{Edge, Outcome, Piece, Setup, Viewport, setup_triangle};
+use crate::setup::{Edge, Outcome, Piece, PreVertex, Setup, Viewport, setup_triangle};
 use crate::state::{DrawStats, RasterState};
 use crate::target::Target;
 
@@ -85,14 +85,10 @@ pub fn draw_indexed_scanline<const N: usize, S: FragmentShader<N>>(
             continue;
         };
         let mut emit = |s: &Setup, p: &Piece| scan_piece(&vp, &mut band, s, p, [a, b, c]);
-        let (outcome, clipped) = setup_triangle(
-            &vp,
-            state.cull,
-            t as u32,
-            idx,
-            [a.clip, b.clip, c.clip],
-            &mut emit,
-        );
+        let clip = [a.clip, b.clip, c.clip];
+        let pre = clip.map(|c| PreVertex::new(&vp, c));
+        let (outcome, clipped) =
+            setup_triangle(&vp, state.cull, t as u32, idx, clip, pre, &mut emit);
         stats.clipped += clipped as u64;
         match outcome {
             Outcome::Invalid => stats.skipped_invalid += 1,

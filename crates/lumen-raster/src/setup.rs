@@ -78,9 +78,24 @@ impl Viewport {
         let iw = 1.0 / c[3];
         let x = (c[0] * iw) * self.half_w + self.half_w;
         let y = (c[1] * iw) * -self.half_h + self.half_h;
-        let fx = ((x * ONE as f32).round_ties_even() as i32).clamp(-FIXED_LIMIT, FIXED_LIMIT);
-        let fy = ((y * ONE as f32).round_ties_even() as i32).clamp(-FIXED_LIMIT, FIXED_LIMIT);
+        let fx = (round_even(x * ONE as f32) as i32).clamp(-FIXED_LIMIT, FIXED_LIMIT);
+        let fy = (round_even(y * ONE as f32) as i32).clamp(-FIXED_LIMIT, FIXED_LIMIT);
         [fx, fy]
+    }
+}
+
+/// `v.round_ties_even()` without a libm call (x86-64's baseline has no
+/// rounding instruction): below `2^23` in magnitude, adding and subtracting
+/// `2^23` rounds to an integer with ties to even; above, every f32 is an
+/// integer already. NaN stays NaN (and the cast then gives 0).
+#[inline]
+fn round_even(v: f32) -> f32 {
+    const BIG: f32 = 8_388_608.0; // 2^23
+    if v.abs() < BIG {
+        let m = BIG.copysign(v);
+        (v + m) - m
+    } else {
+        v
     }
 }
 
@@ -209,6 +224,36 @@ const GUARD_X_HI: u32 = 1 << 8;
 const GUARD_Y_LO: u32 = 1 << 9;
 const GUARD_Y_HI: u32 = 1 << 10;
 const NEEDS_CLIP: u32 = NEAR | FAR | W_LOW | GUARD_X_LO | GUARD_X_HI | GUARD_Y_LO | GUARD_Y_HI;
+/// A non-finite clip coordinate.
+const NON_FINITE: u32 = 1 << 11;
+
+/// What setup needs of one vertex, computed once per vertex per draw (a
+/// post-transform cache): its outcode and, when it needs no clipping, its
+/// snapped fixed-point PNG position.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) struct PreVertex {
+    code: u32,
+    fixed: [i32; 2],
+}
+
+impl PreVertex {
+    #[inline]
+    pub fn new(vp: &Viewport, c: Vec4) -> Self {
+        if !c.is_finite() {
+            return Self {
+                code: NON_FINITE,
+                fixed: [0; 2],
+            };
+        }
+        let code = outcode(vp, c);
+        let fixed = if code & NEEDS_CLIP == 0 {
+            vp.snap(c.to_array())
+        } else {
+            [0; 2]
+        };
+        Self { code, fixed }
+    }
+}
 
 #[inline]
 fn outcode(vp: &Viewport, c: Vec4) -> u32 {
@@ -280,22 +325,23 @@ fn clip_poly(
     n
 }
 
-/// Snaps one piece (three clip positions with `w > 0`), checks its snapped
+/// Checks one piece (three clip positions with `w > 0` and their snapped
+/// positions `s`): its snapped
 /// area against the facing, computes its bounding box and planes, and calls
 /// `emit`. Returns whether it was emitted.
 #[inline]
 #[allow(clippy::too_many_arguments)]
 fn emit_piece(
     vp: &Viewport,
-    planes: &Planes,
+    planes: &mut LazyPlanes,
     prim: u32,
     vidx: [u32; 3],
     front: bool,
     clip: [[f32; 4]; 3],
     bary: [[f64; 3]; 3],
+    s: [[i32; 2]; 3],
     emit: &mut impl FnMut(&Setup, &Piece),
 ) -> bool {
-    let s = [vp.snap(clip[0]), vp.snap(clip[1]), vp.snap(clip[2])];
     let area = (s[1][0] as i64 - s[0][0] as i64) * (s[2][1] as i64 - s[0][1] as i64)
         - (s[1][1] as i64 - s[0][1] as i64) * (s[2][0] as i64 - s[0][0] as i64);
     // Front faces are CCW in GL window coordinates: negative area in PNG ones.
@@ -317,7 +363,10 @@ fn emit_piece(
     if x0 > x1 || y0 > y1 {
         return false;
     }
-    let (f, z) = planes.at(x0 as f64 + 0.5, y0 as f64 + 0.5);
+    let Some(p) = planes.get(vp) else {
+        return false;
+    };
+    let (f, z) = p.at(x0 as f64 + 0.5, y0 as f64 + 0.5);
     let setup = Setup {
         v,
         bbox: [x0 as u16, y0 as u16, x1 as u16, y1 as u16],
@@ -333,6 +382,22 @@ fn emit_piece(
     };
     emit(&setup, &piece);
     true
+}
+
+/// The planes of a triangle, computed when its first piece turns out to cover
+/// a pixel centre's bounding box (most tiny triangles never need them).
+struct LazyPlanes {
+    clip: [Vec4; 3],
+    planes: Option<Option<Planes>>,
+}
+
+impl LazyPlanes {
+    #[inline]
+    fn get(&mut self, vp: &Viewport) -> Option<&Planes> {
+        self.planes
+            .get_or_insert_with(|| Planes::new(vp, &self.clip))
+            .as_ref()
+    }
 }
 
 /// The interpolation planes of a submitted triangle in PNG window coordinates.
@@ -420,14 +485,13 @@ pub(crate) fn setup_triangle(
     prim: u32,
     vidx: [u32; 3],
     c: [Vec4; 3],
+    pre: [PreVertex; 3],
     emit: &mut impl FnMut(&Setup, &Piece),
 ) -> (Outcome, bool) {
-    if !(c[0].is_finite() && c[1].is_finite() && c[2].is_finite()) {
+    let (o0, o1, o2) = (pre[0].code, pre[1].code, pre[2].code);
+    if (o0 | o1 | o2) & NON_FINITE != 0 {
         return (Outcome::Invalid, false);
     }
-    let o0 = outcode(vp, c[0]);
-    let o1 = outcode(vp, c[1]);
-    let o2 = outcode(vp, c[2]);
     if o0 & o1 & o2 & OUT_VIEW != 0 {
         return (Outcome::Outside, false);
     }
@@ -443,14 +507,16 @@ pub(crate) fn setup_triangle(
         CullMode::Front if front => return (Outcome::Culled, false),
         _ => {}
     }
-    let Some(planes) = Planes::new(vp, &c) else {
-        return (Outcome::Empty, false);
+    let mut planes = LazyPlanes {
+        clip: c,
+        planes: None,
     };
     let any = o0 | o1 | o2;
     const ID: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
     if any & NEEDS_CLIP == 0 {
         let clip = c.map(|v| v.to_array());
-        let drawn = emit_piece(vp, &planes, prim, vidx, front, clip, ID, emit);
+        let snapped = [pre[0].fixed, pre[1].fixed, pre[2].fixed];
+        let drawn = emit_piece(vp, &mut planes, prim, vidx, front, clip, ID, snapped, emit);
         return (
             if drawn {
                 Outcome::Drawn
@@ -503,7 +569,18 @@ pub(crate) fn setup_triangle(
     for k in 1..n - 1 {
         let clip = [to_clip(&a[0]), to_clip(&a[k]), to_clip(&a[k + 1])];
         let bary = [a[0].b, a[k].b, a[k + 1].b];
-        drawn |= emit_piece(vp, &planes, prim, vidx, front, clip, bary, emit);
+        let snapped = clip.map(|c| vp.snap(c));
+        drawn |= emit_piece(
+            vp,
+            &mut planes,
+            prim,
+            vidx,
+            front,
+            clip,
+            bary,
+            snapped,
+            emit,
+        );
     }
     (
         if drawn {
@@ -635,9 +712,11 @@ mod tests {
             Vec4::new(0.0, 1.0, -3.0, -2.0),
         ];
         let mut pieces = vec![];
-        let (o, clipped) = setup_triangle(&vp, CullMode::None, 0, [0, 1, 2], c, &mut |s, p| {
-            pieces.push((*s, *p))
-        });
+        let pre = c.map(|c| PreVertex::new(&vp, c));
+        let (o, clipped) =
+            setup_triangle(&vp, CullMode::None, 0, [0, 1, 2], c, pre, &mut |s, p| {
+                pieces.push((*s, *p))
+            });
         assert!(clipped);
         assert_eq!(o, Outcome::Drawn);
         for (_, p) in &pieces {
