@@ -206,11 +206,12 @@ fn compare_files(
     mesh: &Path,
     overrides: &[&str],
 ) -> CaseResult {
-    compare_files_with(env, name, scene, mesh, overrides, &|_| {})
+    compare_files_with(env, name, scene, mesh, overrides, &|_| {}, true)
 }
 
 /// [`compare_files`] with lumen's setup changed by `tweak` (to check that
-/// the bar catches a wrong setting).
+/// the bar catches a wrong setting); `save_failures` writes the files of a
+/// failing case to `target/gl-conformance`.
 fn compare_files_with(
     env: &Env,
     name: &str,
@@ -218,6 +219,7 @@ fn compare_files_with(
     mesh: &Path,
     overrides: &[&str],
     tweak: &dyn Fn(&mut LumenSetup),
+    save_failures: bool,
 ) -> CaseResult {
     let fail = |shade, why: String| CaseResult {
         name: name.to_owned(),
@@ -288,7 +290,7 @@ fn compare_files_with(
     let failure = check_bar(gl.shade, &cmp, coverage_diff);
     // `LUMEN_GL_KEEP=1` keeps every case's files, for inspection with
     // glref's verify_pixel.py.
-    if failure.is_some() || std::env::var_os("LUMEN_GL_KEEP").is_some() {
+    if (save_failures && failure.is_some()) || std::env::var_os("LUMEN_GL_KEEP").is_some() {
         for (from, ext) in [(scene, "scene"), (mesh, "mesh")] {
             let _ = std::fs::copy(from, env.out.join(format!("{name}.{ext}")));
         }
@@ -953,7 +955,15 @@ fn the_bar_catches_each_deviation_from_opengl() {
             // Without the tweak the case passes ...
             let exact = compare_files(&env, name, &path, &mesh, &[]);
             assert!(exact.failure.is_none(), "{name}: {:?}", exact.failure);
-            compare_files_with(&env, &format!("neg_{name}"), &path, &mesh, &[], tweak)
+            compare_files_with(
+                &env,
+                &format!("neg_{name}"),
+                &path,
+                &mesh,
+                &[],
+                tweak,
+                false,
+            )
         })
         .collect();
     for r in &results {
