@@ -368,8 +368,9 @@ pub const GALLERY: &[FigureSpec] = &[
         file: "08-shininess.png",
         title: "Shininess series",
         caption: "Specular highlights for shininess n = 3, 10, 30 and 100 in k_s L_s \
-                  cos^n alpha: the larger the exponent, the smaller and sharper the \
-                  highlight (a smoother, more mirror-like surface).",
+                  cos^n alpha (OpenGL's form, (n.h)^n): the larger the exponent, the \
+                  smaller and sharper the highlight (a smoother, more mirror-like \
+                  surface).",
         draw: fig_shininess,
     },
     FigureSpec {
@@ -402,7 +403,7 @@ pub const GALLERY: &[FigureSpec] = &[
     FigureSpec {
         file: "12-face-vertex-normals.png",
         title: "Face normals versus averaged vertex normals",
-        caption: "A 80-triangle icosphere: face normals (n = (p1 - p0) x (p2 - p0), one per \
+        caption: "An 80-triangle icosphere: face normals (n = (p1 - p0) x (p2 - p0), one per \
                   polygon) and vertex normals averaged from the faces around each vertex \
                   (N_v = sum N_i / |sum N_i|), drawn as colours (0.5 n + 0.5), then lit: flat \
                   shading with the face normal, Gouraud shading with the vertex normals.",
@@ -841,14 +842,14 @@ fn fig_mach_bands(look: &Look) -> Result<RgbaImage, lumen::Error> {
     let crop = |v: &Vec<f32>| v[x0 as usize..=x1 as usize].to_vec();
     let colours = [[210, 40, 40, 255], [40, 150, 40, 255], [40, 70, 210, 255]];
     let names = ["flat", "Gouraud", "Phong"];
-    let mut plot = LinePlot::new(format!("scanline y = {row}"));
+    let mut plot = LinePlot::new("");
     plot.y_range = Some((0.0, 1.0));
     for ((line, name), colour) in lines.iter().zip(names).zip(colours) {
         plot = plot.with_series(name, colour, crop(line));
     }
     plot.x_range = Some((x0 as f32, x1 as f32));
     plot.x_label = "pixel column".into();
-    plot.y_label = "intensity".into();
+    plot.y_label = format!("intensity along row {row}");
     plot.font_scale = look.font_scale();
     plot.line_width = look.font_scale() as f32;
     // Mark the scanline at both sides of each panel.
@@ -865,7 +866,10 @@ fn fig_mach_bands(look: &Look) -> Result<RgbaImage, lumen::Error> {
         })
         .collect();
     let sheet = sheet_of(look, 3, panels);
-    let plot_img = plot.render(sheet.width(), look.tile + look.tile / 4);
+    let plot_img = plot.render(
+        sheet.width(),
+        look.tile + look.tile / 4 + 40 * look.font_scale(),
+    );
     Ok(vstack(&[sheet, plot_img], 0, [255, 255, 255, 255]))
 }
 
