@@ -80,6 +80,12 @@
 //!   changes only coverage, never these values. Flat lanes
 //!   ([`RasterState::flat_mask`]) take the **provoking vertex**'s value
 //!   ([`ProvokingVertex::Last`], OpenGL's default, or `First`).
+//! - **Precision**: the planes are computed in f64 once per triangle and
+//!   evaluated per pixel in f32 relative to the triangle's bounding-box
+//!   corner, so a value is off by about `2^-24 |gradient| distance`; linear
+//!   varyings are reproduced within `1e-4` (relative to `max(1, |value|)`)
+//!   under random perspective projections, and the scanline reference agrees
+//!   within the tolerances stated in its tests.
 //! - **Depth**: `z_w` is interpolated linearly in window space, clamped to
 //!   `[0, 1]`, tested with the [`DepthFunc`] **before** shading (early depth
 //!   test) against the f32 depth buffer, and written when
@@ -97,9 +103,12 @@
 //! # Traversals
 //!
 //! [`Renderer`] (and the one-shot [`draw_indexed`] / [`draw`]) is the fast
-//! path: setup once per triangle into a compact record, binning into 64x64
-//! tiles, tiles rendered in parallel bands, each triangle walked in 8x8 blocks
-//! with whole-block reject and accept, no allocation per triangle or pixel.
+//! path: each vertex's outcode and snapped position computed once per draw,
+//! setup once per triangle into a compact record, binning into 64x64 tiles,
+//! tiles rendered in parallel bands, each triangle walked in 8x8 blocks with
+//! whole-block reject and accept (a triangle smaller than a block is one
+//! batch), fragments handed to [`FragmentShader::shade_batch`] a block at a
+//! time, no allocation per triangle or pixel.
 //! [`draw_indexed_scanline`] is the lecture's scanline algorithm (values
 //! interpolated along the edges, then along each span), kept as a readable
 //! reference: it covers exactly the same pixels and gives the same values up
