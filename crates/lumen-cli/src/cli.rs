@@ -517,7 +517,10 @@ pub fn check_size(width: u32, height: u32, ssaa: u32) -> Result<(), String> {
     if !(1..=4).contains(&ssaa) {
         return Err(format!("supersampling {ssaa} is out of range: 1 to 4"));
     }
-    let (iw, ih) = (u64::from(width) * u64::from(ssaa), u64::from(height) * u64::from(ssaa));
+    let (iw, ih) = (
+        u64::from(width) * u64::from(ssaa),
+        u64::from(height) * u64::from(ssaa),
+    );
     if iw > u64::from(MAX_SIZE) || ih > u64::from(MAX_SIZE) {
         return Err(format!(
             "output size {width}x{height} with supersampling {ssaa} needs a {iw}x{ih} buffer; \
@@ -558,7 +561,8 @@ fn run_render(rep: &Reporter, args: &RenderArgs) -> Result<(), CliError> {
     };
     let options =
         render_options(args, input.options).map_err(|m| CliError::file(&args.scene, m))?;
-    let internal = u64::from(options.width * options.ssaa) * u64::from(options.height * options.ssaa);
+    let internal =
+        u64::from(options.width * options.ssaa) * u64::from(options.height * options.ssaa);
     let spinner = if internal >= LARGE_RENDER_PIXELS {
         rep.spinner(format!(
             "rendering {}x{} (ssaa {})",
@@ -567,12 +571,11 @@ fn run_render(rep: &Reporter, args: &RenderArgs) -> Result<(), CliError> {
     } else {
         ProgressBar::hidden()
     };
-    let img = lumen::render(&input.scene, &camera, &options).map_err(|source| {
-        CliError::Render {
+    let img =
+        lumen::render(&input.scene, &camera, &options).map_err(|source| CliError::Render {
             path: args.scene.clone(),
             source,
-        }
-    })?;
+        })?;
     spinner.finish_and_clear();
     save_png(&img, &args.output)?;
     rep.info(format!(
@@ -632,7 +635,11 @@ fn describe_scene_file(path: &Path, input: &Input) -> String {
         scene.camera_lights.len()
     );
     let eye = input.camera.position();
-    let _ = writeln!(s, "  camera: eye at ({:.3}, {:.3}, {:.3})", eye.x, eye.y, eye.z);
+    let _ = writeln!(
+        s,
+        "  camera: eye at ({:.3}, {:.3}, {:.3})",
+        eye.x, eye.y, eye.z
+    );
     let _ = writeln!(
         s,
         "  render: {}x{}, shading {:?}, ssaa {}, {:?} output",

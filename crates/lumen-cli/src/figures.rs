@@ -580,10 +580,7 @@ fn shiny_sphere(shininess: f32) -> Shot {
     let m = Material::shiny(Color::new(0.12, 0.18, 0.45), Color::splat(0.8), shininess);
     Shot::new(front_camera())
         .object(uv_sphere(48, 24), Materials::same(m), Mat4::IDENTITY)
-        .light(Light::directional(
-            Vec3::new(-0.8, 0.8, 1.0),
-            Color::WHITE,
-        ))
+        .light(Light::directional(Vec3::new(-0.8, 0.8, 1.0), Color::WHITE))
 }
 
 fn fig_shininess(look: &Look) -> Result<RgbaImage, lumen::Error> {
@@ -757,7 +754,10 @@ fn fig_normals(look: &Look) -> Result<RgbaImage, lumen::Error> {
                 "vertex normals".into(),
             ),
             (shot(smooth.clone()).render(look, FLAT)?, "flat".into()),
-            (shot(smooth).render(look, Shading::Gouraud)?, "Gouraud".into()),
+            (
+                shot(smooth).render(look, Shading::Gouraud)?,
+                "Gouraud".into(),
+            ),
         ],
     ))
 }

@@ -7,9 +7,7 @@
 
 use image::RgbaImage;
 
-use crate::font::{
-    self, block_height, blend_pixel, draw_text, line_height, text_width, wrap_text,
-};
+use crate::font::{self, blend_pixel, block_height, draw_text, line_height, text_width, wrap_text};
 
 /// Pixels between a tile and its label band.
 pub(crate) const LABEL_PAD: u32 = 4;

@@ -44,7 +44,11 @@ fn centre_scene(model: LightModel) -> (Scene, Camera, RenderOptions) {
         ..Material::default()
     };
     let mut scene = Scene::new();
-    scene.add(Object::new("sphere", uv_sphere(64, 32), Materials::same(material)));
+    scene.add(Object::new(
+        "sphere",
+        uv_sphere(64, 32),
+        Materials::same(material),
+    ));
     // l = (1, 2, 2) / 3 exactly.
     scene.add_light(
         Light::directional(Vec3::new(1.0, 2.0, 2.0), Color::WHITE)
@@ -142,10 +146,7 @@ fn gouraud_equals_phong_at_the_vertices() {
     let material = Material::shiny(Color::new(0.6, 0.3, 0.2), Color::splat(0.8), 30.0);
     let mut scene = Scene::new();
     scene.add(Object::new("grid", mesh, Materials::same(material)));
-    scene.add_light(Light::directional(
-        Vec3::new(-0.3, 0.4, 1.0),
-        Color::WHITE,
-    ));
+    scene.add_light(Light::directional(Vec3::new(-0.3, 0.4, 1.0), Color::WHITE));
     let camera = Camera::look_at(Vec3::new(0.0, 0.0, 2.0), Vec3::ZERO, Vec3::Y, 40.0)
         .with_projection(Projection::Orthographic {
             half_height: 1.0,
@@ -158,7 +159,10 @@ fn gouraud_equals_phong_at_the_vertices() {
     assert_eq!(vertex_pixels.len(), 36);
     for &(x, y) in &vertex_pixels {
         let (g, p) = (px(&gouraud, x, y), px(&phong, x, y));
-        assert!(max_diff(g, p) <= 1, "vertex pixel ({x}, {y}): {g:?} vs {p:?}");
+        assert!(
+            max_diff(g, p) <= 1,
+            "vertex pixel ({x}, {y}): {g:?} vs {p:?}"
+        );
         assert!(p[0] > 20, "the vertex pixel ({x}, {y}) is covered");
     }
     // Between the vertices the two differ (the highlight), so the check
@@ -258,7 +262,11 @@ fn mean_abs(a: &RgbaImage, b: &RgbaImage) -> f64 {
     let sum: u64 = a
         .pixels()
         .zip(b.pixels())
-        .map(|(p, q)| (0..3).map(|k| u64::from(p.0[k].abs_diff(q.0[k]))).sum::<u64>())
+        .map(|(p, q)| {
+            (0..3)
+                .map(|k| u64::from(p.0[k].abs_diff(q.0[k])))
+                .sum::<u64>()
+        })
         .sum();
     sum as f64 / (3 * a.width() * a.height()) as f64
 }
@@ -294,7 +302,11 @@ fn ambient_plus_diffuse_plus_specular_is_the_phong_image() {
     // Unsaturated material and light, so that the sum is not clamped.
     let material = Material::shiny(Color::new(0.5, 0.3, 0.2), Color::splat(0.4), 30.0);
     let mut scene = Scene::new();
-    scene.add(Object::new("sphere", uv_sphere(48, 24), Materials::same(material)));
+    scene.add(Object::new(
+        "sphere",
+        uv_sphere(48, 24),
+        Materials::same(material),
+    ));
     scene.add_light(
         Light::directional(Vec3::new(-1.0, 0.35, 0.6), Color::splat(0.9))
             .with_ambient(Color::splat(0.2)),
@@ -309,7 +321,10 @@ fn ambient_plus_diffuse_plus_specular_is_the_phong_image() {
     let mut covered = 0;
     for (x, y, p) in full.enumerate_pixels() {
         for k in 0..3 {
-            let sum: u32 = terms.iter().map(|t| u32::from(t.get_pixel(x, y).0[k])).sum();
+            let sum: u32 = terms
+                .iter()
+                .map(|t| u32::from(t.get_pixel(x, y).0[k]))
+                .sum();
             // Each term is rounded on its own: the sum is within 2 levels.
             assert!(
                 sum.abs_diff(u32::from(p.0[k])) <= 2,
@@ -338,7 +353,11 @@ fn coloured_lights_sum_channel_by_channel() {
     let model = LightModel::OPENGL.with_ambient(Color::BLACK);
     let shot = |ls: &[Light]| {
         let mut scene = Scene::new();
-        scene.add(Object::new("sphere", uv_sphere(32, 16), Materials::same(material)));
+        scene.add(Object::new(
+            "sphere",
+            uv_sphere(32, 16),
+            Materials::same(material),
+        ));
         scene.lights = ls.to_vec();
         render(
             &scene,
@@ -367,7 +386,11 @@ fn coloured_lights_sum_channel_by_channel() {
 fn a_coarse_floor_misses_the_spot_in_gouraud_but_not_in_phong() {
     let floor = Material::shiny(Color::new(0.7, 0.7, 0.75), Color::splat(0.5), 30.0);
     let mut scene = Scene::new();
-    scene.add(Object::new("floor", plane_grid(4, 8.0), Materials::same(floor)));
+    scene.add(Object::new(
+        "floor",
+        plane_grid(4, 8.0),
+        Materials::same(floor),
+    ));
     scene.add_light(Light::spot(
         Vec3::new(1.0, 3.0, 1.0),
         Vec3::NEG_Y,
@@ -378,12 +401,7 @@ fn a_coarse_floor_misses_the_spot_in_gouraud_but_not_in_phong() {
     let camera = Camera::look_at(Vec3::new(0.0, 5.0, 6.0), Vec3::ZERO, Vec3::Y, 45.0);
     let model = LightModel::OPENGL.with_ambient(Color::splat(0.25));
     let brightest = |s| {
-        let img = render(
-            &scene,
-            &camera,
-            &options(96, 96, s).with_light_model(model),
-        )
-        .unwrap();
+        let img = render(&scene, &camera, &options(96, 96, s).with_light_model(model)).unwrap();
         img.pixels().map(|p| p.0[0]).max().unwrap()
     };
     // Every vertex is outside the 20-degree cone: Gouraud shows the ambient

@@ -102,7 +102,11 @@ fn no_arguments_writes_the_demo_in_the_current_directory() {
     assert_ok(&o);
     let path = dir.path().join("lumen-demo.png");
     let img = image::open(&path).expect("a PNG").to_rgba8();
-    assert!(img.width() >= 600 && img.height() >= 600, "{:?}", img.dimensions());
+    assert!(
+        img.width() >= 600 && img.height() >= 600,
+        "{:?}",
+        img.dimensions()
+    );
     // It says where it wrote it.
     assert!(stdout(&o).contains("lumen-demo.png"), "{}", stdout(&o));
     assert_eq!(entries(dir.path()), ["lumen-demo.png"]);
@@ -172,9 +176,19 @@ fn bad_toml_names_the_file_and_the_line() {
     std::fs::write(dir.path().join("bad.toml"), "[render]\nsize = [64, 48\n").unwrap();
     let err = assert_fails(&lumen(dir.path(), &["render", "bad.toml", "-o", "out.png"]));
     assert!(err.contains("bad.toml:"), "{err}");
-    assert!(err.contains("bad.toml:2:") || err.contains("bad.toml:3:"), "{err}");
-    std::fs::write(dir.path().join("typo.toml"), "[render]\nshadng = \"phong\"\n").unwrap();
-    let err = assert_fails(&lumen(dir.path(), &["render", "typo.toml", "-o", "out.png"]));
+    assert!(
+        err.contains("bad.toml:2:") || err.contains("bad.toml:3:"),
+        "{err}"
+    );
+    std::fs::write(
+        dir.path().join("typo.toml"),
+        "[render]\nshadng = \"phong\"\n",
+    )
+    .unwrap();
+    let err = assert_fails(&lumen(
+        dir.path(),
+        &["render", "typo.toml", "-o", "out.png"],
+    ));
     assert!(err.contains("typo.toml:2:"), "{err}");
     assert!(err.contains("shadng"), "{err}");
     assert!(!dir.path().join("out.png").exists());
@@ -189,7 +203,10 @@ fn a_missing_file_is_named() {
         let err = assert_fails(&lumen(dir.path(), &["info", input]));
         assert!(err.contains(input), "{err}");
     }
-    let err = assert_fails(&lumen(dir.path(), &["render", "model.obj", "-o", "out.png"]));
+    let err = assert_fails(&lumen(
+        dir.path(),
+        &["render", "model.obj", "-o", "out.png"],
+    ));
     assert!(err.contains("model.obj") && err.contains(".toml"), "{err}");
 }
 
@@ -203,7 +220,10 @@ fn absurd_sizes_are_refused_before_allocating() {
         );
         assert!(!o.status.success());
         let err = stderr(&o);
-        assert!(err.contains("16384") || err.contains("out of range"), "{err}");
+        assert!(
+            err.contains("16384") || err.contains("out of range"),
+            "{err}"
+        );
         assert!(!err.contains("panicked"));
     }
     // In range, but the supersampled buffer would be 65536 pixels a side:
@@ -222,7 +242,10 @@ fn absurd_sizes_are_refused_before_allocating() {
             "4",
         ],
     ));
-    assert!(err.contains("scene.toml") && err.contains("65536x65536"), "{err}");
+    assert!(
+        err.contains("scene.toml") && err.contains("65536x65536"),
+        "{err}"
+    );
     assert!(start.elapsed().as_secs() < 20);
     assert!(!dir.path().join("out.png").exists());
     // A scene file asking for an absurd size is refused with its line.
@@ -231,7 +254,10 @@ fn absurd_sizes_are_refused_before_allocating() {
         SCENE.replace("size = [64, 48]", "size = [100000, 48]"),
     )
     .unwrap();
-    let err = assert_fails(&lumen(dir.path(), &["render", "huge.toml", "-o", "out.png"]));
+    let err = assert_fails(&lumen(
+        dir.path(),
+        &["render", "huge.toml", "-o", "out.png"],
+    ));
     assert!(err.contains("huge.toml"), "{err}");
 }
 
@@ -271,7 +297,10 @@ fn a_failed_render_leaves_the_old_output_untouched() {
     std::fs::write(dir.path().join("bad.toml"), "[[light]]\ncutoff = 400\n").unwrap();
     let err = assert_fails(&lumen(dir.path(), &["render", "bad.toml", "-o", "out.png"]));
     assert!(err.contains("bad.toml"), "{err}");
-    assert_eq!(std::fs::read(dir.path().join("out.png")).unwrap(), b"previous");
+    assert_eq!(
+        std::fs::read(dir.path().join("out.png")).unwrap(),
+        b"previous"
+    );
     // An output in a missing directory fails without leaving anything.
     let err = assert_fails(&lumen(
         dir.path(),
@@ -281,7 +310,10 @@ fn a_failed_render_leaves_the_old_output_untouched() {
     // No temporary file is left behind.
     assert_eq!(entries(dir.path()), ["bad.toml", "out.png", "scene.toml"]);
     // A good render replaces it whole.
-    assert_ok(&lumen(dir.path(), &["render", "scene.toml", "-o", "out.png"]));
+    assert_ok(&lumen(
+        dir.path(),
+        &["render", "scene.toml", "-o", "out.png"],
+    ));
     assert!(image::open(dir.path().join("out.png")).is_ok());
     assert_eq!(entries(dir.path()), ["bad.toml", "out.png", "scene.toml"]);
 }
@@ -298,7 +330,10 @@ fn a_gltf_model_gets_the_default_rig_and_srgb_output() {
     assert!(stderr(&o).contains("default"), "{}", stderr(&o));
     let img = image::open(dir.path().join("tri.png")).unwrap().to_rgba8();
     assert_eq!(img.dimensions(), (48, 32));
-    assert!(img.pixels().any(|p| p.0[0] > 50), "the triangle is drawn and lit");
+    assert!(
+        img.pixels().any(|p| p.0[0] > 50),
+        "the triangle is drawn and lit"
+    );
     let err = assert_fails(&lumen(
         dir.path(),
         &["render", "tri.gltf", "-o", "x.png", "--camera", "3"],
@@ -317,7 +352,10 @@ fn info_describes_scene_files_and_models() {
     let o = lumen(dir.path(), &["info", "scene.toml"]);
     assert_ok(&o);
     let out = stdout(&o);
-    assert!(out.contains("scene.toml") && out.contains("triangles: 528"), "{out}");
+    assert!(
+        out.contains("scene.toml") && out.contains("triangles: 528"),
+        "{out}"
+    );
     assert!(out.contains("1 point"), "{out}");
     let o = lumen(dir.path(), &["info", "tri.gltf"]);
     assert_ok(&o);
@@ -329,7 +367,9 @@ fn gallery_writes_every_figure_and_an_index() {
     let dir = tempfile::tempdir().unwrap();
     let o = lumen(
         dir.path(),
-        &["gallery", "-o", "g", "--size", "32", "--ssaa", "1", "--quiet"],
+        &[
+            "gallery", "-o", "g", "--size", "32", "--ssaa", "1", "--quiet",
+        ],
     );
     assert_ok(&o);
     assert!(stdout(&o).is_empty());

@@ -111,7 +111,11 @@ fn every_gallery_figure_matches_its_golden_image() {
 /// crates keep their own golden images in the same directory).
 fn gallery_like(name: &str) -> bool {
     let b = name.as_bytes();
-    name.ends_with(".png") && b.len() > 3 && b[0].is_ascii_digit() && b[1].is_ascii_digit() && b[2] == b'-'
+    name.ends_with(".png")
+        && b.len() > 3
+        && b[0].is_ascii_digit()
+        && b[1].is_ascii_digit()
+        && b[2] == b'-'
 }
 
 #[test]
