@@ -1,0 +1,145 @@
+#!/bin/sh
+# lumen against Mesa's llvmpipe on the speed cases of issue 7, in one run.
+#
+# Usage (from the workspace root, with ../shared beside it):
+#     sh benches/vs-llvmpipe.sh [FRAMES]          (default 20)
+#
+# 1. builds glref from ../shared/glref into target/glref (build.sh installs
+#    its apt and pip packages if they are missing: OSMesa, numpy, Pillow);
+# 2. generates the meshes with mkmesh.py into target/vs-llvmpipe/ if missing;
+# 3. builds lumen's timing program (examples/glref_frame.rs) in release;
+# 4. for each case runs glref (llvmpipe, LP_NUM_THREADS=2) and lumen
+#    (2 threads), FRAMES timed frames after one warm-up each, and lumen with
+#    1 thread (warm-up frame only) for the thread-equivalence check;
+# 5. prints a markdown table (also written to target/vs-llvmpipe/table.md):
+#    medians, ratio lumen/llvmpipe, pixels identical and max difference
+#    against llvmpipe's PNG, the conformance bar of tests/gl_conformance.rs,
+#    and whether 1 and 2 lumen threads give identical PNGs.
+#
+# What each time covers: glref's frame is glClear + glDrawElements +
+# glFinish, which includes about 4.6 ms of clear and OSMesa copy-out at
+# 1920x1080 (its own clear+finish-only median is printed as "llvmpipe
+# clear ms"). lumen's frame is one FrameRenderer::render call: clear of
+# colour and depth, vertex transform, lighting and rasterization into the
+# colour buffer, which is the image (no copy-out, no PNG encoding).
+# Environment: LUMEN_SHARED overrides ../shared; CARGO_TARGET_DIR is honoured.
+set -e
+cd "$(dirname "$0")/.."
+FRAMES=${1:-20}
+case "$FRAMES" in
+    ''|*[!0-9]*) echo "usage: sh benches/vs-llvmpipe.sh [FRAMES]" >&2; exit 2 ;;
+esac
+[ "$FRAMES" -ge 1 ] || { echo "FRAMES must be at least 1" >&2; exit 2; }
+SHARED=${LUMEN_SHARED:-../shared}
+if [ ! -d "$SHARED/glref" ]; then
+    echo "vs-llvmpipe: $SHARED/glref not found (put shared/ beside the repository or set LUMEN_SHARED)" >&2
+    exit 1
+fi
+SHARED=$(cd "$SHARED" && pwd)
+TARGET=${CARGO_TARGET_DIR:-target}
+OUT=target/vs-llvmpipe
+mkdir -p "$OUT"
+
+echo "== building glref" >&2
+sh "$SHARED/glref/build.sh" target/glref >&2
+GLREF=target/glref/glref
+
+echo "== meshes" >&2
+[ -f "$OUT/uvsphere_1M.mesh" ] || python3 "$SHARED/glref/mkmesh.py" uvsphere 1000 501 "$OUT/uvsphere_1M.mesh" >&2
+[ -f "$OUT/uvsphere_20k.mesh" ] || python3 "$SHARED/glref/mkmesh.py" uvsphere 100 101 "$OUT/uvsphere_20k.mesh" >&2
+
+echo "== building lumen's timing program (release)" >&2
+cargo build --release -p lumen-suite --example glref_frame >&2
+LUMEN=$TARGET/release/examples/glref_frame
+
+# field NAME LINE: the value of NAME= in a RESULT line.
+field() {
+    echo "$2" | tr ' ' '\n' | sed -n "s/^$1=//p" | tr -d '"'
+}
+
+# compare A.png B.png SHADE: "identical% maxdiff bar" (bar: tests/gl_conformance.rs,
+# flat/smooth >= 99.9% identical and max <= 1, phong >= 99% and max <= 2;
+# coverage is not checked here).
+compare() {
+    python3 - "$1" "$2" "$3" <<'EOF'
+import sys
+import numpy as np
+from PIL import Image
+a = np.asarray(Image.open(sys.argv[1]).convert("RGB"), dtype=np.int16)
+b = np.asarray(Image.open(sys.argv[2]).convert("RGB"), dtype=np.int16)
+if a.shape != b.shape:
+    print("size-mismatch - no")
+    sys.exit(0)
+d = np.abs(a - b).max(axis=2)
+same = 100.0 * float(np.count_nonzero(d == 0)) / d.size
+mx = int(d.max())
+pct, lim = (99.0, 2) if sys.argv[3] == "phong" else (99.9, 1)
+print("%.4f %d %s" % (same, mx, "yes" if same >= pct and mx <= lim else "no"))
+EOF
+}
+
+# identical A.png B.png: "yes" or "no (N pixels differ)".
+identical() {
+    if cmp -s "$1" "$2"; then echo yes; return; fi
+    python3 - "$1" "$2" <<'EOF'
+import sys
+import numpy as np
+from PIL import Image
+a = np.asarray(Image.open(sys.argv[1]).convert("RGB"))
+b = np.asarray(Image.open(sys.argv[2]).convert("RGB"))
+if a.shape != b.shape:
+    print("no (sizes differ)")
+else:
+    n = int(np.count_nonzero((a != b).any(axis=2)))
+    print("yes" if n == 0 else "no (%d pixels differ)" % n)
+EOF
+}
+
+CPU=$(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo | head -n 1)
+FLAGS=$(grep -m1 '^flags' /proc/cpuinfo | tr ' ' '\n' | grep -x -E 'avx2|fma|avx512f' | tr '\n' ' ')
+REV=$(git rev-parse --short HEAD 2>/dev/null || echo unknown)
+LOAD=$(cut -d ' ' -f 1-3 /proc/loadavg)
+
+TABLE=$OUT/table.md
+LOG=$OUT/results.log
+: > "$LOG"
+{
+    echo "Machine: $(nproc) CPUs, ${CPU:-unknown CPU} (${FLAGS:-no AVX2/FMA}), load average before the run $LOAD; lumen at $REV."
+    echo "1920x1080, $FRAMES frames after one warm-up, median. llvmpipe: LP_NUM_THREADS=2; its frame includes"
+    echo "clear + glFinish (about 4.6 ms of clear and copy-out; its clear+finish-only median is the last column)."
+    echo "lumen: 2 threads, FrameRenderer::render = clear + transform + lighting + rasterization, no PNG encoding."
+    echo "Pixels: lumen's PNG against llvmpipe's (bar of tests/gl_conformance.rs without the coverage check:"
+    echo "smooth >= 99.9% identical and max diff <= 1, phong >= 99% and <= 2); 1t = 2t: lumen's 1- and 2-thread PNGs."
+    echo
+    echo "| case | llvmpipe ms | lumen ms | lumen/llvmpipe | llvmpipe min ms | lumen min ms | identical px % | max diff | bar | 1t = 2t | llvmpipe clear ms |"
+    echo "|---|---|---|---|---|---|---|---|---|---|---|"
+} > "$TABLE"
+
+for c in "bench1m smooth uvsphere_1M" "bench1m phong uvsphere_1M" \
+         "fill8 smooth uvsphere_20k" "fill8 phong uvsphere_20k"; do
+    set -- $c
+    name="$1 $2"
+    scene="$SHARED/glref/scenes/$1.scene"
+    mesh="$OUT/$3.mesh"
+    tag="$1_$2"
+    echo "== $name" >&2
+    g=$(env GALLIUM_DRIVER=llvmpipe LP_NUM_THREADS=2 "$GLREF" -q -D "shade $2" -D "frames $FRAMES" \
+        "$scene" "$mesh" "$OUT/${tag}_llvmpipe.png" | grep '^RESULT')
+    echo "llvmpipe $name $g" | tee -a "$LOG" >&2
+    l=$("$LUMEN" -q --threads 2 -D "shade $2" -D "frames $FRAMES" \
+        "$scene" "$mesh" "$OUT/${tag}_lumen.png" | grep '^RESULT')
+    echo "lumen    $name $l" | tee -a "$LOG" >&2
+    "$LUMEN" -q --threads 1 --frames 0 -D "shade $2" "$scene" "$mesh" "$OUT/${tag}_lumen_t1.png" >/dev/null
+    gm=$(field median_ms "$g"); gn=$(field min_ms "$g"); gc=$(field clear_ms "$g")
+    lm=$(field median_ms "$l"); ln=$(field min_ms "$l")
+    ratio=$(awk -v a="$lm" -v b="$gm" 'BEGIN { if (b > 0) printf "%.2f", a / b; else print "-" }')
+    set -- $(compare "$OUT/${tag}_lumen.png" "$OUT/${tag}_llvmpipe.png" "$2")
+    same=$1; mx=$2; bar=$3
+    thr=$(identical "$OUT/${tag}_lumen.png" "$OUT/${tag}_lumen_t1.png")
+    printf '| %s | %.1f | %.1f | %s | %.1f | %.1f | %s | %s | %s | %s | %.1f |\n' \
+        "$name" "$gm" "$lm" "$ratio" "$gn" "$ln" "$same" "$mx" "$bar" "$thr" "$gc" >> "$TABLE"
+done
+echo >&2
+cat "$TABLE"
+echo
+echo "(images and RESULT lines: $OUT/*.png, $LOG)"
