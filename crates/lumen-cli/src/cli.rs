@@ -14,7 +14,7 @@ use lumen::shade::{DebugView, Encoding, FlatSource, Shading, Term};
 use lumen::{Camera, MAX_SIZE, RenderOptions, Scene};
 
 use crate::figures::{GALLERY, Look, demo};
-use crate::output::{OutputError, check_not_input, save_png, write_atomic};
+use crate::output::{OutputError, check_not_input, check_png_name, save_png, write_atomic};
 
 /// The demo's file name, written in the current directory by `lumen`.
 pub const DEMO_FILE: &str = "lumen-demo.png";
@@ -341,6 +341,7 @@ pub fn run(cli: &Cli) -> Result<(), CliError> {
 }
 
 fn run_demo(rep: &Reporter, output: &Path, tile: u32) -> Result<(), CliError> {
+    check_png_name(output)?;
     let spinner = rep.spinner("rendering the demo".into());
     let img = demo(&Look::new(tile, 2)).map_err(|source| CliError::Render {
         path: output.to_path_buf(),
@@ -531,8 +532,10 @@ pub fn check_size(width: u32, height: u32, ssaa: u32) -> Result<(), String> {
 }
 
 fn run_render(rep: &Reporter, args: &RenderArgs) -> Result<(), CliError> {
-    // Refuse to overwrite the input before reading anything.
+    // Refuse a bad output name, or to overwrite the input, before reading
+    // anything.
     check_not_input(&args.output, std::slice::from_ref(&args.scene))?;
+    check_png_name(&args.output)?;
     let input = load_input(&args.scene)?;
     // ... and any model file the scene refers to.
     check_not_input(&args.output, &input.files)?;

@@ -17,6 +17,9 @@ pub enum OutputError {
         /// The input it resolves to.
         input: PathBuf,
     },
+    /// The output is not named `*.png`.
+    #[error("{}: lumen writes PNG images only; name the output *.png", .0.display())]
+    NotPng(PathBuf),
     /// The output path names a directory, or has no file name.
     #[error("{}: not a file name", .0.display())]
     NotAFile(PathBuf),
@@ -111,6 +114,23 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
     Ok(())
 }
 
+/// Checks that `path` names a PNG file (extension `.png`, any case): lumen
+/// writes nothing else, and a PNG under another name would mislead.
+///
+/// # Errors
+/// [`OutputError::NotPng`].
+pub fn check_png_name(path: &Path) -> Result<(), OutputError> {
+    let png = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    if png {
+        Ok(())
+    } else {
+        Err(OutputError::NotPng(path.to_path_buf()))
+    }
+}
+
 /// Encodes `img` as PNG.
 ///
 /// # Errors
@@ -132,8 +152,10 @@ pub fn encode_png(img: &RgbaImage, path: &Path) -> Result<Vec<u8>, OutputError> 
 /// ([`write_atomic`]).
 ///
 /// # Errors
-/// As [`encode_png`] and [`write_atomic`].
+/// [`OutputError::NotPng`] when `path` does not end in `.png` (checked
+/// before encoding), and as [`encode_png`] and [`write_atomic`].
 pub fn save_png(img: &RgbaImage, path: &Path) -> Result<(), OutputError> {
+    check_png_name(path)?;
     let bytes = encode_png(img, path)?;
     write_atomic(path, &bytes)
 }
@@ -165,6 +187,17 @@ mod tests {
         assert_eq!(std::fs::read(&path).unwrap(), b"two");
         let entries: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
         assert_eq!(entries.len(), 1);
+    }
+
+    #[test]
+    fn only_png_names_are_written() {
+        assert!(check_png_name(Path::new("a/b.PNG")).is_ok());
+        for bad in ["a.jpg", "a", "a.png.txt", ""] {
+            assert!(matches!(
+                check_png_name(Path::new(bad)),
+                Err(OutputError::NotPng(_))
+            ));
+        }
     }
 
     #[test]

@@ -208,6 +208,14 @@ fn a_missing_file_is_named() {
         &["render", "model.obj", "-o", "out.png"],
     ));
     assert!(err.contains("model.obj") && err.contains(".toml"), "{err}");
+    // Outputs are PNG files, named so.
+    std::fs::write(dir.path().join("scene.toml"), SCENE).unwrap();
+    let err = assert_fails(&lumen(
+        dir.path(),
+        &["render", "scene.toml", "-o", "out.jpg"],
+    ));
+    assert!(err.contains("out.jpg") && err.contains("PNG"), "{err}");
+    assert!(!dir.path().join("out.jpg").exists());
 }
 
 #[test]
