@@ -10,13 +10,13 @@
 //! Group `gltf_load` times reading and converting the `.glb` file, group
 //! `gltf_render` one [`lumen::render`] call (allocation of the buffers, clear,
 //! transform, lighting, rasterization and the copy to an image; no PNG
-//! encoding). Load plus render is the sum. When `../shared` is absent the
-//! bench says so and does nothing.
+//! encoding), and group `gltf_load_render` both, from the file to the
+//! image. When `../shared` is absent the bench says so and does nothing.
 
 use std::path::Path;
 use std::time::Duration;
 
-use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{Criterion, SamplingMode, Throughput, criterion_group, criterion_main};
 use lumen::RenderOptions;
 use lumen_gltf::{LoadOptions, Loaded, load};
 use lumen_suite::shared_dir;
@@ -51,6 +51,7 @@ fn bench_gltf(c: &mut Criterion) {
     let mut group = c.benchmark_group("gltf_load");
     group
         .sample_size(10)
+        .sampling_mode(SamplingMode::Flat)
         .warm_up_time(Duration::from_secs(1))
         .measurement_time(Duration::from_secs(5));
     for (name, path, loaded) in &models {
@@ -65,6 +66,7 @@ fn bench_gltf(c: &mut Criterion) {
     let mut group = c.benchmark_group("gltf_render");
     group
         .sample_size(10)
+        .sampling_mode(SamplingMode::Flat)
         .warm_up_time(Duration::from_secs(1))
         .measurement_time(Duration::from_secs(5));
     let opts = options();
@@ -78,6 +80,27 @@ fn bench_gltf(c: &mut Criterion) {
             b.iter(|| {
                 let image = lumen::render(&loaded.scene, &loaded.default_camera, &opts);
                 std::hint::black_box(image.map(|i| i.as_raw()[0]).ok())
+            });
+        });
+    }
+    group.finish();
+
+    let mut group = c.benchmark_group("gltf_load_render");
+    group
+        .sample_size(10)
+        .sampling_mode(SamplingMode::Flat)
+        .warm_up_time(Duration::from_secs(1))
+        .measurement_time(Duration::from_secs(5));
+    for (name, path, loaded) in &models {
+        group.throughput(Throughput::Elements(loaded.scene.triangle_count() as u64));
+        let path: &Path = path;
+        group.bench_function(*name, |b| {
+            b.iter(|| {
+                let pixel = load(path, &LoadOptions::default()).ok().and_then(|l| {
+                    let image = lumen::render(&l.scene, &l.default_camera, &opts).ok()?;
+                    Some(image.as_raw()[0])
+                });
+                std::hint::black_box(pixel)
             });
         });
     }

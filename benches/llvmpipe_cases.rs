@@ -20,7 +20,7 @@
 
 use std::time::Duration;
 
-use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{Criterion, SamplingMode, Throughput, criterion_group, criterion_main};
 use lumen::FrameRenderer;
 use lumen::math::{Mesh, uv_sphere};
 use lumen_suite::glscene::GlScene;
@@ -59,6 +59,7 @@ fn bench_cases(c: &mut Criterion) {
     let mut group = c.benchmark_group("llvmpipe_cases");
     group
         .sample_size(10)
+        .sampling_mode(SamplingMode::Flat)
         .warm_up_time(Duration::from_secs(1))
         .measurement_time(Duration::from_secs(6));
     for (name, file, mesh, shade) in cases {
