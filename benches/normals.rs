@@ -46,7 +46,9 @@ fn normals(c: &mut Criterion) {
             black_box(m.normals);
         });
     });
-    g.bench_function("face_normals", |b| b.iter(|| black_box(mesh.face_normals())));
+    g.bench_function("face_normals", |b| {
+        b.iter(|| black_box(mesh.face_normals()))
+    });
     g.finish();
 }
 
