@@ -1,5 +1,6 @@
 //! Post-transform vertices, fragments, and the fragment-shader trait.
 
+use crate::raster::BATCH;
 use glam::Vec4;
 
 /// A post-transform vertex: its clip-space position and `N` varying lanes.
@@ -49,6 +50,105 @@ pub struct Fragment<const N: usize> {
     pub primitive: u32,
 }
 
+/// Up to [`BATCH`] (= 64) fragments of one triangle inside one rectangle of
+/// at most 8x8 pixels (one block of the traversal, or the whole of a small
+/// triangle), in structure-of-arrays layout, handed to
+/// [`FragmentShader::shade_block`].
+///
+/// Entries `0..len` are valid, in row-major order within the block. Entries
+/// `len..BATCH` are unspecified but hold values the rasterizer wrote for
+/// earlier fragments (or the zeros of [`FragmentBlock::default`]), so a SIMD
+/// shader may process whole groups of 8 and ignore the tail.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FragmentBlock<const N: usize> {
+    /// The number of valid entries, at most [`BATCH`].
+    pub len: usize,
+    /// Pixel columns ([`Fragment::x`]).
+    pub x: [u32; BATCH],
+    /// Pixel rows, 0 at the top (PNG order, [`Fragment::y`]).
+    pub y: [u32; BATCH],
+    /// Window depths, the values the depth test used ([`Fragment::depth`]).
+    pub depth: [f32; BATCH],
+    /// `varyings[k][i]` is lane `k` of fragment `i`: perspective-correct, or
+    /// the provoking vertex's value for flat lanes ([`Fragment::varyings`]).
+    pub varyings: [[f32; BATCH]; N],
+    /// `barycentric[j][i]` is the perspective-correct weight of vertex `j`
+    /// for fragment `i` ([`Fragment::barycentric`]). Filled so that
+    /// [`FragmentBlock::fragment`] and the default
+    /// [`FragmentShader::shade_block`] reproduce the fragments exactly; a
+    /// block shader that needs barycentrics should use
+    /// [`FragmentShader::shade`] instead.
+    pub barycentric: [[f32; BATCH]; 3],
+    /// Whether the triangle is front-facing ([`Fragment::front_facing`]).
+    pub front_facing: bool,
+    /// The triangle's index in the draw call ([`Fragment::primitive`]).
+    pub primitive: u32,
+}
+
+impl<const N: usize> Default for FragmentBlock<N> {
+    /// An empty block (`len = 0`) with every entry zero.
+    fn default() -> Self {
+        Self {
+            len: 0,
+            x: [0; BATCH],
+            y: [0; BATCH],
+            depth: [0.0; BATCH],
+            varyings: [[0.0; BATCH]; N],
+            barycentric: [[0.0; BATCH]; 3],
+            front_facing: true,
+            primitive: 0,
+        }
+    }
+}
+
+impl<const N: usize> FragmentBlock<N> {
+    /// Entry `i` as a [`Fragment`] (`i < BATCH`; entries at `len` and above
+    /// are unspecified).
+    ///
+    /// # Panics
+    /// If `i >= BATCH`.
+    #[must_use]
+    #[inline]
+    pub fn fragment(&self, i: usize) -> Fragment<N> {
+        Fragment {
+            x: self.x[i],
+            y: self.y[i],
+            depth: self.depth[i],
+            varyings: std::array::from_fn(|k| self.varyings[k][i]),
+            barycentric: [
+                self.barycentric[0][i],
+                self.barycentric[1][i],
+                self.barycentric[2][i],
+            ],
+            front_facing: self.front_facing,
+            primitive: self.primitive,
+        }
+    }
+}
+
+/// What [`FragmentShader::shade_block`] writes for a [`FragmentBlock`]: the
+/// colours in structure-of-arrays layout and which fragments are kept.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BlockOutput {
+    /// `rgba[c][i]` is channel `c` (red, green, blue, alpha) of fragment
+    /// `i`, linear; clamped to `[0, 1]` and quantised by the rasterizer with
+    /// `floor(255 v + 0.5)` ([`lumen_math::quantize`]), or blended.
+    pub rgba: [[f32; BATCH]; 4],
+    /// `keep[i]`: fragment `i` is written; `false` discards it (no colour
+    /// and no depth write), like [`FragmentShader::shade`] returning `None`.
+    pub keep: [bool; BATCH],
+}
+
+impl Default for BlockOutput {
+    /// All zeros, nothing kept.
+    fn default() -> Self {
+        Self {
+            rgba: [[0.0; BATCH]; 4],
+            keep: [false; BATCH],
+        }
+    }
+}
+
 /// The per-fragment stage supplied by the caller, monomorphised into the
 /// rasterizer's inner loop.
 ///
@@ -60,15 +160,26 @@ pub trait FragmentShader<const N: usize>: Sync {
     /// `floor(255 v + 0.5)` ([`lumen_math::quantize`]).
     fn shade(&self, frag: &Fragment<N>) -> Option<[f32; 4]>;
 
-    /// Shades a batch of fragments of one triangle (distinct pixels of one
-    /// rectangle of at most 8x8 pixels, at most [`BATCH`](crate::BATCH)), writing `out[i]` for
-    /// `frags[i]`; `out.len() == frags.len()`. The default calls
-    /// [`FragmentShader::shade`] for each. Override it to shade several pixels
-    /// at once (SIMD); the results must equal `shade`'s to keep the traversals
-    /// and thread counts in agreement.
-    fn shade_batch(&self, frags: &[Fragment<N>], out: &mut [Option<[f32; 4]>]) {
-        for (f, o) in frags.iter().zip(out.iter_mut()) {
-            *o = self.shade(f);
+    /// Shades the fragments `0..block.len` of one triangle inside one
+    /// rectangle of at most 8x8 pixels (distinct pixels that passed the depth test), writing
+    /// `out.rgba[c][i]` and `out.keep[i]` for each `i < block.len` (entries
+    /// above `len` are ignored). The rasterizer calls only this; the default
+    /// builds each [`Fragment`] ([`FragmentBlock::fragment`]) and calls
+    /// [`FragmentShader::shade`]. Override it to shade several pixels at once
+    /// (SIMD); the results must equal `shade`'s to keep the traversals and
+    /// thread counts in agreement.
+    #[inline]
+    fn shade_block(&self, block: &FragmentBlock<N>, out: &mut BlockOutput) {
+        for i in 0..block.len.min(BATCH) {
+            match self.shade(&block.fragment(i)) {
+                Some(c) => {
+                    for (ch, v) in out.rgba.iter_mut().zip(c) {
+                        ch[i] = v;
+                    }
+                    out.keep[i] = true;
+                }
+                None => out.keep[i] = false,
+            }
         }
     }
 }

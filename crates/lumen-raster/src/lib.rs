@@ -107,7 +107,7 @@
 //! setup once per triangle into a compact record, binning into 64x64 tiles,
 //! tiles rendered in parallel bands, each triangle walked in 8x8 blocks with
 //! whole-block reject and accept (a triangle smaller than a block is one
-//! batch), fragments handed to [`FragmentShader::shade_batch`] a block at a
+//! batch), fragments handed to [`FragmentShader::shade_block`] a block at a
 //! time, no allocation per triangle or pixel.
 //! [`draw_indexed_scanline`] is the lecture's scanline algorithm (values
 //! interpolated along the edges, then along each span), kept as a readable
@@ -122,7 +122,7 @@ mod setup;
 mod state;
 mod target;
 
-pub use fragment::{Fragment, FragmentShader, Vertex};
+pub use fragment::{BlockOutput, Fragment, FragmentBlock, FragmentShader, Vertex};
 pub use raster::BATCH;
 pub use renderer::{Renderer, TILE, draw, draw_indexed};
 pub use scanline::draw_indexed_scanline;

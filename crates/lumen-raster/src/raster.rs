@@ -2,7 +2,7 @@
 //! to a tile) in 8x8 blocks with whole-block reject and accept, early depth
 //! test, batched shading and the colour/depth write.
 
-use crate::fragment::{Fragment, FragmentShader, Vertex};
+use crate::fragment::{BlockOutput, Fragment, FragmentBlock, FragmentShader, Vertex};
 use crate::setup::{Edge, Setup};
 use crate::state::{BlendMode, RasterState};
 use lumen_math::quantize;
@@ -10,7 +10,7 @@ use lumen_math::quantize;
 /// Side of the square pixel blocks of the traversal.
 pub(crate) const BLOCK: u32 = 8;
 
-/// The most fragments handed to [`FragmentShader::shade_batch`] at once (one
+/// The most fragments handed to [`FragmentShader::shade_block`] at once (one
 /// 8x8 block of one triangle).
 pub const BATCH: usize = (BLOCK * BLOCK) as usize;
 
@@ -99,8 +99,8 @@ pub(crate) struct Band<'a, const N: usize, S> {
     pub color: &'a mut [[u8; 4]],
     pub depth: &'a mut [f32],
     pub shaded: u64,
-    batch: Vec<Fragment<N>>,
-    out: Vec<Option<[f32; 4]>>,
+    block: Box<FragmentBlock<N>>,
+    out: Box<BlockOutput>,
 }
 
 impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
@@ -122,8 +122,8 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             color,
             depth,
             shaded: 0,
-            batch: Vec::with_capacity(BATCH),
-            out: vec![None; BATCH],
+            block: Box::default(),
+            out: Box::default(),
         }
     }
 
@@ -149,26 +149,27 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
     /// Shades the gathered fragments and writes them.
     #[inline]
     fn flush(&mut self) {
-        let n = self.batch.len();
+        let n = self.block.len;
         if n == 0 {
             return;
         }
         self.shaded += n as u64;
-        let out = &mut self.out[..n];
-        self.shader.shade_batch(&self.batch, out);
-        for (frag, rgba) in self.batch.iter().zip(out.iter()) {
-            if let Some(rgba) = *rgba {
-                let idx = (frag.y - self.y0) as usize * self.width + frag.x as usize;
+        self.shader.shade_block(&self.block, &mut self.out);
+        let (b, o) = (&*self.block, &*self.out);
+        for i in 0..n {
+            if o.keep[i] {
+                let idx = (b.y[i] - self.y0) as usize * self.width + b.x[i] as usize;
+                let rgba = [o.rgba[0][i], o.rgba[1][i], o.rgba[2][i], o.rgba[3][i]];
                 write_pixel(
                     self.state,
                     &mut self.color[idx],
                     &mut self.depth[idx],
-                    frag.depth,
+                    b.depth[i],
                     rgba,
                 );
             }
         }
-        self.batch.clear();
+        self.block.len = 0;
     }
 
     /// Rasterizes `s` within the inclusive pixel rectangle `clip`
@@ -231,8 +232,8 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             start[k] = v;
         }
         let func = self.state.depth_func;
-        let front = s.front;
-        let prim = s.prim;
+        self.block.front_facing = s.front;
+        self.block.primitive = s.prim;
         let (ox, oy) = (s.bbox[0] as u32, s.bbox[1] as u32);
         for y in r[1]..=r[3] {
             let row = (y - self.y0) as usize * self.width;
@@ -260,15 +261,19 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
                     f1r + s.f[1][1] * fx,
                     f2r + s.f[2][1] * fx,
                 );
-                self.batch.push(Fragment {
-                    x,
-                    y,
-                    depth: z,
-                    varyings: lanes.eval(b[1], b[2]),
-                    barycentric: b,
-                    front_facing: front,
-                    primitive: prim,
-                });
+                let blk = &mut *self.block;
+                let i = blk.len;
+                blk.x[i] = x;
+                blk.y[i] = y;
+                blk.depth[i] = z;
+                let v = lanes.eval(b[1], b[2]);
+                for (lane, v) in blk.varyings.iter_mut().zip(v) {
+                    lane[i] = v;
+                }
+                for (lane, b) in blk.barycentric.iter_mut().zip(b) {
+                    lane[i] = b;
+                }
+                blk.len = i + 1;
             }
             for k in 0..3 {
                 start[k] += e[k].b;
