@@ -147,8 +147,10 @@ proptest! {
 /// reports discards as `keep = false`.
 #[test]
 fn default_shade_block_uses_shade() {
-    let mut b = FragmentBlock::<3>::default();
-    b.len = 3;
+    let mut b = FragmentBlock::<3> {
+        len: 3,
+        ..FragmentBlock::default()
+    };
     for i in 0..3 {
         b.x[i] = i as u32;
         b.varyings[0][i] = 0.25 * i as f32;
