@@ -2,7 +2,10 @@
 # lumen against Mesa's llvmpipe on the speed cases of issue 7, in one run.
 #
 # Usage (from the workspace root, with ../shared beside it):
-#     sh benches/vs-llvmpipe.sh [FRAMES]          (default 20)
+#     sh benches/vs-llvmpipe.sh [FRAMES] [ROUNDS]     (default 20 1)
+#
+# The machine is shared and noisy: with ROUNDS > 1 each case runs glref and
+# lumen alternately ROUNDS times and each keeps its lowest median.
 #
 # 1. builds glref from ../shared/glref into target/glref (build.sh installs
 #    its apt and pip packages if they are missing: OSMesa, numpy, Pillow);
@@ -17,19 +20,22 @@
 #    and whether 1 and 2 lumen threads give identical PNGs.
 #
 # What each time covers: glref's frame is glClear + glDrawElements +
-# glFinish, which includes about 4.6 ms of clear and OSMesa copy-out at
-# 1920x1080 (its own clear+finish-only median is printed as "llvmpipe
-# clear ms"). lumen's frame is one FrameRenderer::render call: clear of
+# glFinish, which includes the clear and OSMesa's copy-out at 1920x1080
+# (4.6 ms on the machine of issue 7; glref's own clear+finish-only median is
+# printed as "llvmpipe clear ms"). lumen's frame is one FrameRenderer::render call: clear of
 # colour and depth, vertex transform, lighting and rasterization into the
 # colour buffer, which is the image (no copy-out, no PNG encoding).
 # Environment: LUMEN_SHARED overrides ../shared; CARGO_TARGET_DIR is honoured.
 set -e
 cd "$(dirname "$0")/.."
 FRAMES=${1:-20}
-case "$FRAMES" in
-    ''|*[!0-9]*) echo "usage: sh benches/vs-llvmpipe.sh [FRAMES]" >&2; exit 2 ;;
-esac
-[ "$FRAMES" -ge 1 ] || { echo "FRAMES must be at least 1" >&2; exit 2; }
+ROUNDS=${2:-1}
+for n in "$FRAMES" "$ROUNDS"; do
+    case "$n" in
+        ''|*[!0-9]*) echo "usage: sh benches/vs-llvmpipe.sh [FRAMES] [ROUNDS]" >&2; exit 2 ;;
+    esac
+    [ "$n" -ge 1 ] || { echo "FRAMES and ROUNDS must be at least 1" >&2; exit 2; }
+done
 SHARED=${LUMEN_SHARED:-../shared}
 if [ ! -d "$SHARED/glref" ]; then
     echo "vs-llvmpipe: $SHARED/glref not found (put shared/ beside the repository or set LUMEN_SHARED)" >&2
@@ -55,6 +61,11 @@ LUMEN=$TARGET/release/examples/glref_frame
 # field NAME LINE: the value of NAME= in a RESULT line.
 field() {
     echo "$2" | tr ' ' '\n' | sed -n "s/^$1=//p" | tr -d '"'
+}
+
+# lowest A B: the smaller number (B when A is empty).
+lowest() {
+    awk -v a="$1" -v b="$2" 'BEGIN { if (a == "" || b + 0 < a + 0) print b; else print a }'
 }
 
 # compare A.png B.png SHADE: "identical% maxdiff bar" (bar: tests/gl_conformance.rs,
@@ -98,6 +109,10 @@ EOF
 CPU=$(sed -n 's/^model name[[:space:]]*: //p' /proc/cpuinfo | head -n 1)
 FLAGS=$(grep -m1 '^flags' /proc/cpuinfo | tr ' ' '\n' | grep -x -E 'avx2|fma|avx512f' | tr '\n' ' ')
 REV=$(git rev-parse --short HEAD 2>/dev/null || echo unknown)
+# The build is of the working tree: say so when crates/ has uncommitted changes.
+if [ -n "$(git status --porcelain -- crates Cargo.toml Cargo.lock 2>/dev/null)" ]; then
+    REV="$REV + uncommitted changes in crates/"
+fi
 LOAD=$(cut -d ' ' -f 1-3 /proc/loadavg)
 
 TABLE=$OUT/table.md
@@ -105,8 +120,9 @@ LOG=$OUT/results.log
 : > "$LOG"
 {
     echo "Machine: $(nproc) CPUs, ${CPU:-unknown CPU} (${FLAGS:-no AVX2/FMA}), load average before the run $LOAD; lumen at $REV."
-    echo "1920x1080, $FRAMES frames after one warm-up, median. llvmpipe: LP_NUM_THREADS=2; its frame includes"
-    echo "clear + glFinish (about 4.6 ms of clear and copy-out; its clear+finish-only median is the last column)."
+    echo "1920x1080, $FRAMES frames after one warm-up, median (lowest of $ROUNDS alternating rounds). llvmpipe: LP_NUM_THREADS=2; its frame includes"
+    echo "glClear + glFinish (4.6 ms of clear and OSMesa copy-out on the machine of issue 7; the clear+finish-only"
+    echo "median measured here is the last column)."
     echo "lumen: 2 threads, FrameRenderer::render = clear + transform + lighting + rasterization, no PNG encoding."
     echo "Pixels: lumen's PNG against llvmpipe's (bar of tests/gl_conformance.rs without the coverage check:"
     echo "smooth >= 99.9% identical and max diff <= 1, phong >= 99% and <= 2); 1t = 2t: lumen's 1- and 2-thread PNGs."
@@ -122,16 +138,23 @@ for c in "bench1m smooth uvsphere_1M" "bench1m phong uvsphere_1M" \
     scene="$SHARED/glref/scenes/$1.scene"
     mesh="$OUT/$3.mesh"
     tag="$1_$2"
-    echo "== $name" >&2
-    g=$(env GALLIUM_DRIVER=llvmpipe LP_NUM_THREADS=2 "$GLREF" -q -D "shade $2" -D "frames $FRAMES" \
-        "$scene" "$mesh" "$OUT/${tag}_llvmpipe.png" | grep '^RESULT')
-    echo "llvmpipe $name $g" | tee -a "$LOG" >&2
-    l=$("$LUMEN" -q --threads 2 -D "shade $2" -D "frames $FRAMES" \
-        "$scene" "$mesh" "$OUT/${tag}_lumen.png" | grep '^RESULT')
-    echo "lumen    $name $l" | tee -a "$LOG" >&2
+    # ROUNDS alternating runs; each side keeps its lowest median (and min).
+    gm=; gn=; gc=; lm=; ln=
+    r=0
+    while [ "$r" -lt "$ROUNDS" ]; do
+        r=$((r + 1))
+        echo "== $name (round $r of $ROUNDS)" >&2
+        g=$(env GALLIUM_DRIVER=llvmpipe LP_NUM_THREADS=2 "$GLREF" -q -D "shade $2" -D "frames $FRAMES" \
+            "$scene" "$mesh" "$OUT/${tag}_llvmpipe.png" | grep '^RESULT')
+        echo "llvmpipe $name round=$r $g" | tee -a "$LOG" >&2
+        l=$("$LUMEN" -q --threads 2 -D "shade $2" -D "frames $FRAMES" \
+            "$scene" "$mesh" "$OUT/${tag}_lumen.png" | grep '^RESULT')
+        echo "lumen    $name round=$r $l" | tee -a "$LOG" >&2
+        gm=$(lowest "$gm" "$(field median_ms "$g")"); gn=$(lowest "$gn" "$(field min_ms "$g")")
+        gc=$(lowest "$gc" "$(field clear_ms "$g")")
+        lm=$(lowest "$lm" "$(field median_ms "$l")"); ln=$(lowest "$ln" "$(field min_ms "$l")")
+    done
     "$LUMEN" -q --threads 1 --frames 0 -D "shade $2" "$scene" "$mesh" "$OUT/${tag}_lumen_t1.png" >/dev/null
-    gm=$(field median_ms "$g"); gn=$(field min_ms "$g"); gc=$(field clear_ms "$g")
-    lm=$(field median_ms "$l"); ln=$(field min_ms "$l")
     ratio=$(awk -v a="$lm" -v b="$gm" 'BEGIN { if (b > 0) printf "%.2f", a / b; else print "-" }')
     set -- $(compare "$OUT/${tag}_lumen.png" "$OUT/${tag}_llvmpipe.png" "$2")
     same=$1; mx=$2; bar=$3
@@ -140,6 +163,8 @@ for c in "bench1m smooth uvsphere_1M" "bench1m phong uvsphere_1M" \
         "$name" "$gm" "$lm" "$ratio" "$gn" "$ln" "$same" "$mx" "$bar" "$thr" "$gc" >> "$TABLE"
 done
 echo >&2
+echo >> "$TABLE"
+echo "Load average after the run: $(cut -d ' ' -f 1-3 /proc/loadavg)." >> "$TABLE"
 cat "$TABLE"
 echo
 echo "(images and RESULT lines: $OUT/*.png, $LOG)"
