@@ -16,7 +16,7 @@
 //! `benches/vs-llvmpipe.sh` times it; no PNG encoding.
 //!
 //! `cargo bench -p lumen-suite --bench llvmpipe_cases` takes about a minute
-//! and a half (10 samples per case).
+//! and a half (10 samples of about 8 s per case).
 
 use std::time::Duration;
 
@@ -61,7 +61,7 @@ fn bench_cases(c: &mut Criterion) {
         .sample_size(10)
         .sampling_mode(SamplingMode::Flat)
         .warm_up_time(Duration::from_secs(1))
-        .measurement_time(Duration::from_secs(6));
+        .measurement_time(Duration::from_secs(8));
     for (name, file, mesh, shade) in cases {
         let path = scenes.join(file);
         let gl = match GlScene::load(&path, &[shade]) {
