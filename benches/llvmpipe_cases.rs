@@ -16,7 +16,7 @@
 //! `benches/vs-llvmpipe.sh` times it; no PNG encoding.
 //!
 //! `cargo bench -p lumen-suite --bench llvmpipe_cases` takes about a minute
-//! and a half (10 samples of about 8 s per case).
+//! and a half (10 samples; 1 s of warm-up and 8 s of measurement per case).
 
 use std::time::Duration;
 
