@@ -1,10 +1,19 @@
 //! A quick timing study of the rasterizer (median of 15 frames, clear plus
 //! draw, 1920x1080, depth test on) for the cases of `benches/raster.rs`:
-//! `cargo run --release -p lumen-raster --example raster_speed [threads [case [frames]]]`.
-//! Handy under `perf record`, where criterion's harness gets in the way.
+//! `cargo run --release -p lumen-raster --example raster_speed [threads [case [frames [shader]]]]`,
+//! with `shader` = `block` (the default: a Gouraud shader overriding
+//! `shade_block`, as lumen-shade's are) or `frag` (a closure, shaded through
+//! the default `shade_block`). Each line ends with a hash of the colour and
+//! depth buffers, to check that a change keeps the output bit for bit.
+//! `NO_SIMD=1` in the environment selects the portable (non-AVX2) build.
+//! Handy under `perf record` and `valgrind --tool=callgrind`, where
+//! criterion's harness gets in the way.
 
 use lumen_math::{Mat4, Vec3, Vec4, uv_sphere};
-use lumen_raster::{CullMode, Fragment, RasterState, Renderer, Target, Vertex};
+use lumen_raster::{
+    BlockOutput, CullMode, Fragment, FragmentBlock, FragmentShader, RasterState, Renderer, Target,
+    Vertex,
+};
 use std::time::Instant;
 
 const W: u32 = 1920;
@@ -105,6 +114,33 @@ fn shader(f: &Fragment<3>) -> Option<[f32; 4]> {
     Some([f.varyings[0], f.varyings[1], f.varyings[2], 1.0])
 }
 
+/// [`shader`] with a structure-of-arrays block override.
+struct Gouraud;
+
+impl FragmentShader<3> for Gouraud {
+    fn shade(&self, f: &Fragment<3>) -> Option<[f32; 4]> {
+        shader(f)
+    }
+
+    fn shade_block(&self, b: &FragmentBlock<3>, out: &mut BlockOutput) {
+        out.rgba[0] = b.varyings[0];
+        out.rgba[1] = b.varyings[1];
+        out.rgba[2] = b.varyings[2];
+        out.rgba[3] = [1.0; lumen_raster::BATCH];
+        out.keep = [true; lumen_raster::BATCH];
+    }
+}
+
+/// FNV-1a over the colour bytes and the depth bits.
+fn hash(t: &Target) -> u64 {
+    let mut h = 0xcbf2_9ce4_8422_2325u64;
+    let depth = t.depth().iter().flat_map(|d| d.to_bits().to_le_bytes());
+    for b in t.color_bytes().iter().copied().chain(depth) {
+        h = (h ^ b as u64).wrapping_mul(0x0100_0000_01b3);
+    }
+    h
+}
+
 fn main() {
     let threads: usize = std::env::args()
         .nth(1)
@@ -116,8 +152,9 @@ fn main() {
         .and_then(|a| a.parse().ok())
         .unwrap_or(15)
         .max(1);
+    let frag = std::env::args().nth(4).is_some_and(|s| s == "frag");
     let mut target = Target::new(W, H).unwrap();
-    let mut r = Renderer::with_threads(threads);
+    let mut r = Renderer::with_threads(threads).with_simd(std::env::var_os("NO_SIMD").is_none());
     for case in cases() {
         if only.as_deref().is_some_and(|o| o != case.name) {
             continue;
@@ -127,27 +164,28 @@ fn main() {
         for _ in 0..frames {
             let t = Instant::now();
             target.clear([0, 0, 0, 255], 1.0);
-            stats = Some(r.draw_indexed(
-                &mut target,
-                &case.state,
-                &case.vertices,
-                &case.indices,
-                &shader,
-            ));
+            let (v, i) = (&case.vertices, &case.indices);
+            stats = Some(if frag {
+                r.draw_indexed(&mut target, &case.state, v, i, &shader)
+            } else {
+                r.draw_indexed(&mut target, &case.state, v, i, &Gouraud)
+            });
             times.push(t.elapsed().as_secs_f64() * 1e3);
         }
         times.sort_by(f64::total_cmp);
         let s = stats.unwrap();
         println!(
-            "{:<11} {} threads: {:7.2} ms median ({:7.2} min)  tris {} drawn {} culled {} pixels {}",
+            "{:<11} {} threads{}: {:7.2} ms median ({:7.2} min)  tris {} drawn {} culled {} pixels {} hash {:016x}",
             case.name,
             r.threads(),
+            if r.simd() { " avx2" } else { "" },
             times[frames / 2],
             times[0],
             s.triangles_in,
             s.drawn,
             s.culled,
-            s.pixels_shaded
+            s.pixels_shaded,
+            hash(&target)
         );
     }
 }

@@ -1,10 +1,18 @@
 //! The fast traversal: one setup record walked over its bounding box (clipped
-//! to a tile) in 8x8 blocks with whole-block reject and accept, early depth
-//! test, batched shading and the colour/depth write.
+//! to a tile) in 8x8 blocks with whole-block reject and accept; per block row
+//! of 8 pixels the edge functions (i32), the depth (early depth test) and the
+//! perspective weights and varyings are evaluated as structure-of-arrays
+//! lanes, gathered into a [`FragmentBlock`], shaded with
+//! [`FragmentShader::shade_block`], quantised and written.
+//!
+//! The lane loops index fixed-size `[_; 8]` arrays on purpose: that is the
+//! form LLVM vectorises (and the AVX2 build of the band, see the renderer,
+//! vectorises 8 wide).
+#![allow(clippy::needless_range_loop)]
 
 use crate::fragment::{BlockOutput, Fragment, FragmentBlock, FragmentShader, Vertex};
 use crate::setup::{Edge, Setup};
-use crate::state::{BlendMode, RasterState};
+use crate::state::{BlendMode, DepthFunc, RasterState};
 use lumen_math::quantize;
 
 /// Side of the square pixel blocks of the traversal.
@@ -88,6 +96,64 @@ pub(crate) fn write_pixel(
     }
 }
 
+/// Lanes of one block row.
+const L: usize = BLOCK as usize;
+
+/// `v` clamped to `[0, 1]` exactly as `f32::clamp(v, 0.0, 1.0)` (NaN stays
+/// NaN), written as two selects so that it vectorises.
+#[inline(always)]
+fn clamp_depth(v: f32) -> f32 {
+    let v = if v < 0.0 { 0.0 } else { v };
+    if v > 1.0 { 1.0 } else { v }
+}
+
+/// The depth test of 8 lanes as a bit mask (bit `i` = lane `i` passes).
+#[inline(always)]
+fn depth_mask(func: DepthFunc, z: &[f32; L], d: &[f32; L]) -> u32 {
+    #[inline(always)]
+    fn bits(f: impl Fn(f32, f32) -> bool, z: &[f32; L], d: &[f32; L]) -> u32 {
+        let mut m = 0;
+        for i in 0..L {
+            m |= (f(z[i], d[i]) as u32) << i;
+        }
+        m
+    }
+    match func {
+        DepthFunc::Never => 0,
+        DepthFunc::Less => bits(|a, b| a < b, z, d),
+        DepthFunc::Equal => bits(|a, b| a == b, z, d),
+        DepthFunc::LessEqual => bits(|a, b| a <= b, z, d),
+        DepthFunc::Greater => bits(|a, b| a > b, z, d),
+        DepthFunc::NotEqual => bits(|a, b| a != b, z, d),
+        DepthFunc::GreaterEqual => bits(|a, b| a >= b, z, d),
+        DepthFunc::Always => (1 << L) - 1,
+    }
+}
+
+/// `floor(255 clamp(v) + 0.5)` ([`quantize`]) in a form that vectorises:
+/// `clamp` as two selects (NaN gives 0, as [`lumen_math::clamp01`]), then
+/// `y = 255 v + 0.5` in `[0.5, 255.5]`; `t = y + 2^23` holds `round(y)`
+/// (ties to even) in its low mantissa bits, and subtracting 1 where
+/// `round(y) > y` gives `floor(y)`: exactly the truncating cast of
+/// [`quantize`], without the saturating float-to-int conversion that does
+/// not vectorise.
+#[inline(always)]
+fn quantize_lane(v: f32) -> u32 {
+    const BIG: f32 = 8_388_608.0; // 2^23
+    let v = if v > 0.0 { v } else { 0.0 };
+    let v = if v < 1.0 { v } else { 1.0 };
+    let y = v * 255.0 + 0.5;
+    let t = y + BIG;
+    let rounded = t - BIG;
+    (t.to_bits() - BIG.to_bits()) - (rounded > y) as u32
+}
+
+/// 8 lanes of `a` starting at entry `8 c` (`c < 8`).
+#[inline(always)]
+fn chunk<T>(a: &[T; BATCH], c: usize) -> &[T; L] {
+    a[c * L..c * L + L].try_into().expect("c < BATCH / L")
+}
+
 /// A horizontal band of the target owned by one task: rows
 /// `y0 .. y0 + color.len() / width`.
 pub(crate) struct Band<'a, const N: usize, S> {
@@ -101,6 +167,8 @@ pub(crate) struct Band<'a, const N: usize, S> {
     pub shaded: u64,
     block: Box<FragmentBlock<N>>,
     out: Box<BlockOutput>,
+    /// `pos[i]`: the buffer index (within the band) of block entry `i`.
+    pos: Box<[u32; BATCH]>,
 }
 
 impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
@@ -124,6 +192,7 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             shaded: 0,
             block: Box::default(),
             out: Box::default(),
+            pos: Box::new([0; BATCH]),
         }
     }
 
@@ -146,8 +215,9 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
         }
     }
 
-    /// Shades the gathered fragments and writes them.
-    #[inline]
+    /// Shades the gathered fragments and writes them: quantised colour
+    /// (packed RGBA8) and depth for the kept ones, or the blend.
+    #[inline(always)]
     fn flush(&mut self) {
         let n = self.block.len;
         if n == 0 {
@@ -155,18 +225,56 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
         }
         self.shaded += n as u64;
         self.shader.shade_block(&self.block, &mut self.out);
-        let (b, o) = (&*self.block, &*self.out);
-        for i in 0..n {
-            if o.keep[i] {
-                let idx = (b.y[i] - self.y0) as usize * self.width + b.x[i] as usize;
-                let rgba = [o.rgba[0][i], o.rgba[1][i], o.rgba[2][i], o.rgba[3][i]];
-                write_pixel(
-                    self.state,
-                    &mut self.color[idx],
-                    &mut self.depth[idx],
-                    b.depth[i],
-                    rgba,
-                );
+        let (b, o, pos) = (&*self.block, &*self.out, &*self.pos);
+        match self.state.blend {
+            BlendMode::Replace => {
+                let mut packed = [0u32; BATCH];
+                for c in 0..BATCH / L {
+                    if c * L >= n {
+                        break;
+                    }
+                    let (r, g) = (chunk(&o.rgba[0], c), chunk(&o.rgba[1], c));
+                    let (bl, a) = (chunk(&o.rgba[2], c), chunk(&o.rgba[3], c));
+                    let p: &mut [u32; L] = (&mut packed[c * L..c * L + L])
+                        .try_into()
+                        .expect("c < BATCH / L");
+                    for i in 0..L {
+                        p[i] = quantize_lane(r[i])
+                            | quantize_lane(g[i]) << 8
+                            | quantize_lane(bl[i]) << 16
+                            | quantize_lane(a[i]) << 24;
+                    }
+                }
+                if self.state.depth_write {
+                    for i in 0..n {
+                        if o.keep[i] {
+                            let p = pos[i] as usize;
+                            self.color[p] = packed[i].to_le_bytes();
+                            self.depth[p] = b.depth[i];
+                        }
+                    }
+                } else {
+                    for i in 0..n {
+                        if o.keep[i] {
+                            self.color[pos[i] as usize] = packed[i].to_le_bytes();
+                        }
+                    }
+                }
+            }
+            BlendMode::SrcAlphaOver => {
+                for i in 0..n {
+                    if o.keep[i] {
+                        let p = pos[i] as usize;
+                        let rgba = [o.rgba[0][i], o.rgba[1][i], o.rgba[2][i], o.rgba[3][i]];
+                        write_pixel(
+                            self.state,
+                            &mut self.color[p],
+                            &mut self.depth[p],
+                            b.depth[i],
+                            rgba,
+                        );
+                    }
+                }
             }
         }
         self.block.len = 0;
@@ -174,6 +282,7 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
 
     /// Rasterizes `s` within the inclusive pixel rectangle `clip`
     /// (`[x0, y0, x1, y1]`, inside this band).
+    #[inline(always)]
     pub fn raster(&mut self, s: &Setup, clip: [u32; 4]) {
         let x0 = (s.bbox[0] as u32).max(clip[0]);
         let y0 = (s.bbox[1] as u32).max(clip[1]);
@@ -193,6 +302,8 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             self.state.flat_mask,
             self.state.provoking_vertex.index(),
         );
+        self.block.front_facing = s.front;
+        self.block.primitive = s.prim;
         if x1 - x0 < BLOCK && y1 - y0 < BLOCK {
             // Small: the whole rectangle is one block (one shading batch).
             self.block(s, &e, &lanes, [x0, y0, x1, y1]);
@@ -213,14 +324,22 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
         }
     }
 
-    /// One block: whole-block reject and accept from the edge functions'
-    /// extremes over the block corners, then the pixels.
-    #[inline]
+    /// One block, the inclusive rectangle `r` of at most 8x8 pixels:
+    /// whole-block reject from the edge functions' extremes over its corners,
+    /// edges wholly inside dropped (whole-block accept), then the rows.
+    ///
+    /// An edge that crosses the block takes values in `[min, max]` of its
+    /// corners there, so `E - 1` fits an i32 whenever those do (always but
+    /// for triangles hundreds of thousands of pixels across, which take
+    /// [`Band::block_wide`]). Pixel `i` of a row is covered iff
+    /// `(E_0 - 1) | (E_1 - 1) | (E_2 - 1) >= 0`, i.e. every `E_k >= 1`.
+    #[inline(always)]
     fn block(&mut self, s: &Setup, e: &[Edge; 3], lanes: &Lanes<N>, r: [u32; 4]) {
         let (bx, by) = (r[0] as i64, r[1] as i64);
         let (sx, sy) = ((r[2] - r[0]) as i64, (r[3] - r[1]) as i64);
-        let mut start = [0i64; 3];
-        let mut all_in = true;
+        let mut start = [0i32; 3];
+        let mut step_x = [0i32; 3];
+        let mut step_y = [0i32; 3];
         for k in 0..3 {
             let v = e[k].eval(bx, by);
             let max = v + e[k].a.max(0) * sx + e[k].b.max(0) * sy;
@@ -228,13 +347,122 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
                 return;
             }
             let min = v + e[k].a.min(0) * sx + e[k].b.min(0) * sy;
-            all_in &= min > 0;
-            start[k] = v;
+            if min > 0 {
+                continue;
+            }
+            if min <= i32::MIN as i64 || max > i32::MAX as i64 {
+                return self.block_wide(s, e, lanes, r);
+            }
+            start[k] = (v - 1) as i32;
+            // |a|, |b| <= 2^29 (edge vectors within the guard band).
+            step_x[k] = e[k].a as i32;
+            step_y[k] = e[k].b as i32;
         }
+        // Lane i of a row: E - 1 at column r[0] + i. Lanes past the
+        // rectangle may wrap; the column mask (sign bit set) hides them.
+        let mut w: [[i32; L]; 3] = std::array::from_fn(|k| {
+            std::array::from_fn(|i| start[k].wrapping_add(step_x[k].wrapping_mul(i as i32)))
+        });
+        let col: [i32; L] = std::array::from_fn(|i| if i as i64 <= sx { 0 } else { -1 });
         let func = self.state.depth_func;
-        self.block.front_facing = s.front;
-        self.block.primitive = s.prim;
         let (ox, oy) = (s.bbox[0] as u32, s.bbox[1] as u32);
+        let fx: [f32; L] = std::array::from_fn(|i| (r[0] - ox + i as u32) as f32);
+        let xs: [u32; L] = std::array::from_fn(|i| r[0] + i as u32);
+        let contiguous = r[0] as usize + L <= self.width;
+        for y in r[1]..=r[3] {
+            let mut cover = 0u32;
+            for i in 0..L {
+                let v = w[0][i] | w[1][i] | w[2][i] | col[i];
+                cover |= ((v >= 0) as u32) << i;
+            }
+            for k in 0..3 {
+                for wi in w[k].iter_mut() {
+                    *wi = wi.wrapping_add(step_y[k]);
+                }
+            }
+            if cover == 0 {
+                continue;
+            }
+            let row = (y - self.y0) as usize * self.width + r[0] as usize;
+            let fy = (y - oy) as f32;
+            let zr = s.z[0] + s.z[2] * fy;
+            let z: [f32; L] = std::array::from_fn(|i| clamp_depth(zr + s.z[1] * fx[i]));
+            let mut d = [0.0f32; L];
+            if contiguous {
+                d.copy_from_slice(&self.depth[row..row + L]);
+            } else {
+                for (i, di) in d.iter_mut().enumerate().take(sx as usize + 1) {
+                    *di = self.depth[row + i];
+                }
+            }
+            let m = cover & depth_mask(func, &z, &d);
+            if m == 0 {
+                continue;
+            }
+            let f0r = s.f[0][0] + s.f[0][2] * fy;
+            let f1r = s.f[1][0] + s.f[1][2] * fy;
+            let f2r = s.f[2][0] + s.f[2][2] * fy;
+            let mut b = [[0.0f32; L]; 3];
+            for i in 0..L {
+                let w = perspective_weights(
+                    f0r + s.f[0][1] * fx[i],
+                    f1r + s.f[1][1] * fx[i],
+                    f2r + s.f[2][1] * fx[i],
+                );
+                b[0][i] = w[0];
+                b[1][i] = w[1];
+                b[2][i] = w[2];
+            }
+            let blk = &mut *self.block;
+            let at = blk.len;
+            // All 8 lanes are written, then the covered ones moved down.
+            let dst = at..at + L;
+            blk.x[dst.clone()].copy_from_slice(&xs);
+            blk.y[dst.clone()].fill(y);
+            blk.depth[dst.clone()].copy_from_slice(&z);
+            for j in 0..3 {
+                blk.barycentric[j][dst.clone()].copy_from_slice(&b[j]);
+            }
+            for k in 0..N {
+                let lane: [f32; L] = std::array::from_fn(|i| {
+                    lanes.base[k] + b[1][i] * lanes.d1[k] + b[2][i] * lanes.d2[k]
+                });
+                blk.varyings[k][dst.clone()].copy_from_slice(&lane);
+            }
+            let pos: [u32; L] = std::array::from_fn(|i| (row + i) as u32);
+            self.pos[dst].copy_from_slice(&pos);
+            if m == (1 << L) - 1 {
+                blk.len = at + L;
+            } else {
+                let mut n = at;
+                let mut bits = m;
+                while bits != 0 {
+                    let i = at + bits.trailing_zeros() as usize;
+                    bits &= bits - 1;
+                    blk.x[n] = blk.x[i];
+                    blk.depth[n] = blk.depth[i];
+                    for j in 0..3 {
+                        blk.barycentric[j][n] = blk.barycentric[j][i];
+                    }
+                    for k in 0..N {
+                        blk.varyings[k][n] = blk.varyings[k][i];
+                    }
+                    self.pos[n] = self.pos[i];
+                    n += 1;
+                }
+                blk.len = n;
+            }
+        }
+        self.flush();
+    }
+
+    /// [`Band::block`] for edges too long for i32 lanes: i64 edge functions,
+    /// one pixel at a time (same values).
+    #[inline(never)]
+    fn block_wide(&mut self, s: &Setup, e: &[Edge; 3], lanes: &Lanes<N>, r: [u32; 4]) {
+        let func = self.state.depth_func;
+        let (ox, oy) = (s.bbox[0] as u32, s.bbox[1] as u32);
+        let mut start: [i64; 3] = std::array::from_fn(|k| e[k].eval(r[0] as i64, r[1] as i64));
         for y in r[1]..=r[3] {
             let row = (y - self.y0) as usize * self.width;
             let fy = (y - oy) as f32;
@@ -244,15 +472,15 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             let f2r = s.f[2][0] + s.f[2][2] * fy;
             let mut w = start;
             for x in r[0]..=r[2] {
-                let inside = all_in || (w[0] > 0 && w[1] > 0 && w[2] > 0);
-                w[0] += e[0].a;
-                w[1] += e[1].a;
-                w[2] += e[2].a;
+                let inside = w[0] > 0 && w[1] > 0 && w[2] > 0;
+                for k in 0..3 {
+                    w[k] += e[k].a;
+                }
                 if !inside {
                     continue;
                 }
                 let fx = (x - ox) as f32;
-                let z = (zr + s.z[1] * fx).clamp(0.0, 1.0);
+                let z = clamp_depth(zr + s.z[1] * fx);
                 if !func.test(z, self.depth[row + x as usize]) {
                     continue;
                 }
@@ -273,6 +501,7 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
                 for (lane, b) in blk.barycentric.iter_mut().zip(b) {
                     lane[i] = b;
                 }
+                self.pos[i] = (row + x as usize) as u32;
                 blk.len = i + 1;
             }
             for k in 0..3 {
@@ -280,5 +509,65 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             }
         }
         self.flush();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The vectorisable quantiser equals `quantize` on the edge cases and on
+    /// a sweep of bit patterns across all of f32 (every sign, NaNs,
+    /// infinities, denormals, and dense in [0, 1]).
+    #[test]
+    fn quantize_lane_is_quantize() {
+        let edges = [
+            f32::NAN,
+            -f32::NAN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            -0.0,
+            0.0,
+            1.0,
+            -1.0,
+            0.5 / 255.0,
+            1.5 / 255.0,
+            254.5 / 255.0,
+            f32::MIN_POSITIVE,
+            f32::MAX,
+        ];
+        for v in edges {
+            assert_eq!(quantize_lane(v), quantize(v) as u32, "{v}");
+        }
+        for bits in (0..=u32::MAX).step_by(997) {
+            let v = f32::from_bits(bits);
+            assert_eq!(quantize_lane(v), quantize(v) as u32, "{bits:#x}");
+        }
+        for k in 0..=2_000_000u32 {
+            let v = k as f32 / 2_000_000.0;
+            assert_eq!(quantize_lane(v), quantize(v) as u32, "{v}");
+            // Values within an ulp of the rounding points.
+            let t = (k % 256) as f32 + 0.5;
+            for u in [t / 255.0, f32::from_bits((t / 255.0).to_bits() + 1)] {
+                assert_eq!(quantize_lane(u), quantize(u) as u32, "{u}");
+            }
+        }
+    }
+
+    #[test]
+    fn clamp_depth_is_f32_clamp() {
+        for v in [
+            -1.0f32,
+            -0.0,
+            0.0,
+            0.25,
+            1.0,
+            2.0,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+        ] {
+            assert_eq!(clamp_depth(v).to_bits(), v.clamp(0.0, 1.0).to_bits());
+        }
+        assert!(clamp_depth(f32::NAN).is_nan());
     }
 }

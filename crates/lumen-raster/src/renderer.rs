@@ -68,6 +68,8 @@ pub struct Renderer {
     chunks: Vec<Chunk>,
     /// Per-vertex outcodes and snapped positions of the current draw.
     pre: Vec<PreVertex>,
+    /// Use the AVX2 build of the traversal (only set when detected).
+    simd: bool,
 }
 
 impl Default for Renderer {
@@ -93,6 +95,7 @@ impl Renderer {
             pool: None,
             chunks: Vec::new(),
             pre: Vec::new(),
+            simd: avx2_detected(),
         }
     }
 
@@ -119,7 +122,25 @@ impl Renderer {
             pool,
             chunks: Vec::new(),
             pre: Vec::new(),
+            simd: avx2_detected(),
         }
+    }
+
+    /// This renderer with the SIMD build of the traversal allowed (`true`,
+    /// the default: used when the CPU has AVX2, detected at run time) or
+    /// not (`false`: the portable build). Both give the same pixels bit for
+    /// bit (the same operations in the same order); this is for testing
+    /// that and for measuring.
+    #[must_use]
+    pub fn with_simd(mut self, simd: bool) -> Self {
+        self.simd = simd && avx2_detected();
+        self
+    }
+
+    /// Whether draws use the AVX2 build of the traversal.
+    #[must_use]
+    pub fn simd(&self) -> bool {
+        self.simd
     }
 
     /// The number of threads draws use.
@@ -262,20 +283,19 @@ impl Renderer {
         let width = w as usize;
         let band_len = width * TILE as usize;
         let (color, depth) = target.buffers_mut();
+        let simd = self.simd;
         let band_task = |(ty, (color, depth)): (usize, (&mut [[u8; 4]], &mut [f32]))| -> u64 {
             let y0 = ty as u32 * TILE;
             let y1 = y0 + (color.len() / width) as u32 - 1;
             let mut band = Band::new(state, vertices, shader, width, y0, color, depth);
-            for tx in 0..tiles_x {
-                let x0 = tx as u32 * TILE;
-                let rect = [x0, y0, (x0 + TILE - 1).min(w - 1), y1];
-                let tile = ty * tiles_x + tx;
-                for chunk in chunks {
-                    for &ri in &chunk.bins[tile] {
-                        band.raster(&chunk.records[ri as usize], rect);
-                    }
-                }
-            }
+            let job = BandJob {
+                chunks,
+                ty,
+                tiles_x,
+                width: w,
+                y1,
+            };
+            raster_band(&mut band, &job, simd);
             band.shaded
         };
         let shaded: u64 = if parallel {
@@ -301,6 +321,78 @@ impl Renderer {
         stats.triangles_in = count as u64;
         stats.pixels_shaded = shaded;
         stats
+    }
+}
+
+/// What one band task rasterizes: tile row `ty` (pixel rows up to `y1`).
+struct BandJob<'a> {
+    chunks: &'a [Chunk],
+    ty: usize,
+    tiles_x: usize,
+    width: u32,
+    y1: u32,
+}
+
+/// The band's tiles left to right; per tile, the records of chunk 0, 1, ...
+/// in submission order.
+#[inline(always)]
+fn raster_band_body<const N: usize, S: FragmentShader<N>>(
+    band: &mut Band<'_, N, S>,
+    job: &BandJob<'_>,
+) {
+    let y0 = job.ty as u32 * TILE;
+    for tx in 0..job.tiles_x {
+        let x0 = tx as u32 * TILE;
+        let rect = [x0, y0, (x0 + TILE - 1).min(job.width - 1), job.y1];
+        let tile = job.ty * job.tiles_x + tx;
+        for chunk in job.chunks {
+            for &ri in &chunk.bins[tile] {
+                band.raster(&chunk.records[ri as usize], rect);
+            }
+        }
+    }
+}
+
+/// [`raster_band_body`] compiled with AVX2 (the same operations in the same
+/// order, so the same bits; no FMA).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn raster_band_avx2<const N: usize, S: FragmentShader<N>>(
+    band: &mut Band<'_, N, S>,
+    job: &BandJob<'_>,
+) {
+    raster_band_body(band, job);
+}
+
+/// Runs the band with the AVX2 build of the traversal when `simd` says the
+/// CPU has it, else the portable build.
+#[allow(unsafe_code)]
+fn raster_band<const N: usize, S: FragmentShader<N>>(
+    band: &mut Band<'_, N, S>,
+    job: &BandJob<'_>,
+    simd: bool,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if simd {
+        // SAFETY: `simd` is only true when `is_x86_feature_detected!("avx2")`
+        // said so (see `Renderer::with_simd`), so the CPU supports every
+        // instruction of the AVX2 build.
+        unsafe { raster_band_avx2(band, job) };
+        return;
+    }
+    let _ = simd;
+    raster_band_body(band, job);
+}
+
+/// Whether this CPU runs the AVX2 build of the traversal.
+fn avx2_detected() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
     }
 }
 

@@ -166,3 +166,46 @@ fn default_shade_block_uses_shade() {
     assert_eq!(b.fragment(2).x, 2);
     assert_eq!(b.fragment(2).varyings, [0.5, 0.0, 0.1]);
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    /// The AVX2 build of the traversal (used when the CPU has it) and the
+    /// portable build give the same colour and depth buffers, bit for bit,
+    /// with overlapping triangles, perspective, clipping, every depth
+    /// function and both blend modes.
+    #[test]
+    fn simd_build_matches_portable_build(seed in any::<u64>(), n in 1usize..120,
+                                         func in prop::sample::select(vec![DepthFunc::Less, DepthFunc::LessEqual, DepthFunc::Greater, DepthFunc::Always]),
+                                         blend in any::<bool>(), depth_write in any::<bool>()) {
+        let (w, h) = (131, 77);
+        let (v, idx) = scene(seed, n);
+        let state = RasterState {
+            depth_func: func,
+            depth_write,
+            blend: if blend { lumen_raster::BlendMode::SrcAlphaOver } else { lumen_raster::BlendMode::Replace },
+            ..RasterState::default()
+        };
+        let mut ta = target(w, h);
+        let mut tb = target(w, h);
+        let mut simd = Renderer::with_threads(1);
+        let sa = simd.draw_indexed(&mut ta, &state, &v, &idx, &Soa);
+        let sb = Renderer::with_threads(1).with_simd(false).draw_indexed(&mut tb, &state, &v, &idx, &Soa);
+        prop_assert!(!Renderer::with_threads(1).with_simd(false).simd());
+        prop_assert_eq!(sa, sb);
+        prop_assert!(ta == tb);
+    }
+}
+
+/// Where the CPU has AVX2 (as the machines this project runs on do), the
+/// renderer uses it by default.
+#[test]
+fn simd_is_used_where_detected() {
+    #[cfg(target_arch = "x86_64")]
+    assert_eq!(
+        Renderer::new().simd(),
+        std::arch::is_x86_feature_detected!("avx2")
+    );
+    #[cfg(not(target_arch = "x86_64"))]
+    assert!(!Renderer::new().simd());
+}
