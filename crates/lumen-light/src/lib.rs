@@ -58,7 +58,9 @@ mod brdf;
 mod light;
 mod material;
 mod model;
+mod pow;
 mod shade;
+pub mod simd;
 
 pub use brdf::{
     BlinnPhong, Brdf, ExactNormalizedBlinnPhong, Lambert, NormalizedBlinnPhong, NormalizedPhong,
@@ -67,6 +69,7 @@ pub use brdf::{
 pub use light::{Attenuation, Light, Spot};
 pub use material::{Facing, Material, Materials};
 pub use model::{LightModel, SpecularModel, Viewer};
+pub use pow::pow;
 pub use shade::{
     LightTerms, MAX_LIGHTS, PreparedLight, PreparedLights, PreparedSpot, ShadeTerms, scene_color,
     shade, shade_terms,

@@ -4,7 +4,7 @@
 use glam::Vec3;
 use lumen_math::{Color, clamp01, halfway, reflect};
 
-use crate::{Attenuation, Light, LightModel, Material, SpecularModel, Spot, Viewer};
+use crate::{Attenuation, Light, LightModel, Material, SpecularModel, Spot, Viewer, pow};
 
 /// How many lights [`ShadeTerms`] itemises (OpenGL's `GL_MAX_LIGHTS`).
 pub const MAX_LIGHTS: usize = 8;
@@ -150,11 +150,11 @@ impl PreparedSpot {
     }
 
     /// The spot factor for the unit vector `l` from the surface towards the
-    /// light. OpenGL: with `sd = (-l) . s`, `sd^e` if `sd > cos(cutoff)`
-    /// (strictly), else 0. glTF: `t^2` with
+    /// light. OpenGL: with `sd = (-l) . s`, `sd^e` (with [`pow`](crate::pow))
+    /// if `sd > cos(cutoff)` (strictly), else 0. glTF: `t^2` with
     /// `t = clamp(((-l) . s - cos_outer) / (cos_inner - cos_outer), 0, 1)`.
     #[must_use]
-    #[inline]
+    #[inline(always)]
     pub fn factor(&self, l: Vec3) -> f32 {
         match *self {
             Self::None => 1.0,
@@ -165,7 +165,7 @@ impl PreparedSpot {
             } => {
                 let sd = dp3(-l, direction);
                 if sd > cos_cutoff {
-                    sd.powf(exponent)
+                    pow(sd, exponent)
                 } else {
                     0.0
                 }
@@ -191,7 +191,7 @@ impl PreparedSpot {
 /// whole specular term at shininess 0) and a spot's strict cutoff test;
 /// measured against glref (`tests/gl_conformance.rs`).
 #[inline(always)]
-fn dp3(a: Vec3, b: Vec3) -> f32 {
+pub(crate) fn dp3(a: Vec3, b: Vec3) -> f32 {
     a.x * b.x + (a.y * b.y + a.z * b.z)
 }
 
@@ -270,7 +270,7 @@ impl PreparedLight {
     /// glTF's window `clamp(1 - (dist / range)^4, 0, 1)`. At the light's own
     /// position `l` is 0.
     #[must_use]
-    #[inline]
+    #[inline(always)]
     pub fn direction_and_attenuation(&self, p: Vec3) -> (Vec3, f32) {
         if self.directional {
             return (self.to_light, 1.0);
@@ -293,18 +293,19 @@ impl PreparedLight {
 }
 
 /// The specular factor for cosine `cos` (`n . h` or `r . v`):
-/// `max(cos, 0)^shininess`. With shininess 0 it is 1 everywhere when
-/// `shininess_zero_is_one` (OpenGL), else 0 where `cos <= 0`.
-#[inline]
-fn specular_factor(model: &LightModel, cos: f32, shininess: f32) -> f32 {
+/// `max(cos, 0)^shininess` (evaluated with [`pow`](crate::pow)). With
+/// shininess 0 it is 1 everywhere when `shininess_zero_is_one` (OpenGL),
+/// else 0 where `cos <= 0`.
+#[inline(always)]
+pub(crate) fn specular_factor(model: &LightModel, cos: f32, shininess: f32) -> f32 {
     if model.shininess_zero_is_one {
         if shininess == 0.0 {
             1.0
         } else {
-            cos.max(0.0).powf(shininess)
+            pow(cos.max(0.0), shininess)
         }
     } else if cos > 0.0 {
-        cos.powf(shininess)
+        pow(cos, shininess)
     } else {
         0.0
     }
@@ -324,7 +325,7 @@ fn specular_factor(model: &LightModel, cos: f32, shininess: f32) -> f32 {
 /// contribution = att col
 /// ```
 #[inline(always)]
-fn light_contribution(
+pub(crate) fn light_contribution(
     model: &LightModel,
     pl: &PreparedLight,
     shininess: f32,
@@ -371,8 +372,8 @@ pub fn scene_color(model: &LightModel, material: &Material) -> Color {
     material.emission + material.ambient * model.ambient
 }
 
-#[inline]
-fn finish(model: &LightModel, c: Color) -> Color {
+#[inline(always)]
+pub(crate) fn finish(model: &LightModel, c: Color) -> Color {
     if model.clamp { c.clamp01() } else { c }
 }
 
@@ -505,11 +506,11 @@ fn terms_of(
 /// precomputed products; this is tested).
 #[derive(Clone, Debug, PartialEq)]
 pub struct PreparedLights {
-    model: LightModel,
+    pub(crate) model: LightModel,
     material: Material,
-    lights: Vec<PreparedLight>,
-    scene: Color,
-    shininess: f32,
+    pub(crate) lights: Vec<PreparedLight>,
+    pub(crate) scene: Color,
+    pub(crate) shininess: f32,
 }
 
 impl PreparedLights {
