@@ -7,12 +7,12 @@ use glam::{Mat4, Vec2, Vec3, Vec4};
 use lumen_light::{Facing, Light, LightModel, Material, Materials, PreparedLights, Viewer, shade};
 use lumen_math::{Color, Mesh, NormalWeighting, clamp01, linear_to_srgb};
 use lumen_raster::{
-    BlendMode, DrawStats, Fragment, FragmentShader, ProvokingVertex, RasterState, Renderer, Target,
-    Vertex,
+    BATCH, BlendMode, BlockOutput, DrawStats, Fragment, FragmentBlock, FragmentShader,
+    ProvokingVertex, RasterState, Renderer, Target, Vertex,
 };
 use rayon::prelude::*;
 
-use crate::vertex::{PostTransform, Transforms};
+use crate::vertex::{PostTransform, ShadeCache, Transforms, transform_vertex};
 use crate::{AlphaMode, DebugView, Encoding, FlatSource, LightingSpace, Shading, Term, Texture};
 
 /// Everything one draw needs: a mesh, its matrices, materials and lights,
@@ -63,34 +63,58 @@ pub struct DrawCall<'a> {
 /// flat shading, lit once) before rasterization; see [`Shading`] for where
 /// each strategy evaluates the lighting model.
 pub fn draw(renderer: &mut Renderer, target: &mut Target, call: &DrawCall<'_>) -> DrawStats {
+    draw_with(renderer, target, call, &mut ShadeCache::new())
+}
+
+/// [`draw`] reusing the post-transform vertex buffer kept in `cache`
+/// between draws (a frame loop keeps one [`ShadeCache`], so that the vertex
+/// stage allocates nothing in the steady state). The picture is the same as
+/// [`draw`]'s, bit for bit.
+///
+/// The vertex stage is one parallel pass over the unique vertices (in fixed
+/// chunks, so the split does not change any result): transform to clip and
+/// lighting space, the normal matrix and renormalisation, the per-vertex
+/// lighting of Gouraud and OpenGL flat shading, and the rasterizer's vertex
+/// written in place.
+pub fn draw_with(
+    renderer: &mut Renderer,
+    target: &mut Target,
+    call: &DrawCall<'_>,
+    cache: &mut ShadeCache,
+) -> DrawStats {
     let t = Transforms::new(call.model, call.view, call.projection, call.space);
     let lights = t.lights(call.lights, call.camera_lights);
     let normals = vertex_normals(call.mesh);
-    let post = PostTransform::new(call.mesh, &normals, &t);
-    let mut ctx = Context {
-        renderer,
+    let ctx = Context {
         call,
         lights: &lights,
         viewer: t.viewer,
-        post: &post,
+        t: &t,
+        normals: &normals,
         mirrored: t.to_lighting.determinant() < 0.0,
         uvs: call.texture.and(call.mesh.uvs.as_deref()),
     };
+    let mut out = Output {
+        renderer,
+        target,
+        cache,
+    };
+    let (target, ctx) = (&mut out, &ctx);
     match call.shading {
-        Shading::Gouraud => draw_colors(target, &mut ctx, ColorSource::Vertex(None)),
+        Shading::Gouraud => draw_colors(target, ctx, ColorSource::Vertex(None)),
         Shading::Flat(FlatSource::LastVertex) => draw_colors(
             target,
-            &mut ctx,
+            ctx,
             ColorSource::Vertex(Some(ProvokingVertex::Last)),
         ),
         Shading::Flat(FlatSource::FirstVertex) => draw_colors(
             target,
-            &mut ctx,
+            ctx,
             ColorSource::Vertex(Some(ProvokingVertex::First)),
         ),
-        Shading::Flat(FlatSource::Centroid) => draw_colors(target, &mut ctx, ColorSource::Centroid),
-        Shading::Phong => draw_phong(target, &mut ctx, None),
-        Shading::Debug(view) => draw_phong(target, &mut ctx, Some(view)),
+        Shading::Flat(FlatSource::Centroid) => draw_colors(target, ctx, ColorSource::Centroid),
+        Shading::Phong => draw_phong(target, ctx, None),
+        Shading::Debug(view) => draw_phong(target, ctx, Some(view)),
     }
 }
 
@@ -106,12 +130,21 @@ fn vertex_normals(mesh: &Mesh) -> Cow<'_, [Vec3]> {
     }
 }
 
-struct Context<'a> {
+/// Where a draw goes: the rasterizer, the target and the reusable buffers.
+struct Output<'a> {
     renderer: &'a mut Renderer,
+    target: &'a mut Target,
+    cache: &'a mut ShadeCache,
+}
+
+/// The immutable state of one draw, shared by the vertex stage's threads.
+struct Context<'a> {
     call: &'a DrawCall<'a>,
     lights: &'a [Light],
     viewer: Viewer,
-    post: &'a PostTransform,
+    t: &'a Transforms,
+    /// The mesh's normals (or computed ones), per vertex.
+    normals: &'a [Vec3],
     /// The model matrix flips orientation: face normals by cross product
     /// point inwards and are negated.
     mirrored: bool,
@@ -239,7 +272,7 @@ impl ColorLayout {
     }
 }
 
-fn draw_colors(target: &mut Target, ctx: &mut Context<'_>, source: ColorSource) -> DrawStats {
+fn draw_colors(target: &mut Output<'_>, ctx: &Context<'_>, source: ColorSource) -> DrawStats {
     let call = ctx.call;
     let model = call.light_model;
     let sides = if ctx.two_sided() { 2 } else { 1 };
@@ -249,91 +282,21 @@ fn draw_colors(target: &mut Target, ctx: &mut Context<'_>, source: ColorSource) 
         PreparedLights::new(model, ctx.lights, &call.materials.back),
     ];
     let mut state = call.raster;
-    let tri_colors;
-    let per_vertex;
-    match source {
+    let mut tri_colors = None;
+    let with_vertex_colors = match source {
         ColorSource::Vertex(provoking) => {
-            // Light each unique vertex once, both sides when two-sided.
-            let n = ctx.post.position.len();
-            let mut colors = vec![[SideColor::default(); 2]; n];
-            colors
-                .par_chunks_mut(4096)
-                .enumerate()
-                .for_each(|(chunk, out)| {
-                    for (k, o) in out.iter_mut().enumerate() {
-                        let i = chunk * 4096 + k;
-                        let p = ctx.post.position[i];
-                        let nn = ctx.post.normal[i];
-                        let tint = ctx.vertex_color(i);
-                        for (side, slot) in o.iter_mut().enumerate().take(sides) {
-                            let (m, nside) = call.materials.for_facing(
-                                model,
-                                if side == 0 {
-                                    Facing::Front
-                                } else {
-                                    Facing::Back
-                                },
-                                nn,
-                            );
-                            *slot = light_point(ctx, Some(&prepared[side]), m, tint, p, nside);
-                        }
-                    }
-                });
             if let Some(pv) = provoking {
                 let colour_lanes = layout.side_stride * sides;
                 state.flat_mask = (1u64 << colour_lanes) - 1;
                 state.provoking_vertex = pv;
             }
-            per_vertex = Some(colors);
-            tri_colors = None;
+            true
         }
         ColorSource::Centroid => {
-            let tris = call.mesh.indices.len() / 3;
-            let mut colors = vec![[SideColor::default(); 2]; tris];
-            let npos = ctx.post.position.len();
-            colors
-                .par_chunks_mut(4096)
-                .enumerate()
-                .for_each(|(chunk, out)| {
-                    for (k, o) in out.iter_mut().enumerate() {
-                        let t = chunk * 4096 + k;
-                        let idx = &call.mesh.indices[3 * t..3 * t + 3];
-                        if idx.iter().any(|&i| i as usize >= npos) {
-                            continue; // the rasterizer skips this triangle
-                        }
-                        let [a, b, c] = [0, 1, 2].map(|j| ctx.post.position[idx[j] as usize]);
-                        let centroid = (a + b + c) / 3.0;
-                        let mut n = lumen_math::face_normal(a, b, c).unwrap_or(Vec3::Z);
-                        if ctx.mirrored {
-                            n = -n;
-                        }
-                        let tint = call.mesh.colors.as_ref().map(|cs| {
-                            let s = idx
-                                .iter()
-                                .map(|&i| cs.get(i as usize).copied().unwrap_or(Color::WHITE))
-                                .fold(Color::BLACK, |x, y| x + y);
-                            s * (1.0 / 3.0)
-                        });
-                        for (side, slot) in o.iter_mut().enumerate().take(sides) {
-                            let (m, nside) = call.materials.for_facing(
-                                model,
-                                if side == 0 {
-                                    Facing::Front
-                                } else {
-                                    Facing::Back
-                                },
-                                n,
-                            );
-                            *slot =
-                                light_point(ctx, Some(&prepared[side]), m, tint, centroid, nside);
-                        }
-                    }
-                });
-            per_vertex = None;
-            tri_colors = Some(colors);
+            tri_colors = Some(centroid_colors(ctx, &prepared, sides));
+            false
         }
-    }
-    let with_vertex_colors = per_vertex.is_some();
+    };
     let lanes = layout.lanes(with_vertex_colors);
     let shader = ColorShader {
         layout,
@@ -346,10 +309,20 @@ fn draw_colors(target: &mut Target, ctx: &mut Context<'_>, source: ColorSource) 
     };
     set_blend(&mut state, call.alpha_mode);
     let uvs = ctx.uvs;
-    let build = |out: &mut [f32], i: usize| {
-        if let Some(colors) = &per_vertex {
-            for (side, c) in colors[i].iter().enumerate().take(sides) {
-                layout.write_side(out, side, c);
+    // Light each unique vertex once, both sides when two-sided, as its
+    // post-transform vertex is written.
+    let build = |out: &mut [f32], i: usize, p: Vec3, nn: Vec3| {
+        if with_vertex_colors {
+            let tint = ctx.vertex_color(i);
+            for (side, pl) in prepared.iter().enumerate().take(sides) {
+                let facing = if side == 0 {
+                    Facing::Front
+                } else {
+                    Facing::Back
+                };
+                let (m, nside) = call.materials.for_facing(model, facing, nn);
+                let c = light_point(ctx, Some(pl), m, tint, p, nside);
+                layout.write_side(out, side, &c);
             }
         }
         if let Some(uvs) = uvs {
@@ -362,6 +335,55 @@ fn draw_colors(target: &mut Target, ctx: &mut Context<'_>, source: ColorSource) 
     dispatch_lanes(target, ctx, &state, lanes, build, &shader)
 }
 
+/// Lights each triangle once at its centroid with its face normal.
+fn centroid_colors(
+    ctx: &Context<'_>,
+    prepared: &[PreparedLights; 2],
+    sides: usize,
+) -> Vec<[SideColor; 2]> {
+    let call = ctx.call;
+    let model = call.light_model;
+    let post = PostTransform::new(call.mesh, ctx.normals, ctx.t);
+    let tris = call.mesh.indices.len() / 3;
+    let mut colors = vec![[SideColor::default(); 2]; tris];
+    let npos = post.position.len();
+    colors
+        .par_chunks_mut(4096)
+        .enumerate()
+        .for_each(|(chunk, out)| {
+            for (k, o) in out.iter_mut().enumerate() {
+                let t = chunk * 4096 + k;
+                let idx = &call.mesh.indices[3 * t..3 * t + 3];
+                if idx.iter().any(|&i| i as usize >= npos) {
+                    continue; // the rasterizer skips this triangle
+                }
+                let [a, b, c] = [0, 1, 2].map(|j| post.position[idx[j] as usize]);
+                let centroid = (a + b + c) / 3.0;
+                let mut n = lumen_math::face_normal(a, b, c).unwrap_or(Vec3::Z);
+                if ctx.mirrored {
+                    n = -n;
+                }
+                let tint = call.mesh.colors.as_ref().map(|cs| {
+                    let s = idx
+                        .iter()
+                        .map(|&i| cs.get(i as usize).copied().unwrap_or(Color::WHITE))
+                        .fold(Color::BLACK, |x, y| x + y);
+                    s * (1.0 / 3.0)
+                });
+                for (side, slot) in o.iter_mut().enumerate().take(sides) {
+                    let facing = if side == 0 {
+                        Facing::Front
+                    } else {
+                        Facing::Back
+                    };
+                    let (m, nside) = call.materials.for_facing(model, facing, n);
+                    *slot = light_point(ctx, Some(&prepared[side]), m, tint, centroid, nside);
+                }
+            }
+        });
+    colors
+}
+
 fn set_blend(state: &mut RasterState, alpha: AlphaMode) {
     state.blend = match alpha {
         AlphaMode::Blend => BlendMode::SrcAlphaOver,
@@ -372,11 +394,11 @@ fn set_blend(state: &mut RasterState, alpha: AlphaMode) {
 /// Picks the smallest supported lane count `>= lanes`, builds the
 /// post-transform vertices and rasterizes.
 fn dispatch_lanes<S: LaneShader>(
-    target: &mut Target,
-    ctx: &mut Context<'_>,
+    target: &mut Output<'_>,
+    ctx: &Context<'_>,
     state: &RasterState,
     lanes: usize,
-    build: impl Fn(&mut [f32], usize) + Sync,
+    build: impl Fn(&mut [f32], usize, Vec3, Vec3) + Sync,
     shader: &S,
 ) -> DrawStats {
     macro_rules! go {
@@ -392,33 +414,77 @@ fn dispatch_lanes<S: LaneShader>(
     DrawStats::default()
 }
 
+/// Vertices per parallel work item of the vertex stage. Each vertex is
+/// independent, so the split does not change any result.
+const VERTEX_CHUNK: usize = 8192;
+
+/// The vertex stage and the rasterizer: one parallel pass transforms each
+/// unique vertex (clip position, lighting-space position and unit normal,
+/// see [`transform_vertex`]) and `build` writes its varyings in place, into
+/// the cache's reused buffer.
 fn rasterize<const N: usize, S: LaneShader>(
-    target: &mut Target,
-    ctx: &mut Context<'_>,
+    target: &mut Output<'_>,
+    ctx: &Context<'_>,
     state: &RasterState,
-    build: &(impl Fn(&mut [f32], usize) + Sync),
+    build: &(impl Fn(&mut [f32], usize, Vec3, Vec3) + Sync),
     shader: &S,
 ) -> DrawStats {
-    let post = ctx.post;
-    let mut verts = vec![Vertex::new(Vec4::ZERO, [0.0; N]); post.clip.len()];
+    let mesh = ctx.call.mesh;
+    let mut verts = target.cache.take_vertices::<N>();
+    verts.resize(mesh.positions.len(), Vertex::new(Vec4::ZERO, [0.0; N]));
+    let (t, normals) = (ctx.t, ctx.normals);
     verts
-        .par_chunks_mut(4096)
+        .par_chunks_mut(VERTEX_CHUNK)
         .enumerate()
         .for_each(|(chunk, out)| {
+            let start = chunk * VERTEX_CHUNK;
             for (k, v) in out.iter_mut().enumerate() {
-                let i = chunk * 4096 + k;
-                v.clip = post.clip[i];
-                build(&mut v.varyings, i);
+                let i = start + k;
+                let (clip, p, n) = transform_vertex(t, mesh, normals, i);
+                v.clip = clip;
+                build(&mut v.varyings, i, p, n);
             }
         });
     let adapter = Adapter::<S, N> { shader };
-    ctx.renderer
-        .draw_indexed(target, state, &verts, &ctx.call.mesh.indices, &adapter)
+    let stats = target
+        .renderer
+        .draw_indexed(target.target, state, &verts, &mesh.indices, &adapter);
+    target.cache.keep_vertices(verts);
+    stats
 }
 
 /// A fragment shader over a runtime lane layout.
 trait LaneShader: Sync {
     fn shade_lanes(&self, lanes: &[f32], frag: FragInfo) -> Option<[f32; 4]>;
+
+    /// Shades the fragments `0..block.len` of one block; the same results as
+    /// [`LaneShader::shade_lanes`] per fragment (the default does exactly
+    /// that).
+    #[inline]
+    fn shade_block_lanes<const N: usize>(&self, block: &FragmentBlock<N>, out: &mut BlockOutput) {
+        let info = FragInfo {
+            front_facing: block.front_facing,
+            primitive: block.primitive,
+        };
+        for i in 0..block.len.min(BATCH) {
+            let lanes: [f32; N] = std::array::from_fn(|k| block.varyings[k][i]);
+            store(out, i, self.shade_lanes(&lanes, info));
+        }
+    }
+}
+
+/// Writes one fragment's result into a block's output.
+#[inline(always)]
+fn store(out: &mut BlockOutput, i: usize, c: Option<[f32; 4]>) {
+    match c {
+        Some(c) => {
+            for (ch, v) in out.rgba.iter_mut().zip(c) {
+                ch[i] = v;
+            }
+            out.keep[i] = true;
+        }
+        None => out.keep[i] = false,
+    }
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -441,6 +507,11 @@ impl<S: LaneShader, const N: usize> FragmentShader<N> for Adapter<'_, S, N> {
                 primitive: frag.primitive,
             },
         )
+    }
+
+    #[inline]
+    fn shade_block(&self, block: &FragmentBlock<N>, out: &mut BlockOutput) {
+        self.shader.shade_block_lanes(block, out);
     }
 }
 
@@ -501,6 +572,62 @@ impl LaneShader for ColorShader<'_> {
         };
         finish(rgb, alpha, self.alpha_mode, self.encoding)
     }
+
+    /// Untextured: the chosen side's four colour lanes (per-vertex) or the
+    /// triangle's colour, through [`finish`]; the opaque linear case is a
+    /// plain clamp-and-copy loop.
+    #[inline]
+    fn shade_block_lanes<const N: usize>(&self, block: &FragmentBlock<N>, out: &mut BlockOutput) {
+        let len = block.len.min(BATCH);
+        let side = usize::from(self.two_sided && !block.front_facing);
+        if self.texture.is_some() {
+            let info = FragInfo {
+                front_facing: block.front_facing,
+                primitive: block.primitive,
+            };
+            for i in 0..len {
+                let lanes: [f32; N] = std::array::from_fn(|k| block.varyings[k][i]);
+                store(out, i, self.shade_lanes(&lanes, info));
+            }
+            return;
+        }
+        let c = match self.tri_colors {
+            Some(tc) => match tc.get(block.primitive as usize) {
+                Some(c) => Some(c[side].lit),
+                None => {
+                    out.keep[..len].fill(false);
+                    return;
+                }
+            },
+            None => None,
+        };
+        let o = side * self.layout.side_stride;
+        let lane = |k: usize, i: usize| match c {
+            Some(c) => c[k],
+            None => block.varyings[o + k][i],
+        };
+        if c.is_none() && o + 4 > N {
+            return; // no colour lanes (cannot happen: the layout has them)
+        }
+        if self.alpha_mode == AlphaMode::Opaque && self.encoding == Encoding::Linear {
+            for k in 0..3 {
+                for i in 0..BATCH {
+                    out.rgba[k][i] = clamp01(lane(k, i));
+                }
+            }
+            out.rgba[3] = [1.0; BATCH];
+            out.keep = [true; BATCH];
+            return;
+        }
+        for i in 0..len {
+            let rgb = Vec3::new(lane(0, i), lane(1, i), lane(2, i));
+            store(
+                out,
+                i,
+                finish(rgb, lane(3, i), self.alpha_mode, self.encoding),
+            );
+        }
+    }
 }
 
 /// Phong lanes: position (3), normal (3), then UV (2) and colour (4) when
@@ -511,7 +638,7 @@ struct PhongLayout {
     color: Option<usize>,
 }
 
-fn draw_phong(target: &mut Target, ctx: &mut Context<'_>, debug: Option<DebugView>) -> DrawStats {
+fn draw_phong(target: &mut Output<'_>, ctx: &Context<'_>, debug: Option<DebugView>) -> DrawStats {
     let call = ctx.call;
     let model = call.light_model;
     let mut lanes = 6;
@@ -529,7 +656,6 @@ fn draw_phong(target: &mut Target, ctx: &mut Context<'_>, debug: Option<DebugVie
             lanes - 4
         });
     let layout = PhongLayout { uv, color };
-    let post = ctx.post;
     let shader = PhongShader {
         layout,
         prepared: [
@@ -544,21 +670,30 @@ fn draw_phong(target: &mut Target, ctx: &mut Context<'_>, debug: Option<DebugVie
         encoding: call.encoding,
         alpha_mode: call.alpha_mode,
         debug,
-        depth_range: call.depth_range.unwrap_or_else(|| {
-            post.position
-                .iter()
-                .map(|&p| eye_distance(&ctx.viewer, p))
-                .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), d| {
-                    (a.min(d), b.max(d))
-                })
-        }),
+        // Only the depth view reads it; the mesh's own range is a pass
+        // over every vertex.
+        depth_range: call
+            .depth_range
+            .filter(|_| debug == Some(DebugView::Depth))
+            .unwrap_or_else(|| {
+                if debug != Some(DebugView::Depth) {
+                    return (0.0, 1.0);
+                }
+                (0..call.mesh.positions.len())
+                    .map(|i| {
+                        eye_distance(&ctx.viewer, transform_vertex(ctx.t, call.mesh, &[], i).1)
+                    })
+                    .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), d| {
+                        (a.min(d), b.max(d))
+                    })
+            }),
     };
     let mut state = call.raster;
     set_blend(&mut state, call.alpha_mode);
     let uvs = ctx.uvs;
-    let build = |out: &mut [f32], i: usize| {
-        out[0..3].copy_from_slice(&post.position[i].to_array());
-        out[3..6].copy_from_slice(&post.normal[i].to_array());
+    let build = |out: &mut [f32], i: usize, p: Vec3, n: Vec3| {
+        out[0..3].copy_from_slice(&p.to_array());
+        out[3..6].copy_from_slice(&n.to_array());
         if let (Some(o), Some(uvs)) = (layout.uv, uvs) {
             let t = uvs.get(i).copied().unwrap_or(Vec2::ZERO);
             out[o] = t.x;
@@ -649,6 +784,62 @@ impl LaneShader for PhongShader<'_> {
             _ => self.prepared[side].shade(p, n, &self.viewer).into(),
         };
         finish(rgb, alpha, self.alpha_mode, self.encoding)
+    }
+
+    /// The common case (no debug view, texture or vertex colours): the
+    /// normals renormalised and flipped for the side as in
+    /// [`LaneShader::shade_lanes`], then all fragments lit eight at a time by
+    /// [`PreparedLights::shade_soa`] (bit-identical to
+    /// [`PreparedLights::shade`]), then [`finish`].
+    #[inline]
+    fn shade_block_lanes<const N: usize>(&self, block: &FragmentBlock<N>, out: &mut BlockOutput) {
+        let info = FragInfo {
+            front_facing: block.front_facing,
+            primitive: block.primitive,
+        };
+        let len = block.len.min(BATCH);
+        if self.debug.is_some() || self.texture.is_some() || self.layout.color.is_some() || N < 6 {
+            for i in 0..len {
+                let lanes: [f32; N] = std::array::from_fn(|k| block.varyings[k][i]);
+                store(out, i, self.shade_lanes(&lanes, info));
+            }
+            return;
+        }
+        let facing = Facing::from_front(block.front_facing);
+        let (material, _) = self.materials.for_facing(self.model, facing, Vec3::Z);
+        let side = usize::from(self.model.two_sided && !block.front_facing);
+        let flip = self.model.two_sided && !block.front_facing;
+        let mut n = [[0.0f32; BATCH]; 3];
+        let end = len.div_ceil(8) * 8;
+        for i in 0..end.min(BATCH) {
+            let v = Vec3::new(
+                block.varyings[3][i],
+                block.varyings[4][i],
+                block.varyings[5][i],
+            );
+            let v = v.try_normalize().unwrap_or(Vec3::Z);
+            let v = if flip { -v } else { v };
+            n[0][i] = v.x;
+            n[1][i] = v.y;
+            n[2][i] = v.z;
+        }
+        let [nx, ny, nz] = &n;
+        let [r, g, b, _] = &mut out.rgba;
+        self.prepared[side].shade_soa(
+            &self.viewer,
+            len,
+            [&block.varyings[0], &block.varyings[1], &block.varyings[2]],
+            [nx, ny, nz],
+            [r, g, b],
+        );
+        for i in 0..len {
+            let rgb = Vec3::new(out.rgba[0][i], out.rgba[1][i], out.rgba[2][i]);
+            store(
+                out,
+                i,
+                finish(rgb, material.alpha, self.alpha_mode, self.encoding),
+            );
+        }
     }
 }
 

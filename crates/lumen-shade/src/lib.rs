@@ -72,6 +72,7 @@ mod options;
 mod texture;
 mod vertex;
 
-pub use draw::{DrawCall, draw};
+pub use draw::{DrawCall, draw, draw_with};
 pub use options::{AlphaMode, DebugView, Encoding, FlatSource, LightingSpace, Shading, Term};
 pub use texture::{Filter, Sampler, Texture, Wrap};
+pub use vertex::ShadeCache;

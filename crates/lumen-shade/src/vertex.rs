@@ -1,9 +1,12 @@
 //! The vertex stage: transforms, the lighting space, and the post-transform
 //! buffer (each unique vertex transformed once).
 
+use std::any::Any;
+
 use glam::{DMat3, DMat4, Mat3, Mat4, Vec3, Vec4};
 use lumen_light::{Light, Viewer};
 use lumen_math::Mesh;
+use lumen_raster::Vertex;
 use rayon::prelude::*;
 
 use crate::LightingSpace;
@@ -88,6 +91,69 @@ fn normal_matrix_f64(m: DMat4) -> DMat3 {
     }
 }
 
+/// Buffers of the vertex stage kept between draws (see
+/// [`draw_with`](crate::draw_with)): the post-transform vertex array, which
+/// is resized, never cleared, so that drawing the same mesh frame after
+/// frame neither allocates nor touches fresh memory.
+///
+/// One cache serves draws of any layout; a draw whose vertex layout differs
+/// from the previous one's replaces the buffer. A cache never changes a
+/// picture.
+#[derive(Default)]
+pub struct ShadeCache {
+    /// A `Vec<Vertex<N>>` for the `N` of the last draw.
+    vertices: Option<Box<dyn Any + Send + Sync>>,
+}
+
+impl std::fmt::Debug for ShadeCache {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ShadeCache")
+            .field("has_vertices", &self.vertices.is_some())
+            .finish()
+    }
+}
+
+impl ShadeCache {
+    /// An empty cache.
+    #[must_use]
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The kept vertex buffer if it has `N` lanes, else an empty one.
+    pub(crate) fn take_vertices<const N: usize>(&mut self) -> Vec<Vertex<N>> {
+        self.vertices
+            .take()
+            .and_then(|b| b.downcast::<Vec<Vertex<N>>>().ok())
+            .map(|b| *b)
+            .unwrap_or_default()
+    }
+
+    /// Keeps `v` for the next draw.
+    pub(crate) fn keep_vertices<const N: usize>(&mut self, v: Vec<Vertex<N>>) {
+        self.vertices = Some(Box::new(v));
+    }
+}
+
+/// Vertex `i` of `mesh` transformed: its clip position `P V M p`, its
+/// lighting-space position, and its unit lighting-space normal (the normal
+/// matrix times `normals[i]`, renormalised; a missing, zero or non-finite
+/// one becomes `+Z`, never NaN).
+#[inline(always)]
+pub(crate) fn transform_vertex(
+    t: &Transforms,
+    mesh: &Mesh,
+    normals: &[Vec3],
+    i: usize,
+) -> (Vec4, Vec3, Vec3) {
+    let p = mesh.positions[i];
+    let clip = t.mvp * p.extend(1.0);
+    let pos = t.to_lighting.transform_point3(p);
+    let nn = normals.get(i).copied().unwrap_or(Vec3::Z);
+    let n = (t.normal * nn).try_normalize().unwrap_or(Vec3::Z);
+    (clip, pos, n)
+}
+
 /// The post-transform buffer: for each unique vertex of the mesh, its clip
 /// position, its lighting-space position and its unit lighting-space
 /// normal.
@@ -117,11 +183,7 @@ impl PostTransform {
             .for_each(|(chunk, ((clip, pos), nrm))| {
                 let start = chunk * VERTEX_CHUNK;
                 for i in 0..clip.len() {
-                    let p = mesh.positions[start + i];
-                    clip[i] = t.mvp * p.extend(1.0);
-                    pos[i] = t.to_lighting.transform_point3(p);
-                    let nn = normals.get(start + i).copied().unwrap_or(Vec3::Z);
-                    nrm[i] = (t.normal * nn).try_normalize().unwrap_or(Vec3::Z);
+                    (clip[i], pos[i], nrm[i]) = transform_vertex(t, mesh, normals, start + i);
                 }
             });
         out

@@ -4,7 +4,7 @@
 use image::RgbaImage;
 use lumen_math::{Color, linear_to_srgb, quantize, srgb_to_linear};
 use lumen_raster::{CullMode, DepthFunc, DrawStats, RasterError, RasterState, Renderer, Target};
-use lumen_shade::{AlphaMode, DrawCall, Encoding, draw};
+use lumen_shade::{AlphaMode, DebugView, DrawCall, Encoding, ShadeCache, Shading, draw_with};
 
 use crate::{Camera, Culling, MAX_SIZE, Object, RenderOptions, Scene};
 
@@ -34,6 +34,8 @@ pub enum Error {
 pub struct FrameRenderer {
     renderer: Option<(Option<usize>, Renderer)>,
     target: Option<Target>,
+    /// The vertex stage's buffers, reused by every draw.
+    cache: ShadeCache,
     stats: DrawStats,
 }
 
@@ -91,7 +93,12 @@ impl FrameRenderer {
         target.clear(encode_rgba(scene.background, options.encoding), 1.0);
         let projection = camera.projection.matrix(w as f32 / h as f32);
         let mut stats = DrawStats::default();
-        let depth_range = depth_range(scene, camera);
+        // Only the depth view needs the scene's depth range (a pass over
+        // every vertex).
+        let depth_range = match options.shading {
+            Shading::Debug(DebugView::Depth) => depth_range(scene, camera),
+            _ => None,
+        };
         // Opaque and masked objects in order, then blended ones back to
         // front by the eye-space depth of their bounds' centre.
         let mut blended: Vec<(f32, &Object)> = scene
@@ -134,7 +141,7 @@ impl FrameRenderer {
                 depth_range,
                 raster,
             };
-            stats.accumulate(&draw(renderer, target, &call));
+            stats.accumulate(&draw_with(renderer, target, &call, &mut self.cache));
         }
         self.stats = stats;
         Ok(target)
