@@ -291,7 +291,6 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
         if x0 > x1 || y0 > y1 {
             return;
         }
-        let e = Edge::triangle(&s.v);
         let vs = self.vertices;
         let lanes = Lanes::new(
             [
@@ -304,6 +303,11 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
         );
         self.block.front_facing = s.front;
         self.block.primitive = s.prim;
+        if s.mask != 0 {
+            self.small(s, &lanes, [x0, y0, x1, y1]);
+            return;
+        }
+        let e = Edge::triangle(&s.v);
         if x1 - x0 < BLOCK && y1 - y0 < BLOCK {
             // Small: the whole rectangle is one block (one shading batch).
             self.block(s, &e, &lanes, [x0, y0, x1, y1]);
@@ -322,6 +326,62 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             }
             by += BLOCK;
         }
+    }
+
+    /// A small triangle: the pixels of its coverage mask ([`Setup::mask`])
+    /// inside the rectangle `r`, one at a time, with the values of
+    /// [`Band::block`] (the same operations on the same offsets from the
+    /// bounding box corner).
+    #[inline(always)]
+    fn small(&mut self, s: &Setup, lanes: &Lanes<N>, r: [u32; 4]) {
+        let (ox, oy) = (s.bbox[0] as u32, s.bbox[1] as u32);
+        let mut m = s.mask;
+        if r != [ox, oy, s.bbox[2] as u32, s.bbox[3] as u32] {
+            // Clipped by the tile: keep columns r[0]..=r[2], rows r[1]..=r[3].
+            let cols = ((1u64 << (r[2] - r[0] + 1)) - 1) << (r[0] - ox);
+            let row_mask = cols * 0x0101_0101_0101_0101;
+            let rows_lo = 8 * (r[1] - oy);
+            let rows_n = 8 * (r[3] - r[1] + 1);
+            let rows = if rows_n >= 64 {
+                u64::MAX
+            } else {
+                ((1u64 << rows_n) - 1) << rows_lo
+            };
+            m &= row_mask & rows;
+        }
+        let func = self.state.depth_func;
+        let blk = &mut *self.block;
+        let mut n = 0;
+        while m != 0 {
+            let bit = m.trailing_zeros();
+            m &= m - 1;
+            let (dx, dy) = (bit & 7, bit >> 3);
+            let (x, y) = (ox + dx, oy + dy);
+            let (fx, fy) = (dx as f32, dy as f32);
+            let z = clamp_depth((s.z[0] + s.z[2] * fy) + s.z[1] * fx);
+            let p = (y - self.y0) as usize * self.width + x as usize;
+            if !func.test(z, self.depth[p]) {
+                continue;
+            }
+            let b = perspective_weights(
+                (s.f[0][0] + s.f[0][2] * fy) + s.f[0][1] * fx,
+                (s.f[1][0] + s.f[1][2] * fy) + s.f[1][1] * fx,
+                (s.f[2][0] + s.f[2][2] * fy) + s.f[2][1] * fx,
+            );
+            blk.x[n] = x;
+            blk.y[n] = y;
+            blk.depth[n] = z;
+            for k in 0..N {
+                blk.varyings[k][n] = lanes.base[k] + b[1] * lanes.d1[k] + b[2] * lanes.d2[k];
+            }
+            for j in 0..3 {
+                blk.barycentric[j][n] = b[j];
+            }
+            self.pos[n] = p as u32;
+            n += 1;
+        }
+        blk.len = n;
+        self.flush();
     }
 
     /// One block, the inclusive rectangle `r` of at most 8x8 pixels:

@@ -254,6 +254,7 @@ impl Renderer {
         let pre = &self.pre;
 
         // Setup and binning.
+        let simd = self.simd;
         let setup_chunk = |(ci, chunk): (usize, &mut Chunk)| {
             chunk.records.clear();
             chunk.bins.resize_with(ntiles, Vec::new);
@@ -283,7 +284,6 @@ impl Renderer {
         let width = w as usize;
         let band_len = width * TILE as usize;
         let (color, depth) = target.buffers_mut();
-        let simd = self.simd;
         let band_task = |(ty, (color, depth)): (usize, (&mut [[u8; 4]], &mut [f32]))| -> u64 {
             let y0 = ty as u32 * TILE;
             let y1 = y0 + (color.len() / width) as u32 - 1;

@@ -123,7 +123,16 @@ pub(crate) struct Setup {
     pub prim: u32,
     /// Front-facing (counter-clockwise in GL window coordinates).
     pub front: bool,
+    /// For a small triangle (bounding box of at most [`SMALL_AREA`] pixels,
+    /// at most 8 a side) the pixels it covers: bit `8 dy + dx` is pixel
+    /// `(x0 + dx, y0 + dy)`; never 0 (such triangles are not emitted). 0 for
+    /// the others, which are traversed in blocks.
+    pub mask: u64,
 }
+
+/// Bounding boxes of at most this many pixels (and at most 8 a side) get
+/// their coverage computed at setup ([`Setup::mask`]).
+pub(crate) const SMALL_AREA: i64 = 16;
 
 /// An integer edge function over pixel indices: pixel `(x, y)` (PNG row) is on
 /// the inner side of the edge, with the fill rule applied, iff
@@ -363,6 +372,29 @@ fn emit_piece(
     if x0 > x1 || y0 > y1 {
         return false;
     }
+    // Small triangles: coverage now, and no planes when nothing is covered
+    // (still counted as drawn: handed to the rasterizer, covering nothing).
+    let (w, h) = (x1 - x0 + 1, y1 - y0 + 1);
+    let mask = if w <= 8 && h <= 8 && w * h <= SMALL_AREA {
+        let e = Edge::triangle(&v);
+        let mut m = 0u64;
+        let mut row = [e[0].eval(x0, y0), e[1].eval(x0, y0), e[2].eval(x0, y0)];
+        for dy in 0..h {
+            let mut c = row;
+            for dx in 0..w {
+                let inside = c[0] > 0 && c[1] > 0 && c[2] > 0;
+                m |= (inside as u64) << (8 * dy + dx);
+                c = [c[0] + e[0].a, c[1] + e[1].a, c[2] + e[2].a];
+            }
+            row = [row[0] + e[0].b, row[1] + e[1].b, row[2] + e[2].b];
+        }
+        if m == 0 {
+            return true;
+        }
+        m
+    } else {
+        0
+    };
     let Some(p) = planes.get(vp) else {
         return false;
     };
@@ -375,6 +407,7 @@ fn emit_piece(
         vidx,
         prim,
         front,
+        mask,
     };
     let piece = Piece {
         clip: [clip[order[0]], clip[order[1]], clip[order[2]]],
