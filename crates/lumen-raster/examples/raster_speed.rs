@@ -5,14 +5,17 @@
 //! `shade_block`, as lumen-shade's are) or `frag` (a closure, shaded through
 //! the default `shade_block`). Each line ends with a hash of the colour and
 //! depth buffers, to check that a change keeps the output bit for bit.
-//! `NO_SIMD=1` in the environment selects the portable (non-AVX2) build.
+//! `NO_SIMD=1` in the environment selects the portable (non-AVX2) build;
+//! `CLEAR=target` clears with `Target::clear` before the draw, `CLEAR=renderer`
+//! with `Renderer::clear`, and the default (`CLEAR=band`) draws with
+//! `Renderer::draw_indexed_after_clear`.
 //! Handy under `perf record` and `valgrind --tool=callgrind`, where
 //! criterion's harness gets in the way.
 
 use lumen_math::{Mat4, Vec3, Vec4, uv_sphere};
 use lumen_raster::{
-    BlockOutput, CullMode, Fragment, FragmentBlock, FragmentShader, RasterState, Renderer, Target,
-    Vertex,
+    BlockOutput, Clear, CullMode, Fragment, FragmentBlock, FragmentShader, RasterState, Renderer,
+    Target, Vertex,
 };
 use std::time::Instant;
 
@@ -153,6 +156,11 @@ fn main() {
         .unwrap_or(15)
         .max(1);
     let frag = std::env::args().nth(4).is_some_and(|s| s == "frag");
+    let clear_mode = std::env::var("CLEAR").unwrap_or_else(|_| "band".into());
+    let clear = Clear {
+        rgba: [0, 0, 0, 255],
+        depth: 1.0,
+    };
     let mut target = Target::new(W, H).unwrap();
     let mut r = Renderer::with_threads(threads).with_simd(std::env::var_os("NO_SIMD").is_none());
     for case in cases() {
@@ -163,12 +171,26 @@ fn main() {
         let mut stats = None;
         for _ in 0..frames {
             let t = Instant::now();
-            target.clear([0, 0, 0, 255], 1.0);
             let (v, i) = (&case.vertices, &case.indices);
-            stats = Some(if frag {
-                r.draw_indexed(&mut target, &case.state, v, i, &shader)
-            } else {
-                r.draw_indexed(&mut target, &case.state, v, i, &Gouraud)
+            stats = Some(match (clear_mode.as_str(), frag) {
+                ("band", true) => {
+                    r.draw_indexed_after_clear(&mut target, clear, &case.state, v, i, &shader)
+                }
+                ("band", false) => {
+                    r.draw_indexed_after_clear(&mut target, clear, &case.state, v, i, &Gouraud)
+                }
+                (mode, frag) => {
+                    if mode == "renderer" {
+                        r.clear(&mut target, clear);
+                    } else {
+                        target.clear(clear.rgba, clear.depth);
+                    }
+                    if frag {
+                        r.draw_indexed(&mut target, &case.state, v, i, &shader)
+                    } else {
+                        r.draw_indexed(&mut target, &case.state, v, i, &Gouraud)
+                    }
+                }
             });
             times.push(t.elapsed().as_secs_f64() * 1e3);
         }

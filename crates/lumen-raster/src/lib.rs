@@ -124,7 +124,7 @@ mod target;
 
 pub use fragment::{BlockOutput, Fragment, FragmentBlock, FragmentShader, Vertex};
 pub use raster::BATCH;
-pub use renderer::{Renderer, TILE, draw, draw_indexed};
+pub use renderer::{Clear, Renderer, TILE, draw, draw_indexed};
 pub use scanline::draw_indexed_scanline;
 pub use setup::{GUARD_BAND, SUBPIXEL_BITS};
 pub use state::{BlendMode, CullMode, DepthFunc, DrawStats, ProvokingVertex, RasterState};

@@ -70,6 +70,19 @@ pub struct Renderer {
     pre: Vec<PreVertex>,
     /// Use the AVX2 build of the traversal (only set when detected).
     simd: bool,
+    /// A clear the current draw does first, band by band.
+    clear: Option<Clear>,
+}
+
+/// A clear of colour and depth, done by
+/// [`Renderer::draw_indexed_after_clear`] and [`Renderer::clear`] as
+/// [`Target::clear`] does it (the depth clamped to `[0, 1]`, NaN giving 1).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Clear {
+    /// The colour every pixel gets.
+    pub rgba: [u8; 4],
+    /// The depth every pixel gets (clamped to `[0, 1]`; NaN gives 1).
+    pub depth: f32,
 }
 
 impl Default for Renderer {
@@ -96,6 +109,7 @@ impl Renderer {
             chunks: Vec::new(),
             pre: Vec::new(),
             simd: avx2_detected(),
+            clear: None,
         }
     }
 
@@ -123,6 +137,7 @@ impl Renderer {
             chunks: Vec::new(),
             pre: Vec::new(),
             simd: avx2_detected(),
+            clear: None,
         }
     }
 
@@ -170,6 +185,37 @@ impl Renderer {
         shader: &S,
     ) -> DrawStats {
         self.run(target, state, vertices, Tris::Indexed(indices), shader)
+    }
+
+    /// Clears `target` like [`Target::clear`], then draws like
+    /// [`Renderer::draw_indexed`]; the same pixels as the two calls, faster:
+    /// each band task clears its own rows just before drawing into them, so
+    /// the clear runs on all threads and its rows are still in cache when
+    /// they are drawn.
+    pub fn draw_indexed_after_clear<const N: usize, S: FragmentShader<N>>(
+        &mut self,
+        target: &mut Target,
+        clear: Clear,
+        state: &RasterState,
+        vertices: &[Vertex<N>],
+        indices: &[u32],
+        shader: &S,
+    ) -> DrawStats {
+        self.clear = Some(clear);
+        self.run(target, state, vertices, Tris::Indexed(indices), shader)
+    }
+
+    /// Clears `target` like [`Target::clear`], with this renderer's threads
+    /// (one band of rows per task).
+    pub fn clear(&mut self, target: &mut Target, clear: Clear) {
+        self.clear = Some(clear);
+        self.run::<0, _>(
+            target,
+            &RasterState::default(),
+            &[],
+            Tris::Sequential(0),
+            &|_: &crate::Fragment<0>| None,
+        );
     }
 
     /// Draws the triangles `vertices[3t..3t + 3]` (a trailing incomplete
@@ -284,7 +330,15 @@ impl Renderer {
         let width = w as usize;
         let band_len = width * TILE as usize;
         let (color, depth) = target.buffers_mut();
+        let clear = self
+            .clear
+            .take()
+            .map(|c| (c.rgba, Target::clear_depth_value(c.depth)));
         let band_task = |(ty, (color, depth)): (usize, (&mut [[u8; 4]], &mut [f32]))| -> u64 {
+            if let Some((rgba, d)) = clear {
+                color.fill(rgba);
+                depth.fill(d);
+            }
             let y0 = ty as u32 * TILE;
             let y1 = y0 + (color.len() / width) as u32 - 1;
             let mut band = Band::new(state, vertices, shader, width, y0, color, depth);

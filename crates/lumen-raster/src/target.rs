@@ -111,12 +111,17 @@ impl Target {
 
     /// Fills the depth buffer with `depth` clamped to `[0, 1]` (NaN gives 1).
     pub fn clear_depth(&mut self, depth: f32) {
-        let d = if depth.is_nan() {
+        self.depth.fill(Self::clear_depth_value(depth));
+    }
+
+    /// The value [`Target::clear_depth`] writes: `depth` clamped to
+    /// `[0, 1]`, 1 for NaN.
+    pub(crate) fn clear_depth_value(depth: f32) -> f32 {
+        if depth.is_nan() {
             1.0
         } else {
             depth.clamp(0.0, 1.0)
-        };
-        self.depth.fill(d);
+        }
     }
 
     /// The colour of pixel `(x, y)` (row 0 at the top), or `None` outside.

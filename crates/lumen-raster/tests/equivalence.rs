@@ -8,7 +8,7 @@ mod common;
 use common::*;
 use lumen_math::Vec4;
 use lumen_raster::{
-    CullMode, DepthFunc, Fragment, RasterState, Renderer, Vertex, draw_indexed,
+    Clear, CullMode, DepthFunc, Fragment, RasterState, Renderer, Vertex, draw_indexed,
     draw_indexed_scanline,
 };
 use proptest::prelude::*;
@@ -190,5 +190,47 @@ fn regression_steep_depth_sliver() {
     for (p, q) in fa.iter().zip(&fb) {
         assert_eq!((p.x, p.y), (q.x, q.y));
         assert!(((p.depth - q.depth).abs() as f64) <= tol);
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+
+    /// Clearing inside the draw (each band its own rows) gives what
+    /// `Target::clear` then `draw_indexed` gives, on 1 and 2 threads, from a
+    /// dirty target; `Renderer::clear` equals `Target::clear`, including the
+    /// depth clamp and NaN.
+    #[test]
+    fn clear_in_draw_matches_clear_then_draw(seed in any::<u64>(), n in 0usize..80, threads in 1usize..3,
+                                             depth in prop::sample::select(vec![1.0f32, 0.5, -2.0, 7.0, f32::NAN]),
+                                             rgba in any::<[u8; 4]>()) {
+        let (w, h) = (150, 130);
+        let (v, idx) = scene(seed, n, true);
+        let state = RasterState::default();
+        let shader = |f: &Fragment<4>| Some(f.varyings);
+        let dirty = || {
+            let mut t = target(w, h);
+            let (v, idx) = scene(seed ^ 0x55, 30, false);
+            draw_indexed(&mut t, &state, &v, &idx, &shader);
+            t
+        };
+        let mut want = dirty();
+        want.clear(rgba, depth);
+        let s1 = draw_indexed(&mut want, &state, &v, &idx, &shader);
+        let mut got = dirty();
+        let mut r = Renderer::with_threads(threads);
+        let s2 = r.draw_indexed_after_clear(&mut got, Clear { rgba, depth }, &state, &v, &idx, &shader);
+        prop_assert_eq!(s1, s2);
+        prop_assert!(want == got);
+        // The clear is used once: the next draw does not clear again.
+        let mut again = got.clone();
+        r.draw_indexed(&mut again, &state, &v, &idx, &shader);
+        draw_indexed(&mut got, &state, &v, &idx, &shader);
+        prop_assert!(again == got);
+        let mut a = dirty();
+        let mut b = dirty();
+        a.clear(rgba, depth);
+        r.clear(&mut b, Clear { rgba, depth });
+        prop_assert!(a == b);
     }
 }
