@@ -16,11 +16,9 @@
 #![allow(clippy::needless_range_loop)]
 
 use glam::Vec3;
-use lumen_math::{Color, clamp01};
+use lumen_math::clamp01;
 
-use crate::shade::{
-    PreparedLight, PreparedLights, dp3, finish, light_contribution, specular_factor,
-};
+use crate::shade::{PreparedLight, PreparedLights, light_contribution};
 use crate::{PreparedSpot, SpecularModel, Viewer};
 
 /// Points per SIMD group of [`PreparedLights::shade_soa`].
@@ -33,8 +31,13 @@ enum Kernel {
     /// A distant light: `l` constant, `att = 1 * spot(l)` constant; `h`
     /// constant too for an infinite viewer.
     Distant { l: Vec3, att: f32, h: Option<Vec3> },
-    /// A positional light: `l` and `att` per point.
-    Positional,
+    /// A positional light: `l` and `att` per point. `skippable`: every
+    /// light's products and the scene colour are finite and not negative
+    /// (nor `-0`) and the shininess is at most 1000, so that for a group
+    /// of normals no longer than about 1 where `att` is 0 on every lane the
+    /// light adds exactly `+-0` (OpenGL's model) or its ambient term, and
+    /// its other terms need not be computed.
+    Positional { skippable: bool },
 }
 
 /// Which shading path one call takes.
@@ -139,10 +142,17 @@ impl PreparedLights {
         let [r, g, b] = out;
         let mut out = [r, g, b];
         if self.model.specular == SpecularModel::BlinnPhong && vec_end > 0 {
+            let skippable = plain_positive(self.scene)
+                && self.shininess <= 1000.0
+                && self.lights.iter().all(|pl| {
+                    plain_positive(pl.ambient)
+                        && plain_positive(pl.diffuse)
+                        && plain_positive(pl.specular)
+                });
             let kernels: Vec<Kernel> = self
                 .lights
                 .iter()
-                .map(|pl| kernel(pl, self, viewer))
+                .map(|pl| kernel(pl, self, viewer, skippable))
                 .collect();
             let groups = vec_end / LANES;
             dispatch(path, self, &kernels, viewer, &soa, groups, &mut out);
@@ -172,14 +182,21 @@ fn scalar_point(
     out[2][i] = c.b;
 }
 
-fn kernel(pl: &PreparedLight, prep: &PreparedLights, viewer: &Viewer) -> Kernel {
+/// True when `c` is finite and not negative, `-0` included.
+fn plain_positive(c: lumen_math::Color) -> bool {
+    [c.r, c.g, c.b]
+        .iter()
+        .all(|x| x.is_finite() && x.is_sign_positive())
+}
+
+fn kernel(pl: &PreparedLight, prep: &PreparedLights, viewer: &Viewer, skippable: bool) -> Kernel {
     if pl.directional {
         let (l, attenuation) = pl.direction_and_attenuation(Vec3::ZERO);
         let att = attenuation * pl.spot.factor(l);
         let h = (!prep.model.local_viewer).then(|| lumen_math::halfway(l, viewer.direction));
         Kernel::Distant { l, att, h }
     } else {
-        Kernel::Positional
+        Kernel::Positional { skippable }
     }
 }
 
@@ -211,7 +228,9 @@ fn groups_plain(
     groups: usize,
     out: &mut [&mut [f32]; 3],
 ) {
-    shade_points(prep, kernels, viewer, soa, groups * LANES, out);
+    for g in 0..groups {
+        shade_group(prep, kernels, viewer, soa, g, out);
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -224,224 +243,425 @@ fn groups_avx2(
     groups: usize,
     out: &mut [&mut [f32]; 3],
 ) {
-    shade_points(prep, kernels, viewer, soa, groups * LANES, out);
+    for g in 0..groups {
+        shade_group(prep, kernels, viewer, soa, g, out);
+    }
+}
+
+/// Eight `f32` lanes. Every operation is one short loop over the lanes with
+/// no branch inside, which LLVM turns into one vector instruction (or two
+/// on the baseline path); each lane computes exactly what the scalar code
+/// computes.
+#[derive(Clone, Copy, Debug)]
+struct F8([f32; LANES]);
+
+/// Eight lane conditions.
+#[derive(Clone, Copy, Debug)]
+struct M8([bool; LANES]);
+
+macro_rules! lanewise {
+    ($tr:ident, $f:ident, $op:tt) => {
+        impl core::ops::$tr for F8 {
+            type Output = F8;
+            #[inline(always)]
+            fn $f(self, o: F8) -> F8 {
+                let mut r = [0.0; LANES];
+                for i in 0..LANES {
+                    r[i] = self.0[i] $op o.0[i];
+                }
+                F8(r)
+            }
+        }
+    };
+}
+lanewise!(Add, add, +);
+lanewise!(Sub, sub, -);
+lanewise!(Mul, mul, *);
+lanewise!(Div, div, /);
+
+impl core::ops::Neg for F8 {
+    type Output = F8;
+    #[inline(always)]
+    fn neg(self) -> F8 {
+        self.map(|x| -x)
+    }
+}
+
+impl F8 {
+    #[inline(always)]
+    fn splat(x: f32) -> Self {
+        Self([x; LANES])
+    }
+    #[inline(always)]
+    fn load(s: &[f32], g: usize) -> Self {
+        let mut o = [0.0; LANES];
+        o.copy_from_slice(&s[g * LANES..g * LANES + LANES]);
+        Self(o)
+    }
+    #[inline(always)]
+    fn map(self, f: impl Fn(f32) -> f32) -> Self {
+        let mut r = [0.0; LANES];
+        for i in 0..LANES {
+            r[i] = f(self.0[i]);
+        }
+        Self(r)
+    }
+    #[inline(always)]
+    fn test(self, f: impl Fn(f32) -> bool) -> M8 {
+        let mut r = [false; LANES];
+        for i in 0..LANES {
+            r[i] = f(self.0[i]);
+        }
+        M8(r)
+    }
+    /// `if m { a } else { b }` per lane.
+    #[inline(always)]
+    fn select(m: M8, a: Self, b: Self) -> Self {
+        let mut r = [0.0; LANES];
+        for i in 0..LANES {
+            r[i] = if m.0[i] { a.0[i] } else { b.0[i] };
+        }
+        Self(r)
+    }
+}
+
+/// Three coordinates of eight points.
+#[derive(Clone, Copy, Debug)]
+struct V8 {
+    x: F8,
+    y: F8,
+    z: F8,
+}
+
+impl V8 {
+    #[inline(always)]
+    fn splat(v: Vec3) -> Self {
+        Self {
+            x: F8::splat(v.x),
+            y: F8::splat(v.y),
+            z: F8::splat(v.z),
+        }
+    }
+    #[inline(always)]
+    fn sub(self, o: Self) -> Self {
+        Self {
+            x: self.x - o.x,
+            y: self.y - o.y,
+            z: self.z - o.z,
+        }
+    }
+    #[inline(always)]
+    fn add(self, o: Self) -> Self {
+        Self {
+            x: self.x + o.x,
+            y: self.y + o.y,
+            z: self.z + o.z,
+        }
+    }
+    #[inline(always)]
+    fn scale(self, s: F8) -> Self {
+        Self {
+            x: self.x * s,
+            y: self.y * s,
+            z: self.z * s,
+        }
+    }
+    #[inline(always)]
+    fn div(self, s: F8) -> Self {
+        Self {
+            x: self.x / s,
+            y: self.y / s,
+            z: self.z / s,
+        }
+    }
+    #[inline(always)]
+    fn neg(self) -> Self {
+        Self {
+            x: -self.x,
+            y: -self.y,
+            z: -self.z,
+        }
+    }
+    /// Mesa's `DP3` order, `x + (y + z)` (as the scalar `dp3`).
+    #[inline(always)]
+    fn dp3(self, o: Self) -> F8 {
+        self.x * o.x + (self.y * o.y + self.z * o.z)
+    }
+    /// glam's order, `(x + y) + z` (as `Vec3::dot`).
+    #[inline(always)]
+    fn dot(self, o: Self) -> F8 {
+        self.x * o.x + self.y * o.y + self.z * o.z
+    }
+    #[inline(always)]
+    fn lane(&self, i: usize) -> Vec3 {
+        Vec3::new(self.x.0[i], self.y.0[i], self.z.0[i])
+    }
+}
+
+/// `f32::max(x, 0.0)` per lane.
+#[inline(always)]
+fn max0(x: F8) -> F8 {
+    x.map(|v| v.max(0.0))
+}
+
+/// [`clamp01`] per lane.
+#[inline(always)]
+fn clamp8(x: F8) -> F8 {
+    x.map(clamp01)
+}
+
+/// [`pow`](crate::pow) per lane (branch-free, so it vectorises).
+#[inline(always)]
+fn pow8(x: F8, y: f32) -> F8 {
+    x.map(|v| crate::pow(v, y))
 }
 
 /// The halfway vector's fast path, exactly as [`lumen_math::halfway`] takes
-/// it when `|l + v|^2` is in `[1e-30, 1e30]`; `false` in the second place
-/// means the point needs the scalar code.
+/// it when `|l + v|^2` is in `[1e-30, 1e30]`; a false lane in the second
+/// place needs the scalar code.
 #[inline(always)]
-fn halfway_fast(l: Vec3, v: Vec3) -> (Vec3, bool) {
-    let s = l + v;
-    let l2 = s.length_squared();
-    let ok = (1e-30..=1e30).contains(&l2);
-    (s * l2.sqrt().recip(), ok)
+fn halfway8(l: V8, v: V8) -> (V8, M8) {
+    let s = l.add(v);
+    let l2 = s.dot(s);
+    let ok = l2.test(|x| (1e-30..=1e30).contains(&x));
+    (s.scale(F8::splat(1.0) / l2.map(f32::sqrt)), ok)
+}
+
+/// The specular factor per lane, as the scalar `specular_factor`.
+#[inline(always)]
+fn specular8(prep: &PreparedLights, cos: F8) -> F8 {
+    let s = prep.shininess;
+    if prep.model.shininess_zero_is_one {
+        if s == 0.0 {
+            F8::splat(1.0)
+        } else {
+            pow8(max0(cos), s)
+        }
+    } else {
+        F8::select(cos.test(|c| c > 0.0), pow8(cos, s), F8::splat(0.0))
+    }
 }
 
 /// One light's contribution given `n . l`, the specular cosine and the
 /// attenuation times spot: the tail of the scalar `light_contribution`,
 /// with the specular factor computed on every lane and selected.
 #[inline(always)]
-fn combine(prep: &PreparedLights, pl: &PreparedLight, nl: f32, cos: f32, att: f32) -> Color {
+fn combine8(prep: &PreparedLights, pl: &PreparedLight, nl: F8, cos: F8, att: F8) -> [F8; 3] {
     let model = &prep.model;
-    let ambient = pl.ambient;
-    let diffuse = pl.diffuse * nl.max(0.0);
-    let lit = pl.has_specular && (nl > 0.0 || !model.specular_needs_lit);
-    let sf = specular_factor(model, cos, prep.shininess);
-    let sc = pl.specular * sf;
-    let specular = if lit { sc } else { Color::BLACK };
-    if model.ambient_attenuated {
-        att * (ambient + diffuse + specular)
-    } else {
-        ambient + att * (diffuse + specular)
-    }
-}
-
-/// Points per chunk of [`shade_points`]: the per-light contributions of one
-/// chunk stay in a small stack buffer.
-const CHUNK: usize = 64;
-
-/// Shades the points `0..count`, chunk by chunk.
-#[inline(always)]
-fn shade_points(
-    prep: &PreparedLights,
-    kernels: &[Kernel],
-    viewer: &Viewer,
-    soa: &Soa<'_>,
-    count: usize,
-    out: &mut [&mut [f32]; 3],
-) {
-    let mut start = 0;
-    while start < count {
-        let m = (count - start).min(CHUNK);
-        shade_chunk(prep, kernels, viewer, soa, start, m, out);
-        start += m;
-    }
-}
-
-/// Shades the points `start .. start + m` (`m <= CHUNK`): for each light, one
-/// loop over the points with a run-time trip count (which LLVM vectorises;
-/// a constant count of 8 would be unrolled first), then the scalar code for
-/// any point off the fast path, then the sum.
-#[inline(always)]
-fn shade_chunk(
-    prep: &PreparedLights,
-    kernels: &[Kernel],
-    viewer: &Viewer,
-    soa: &Soa<'_>,
-    start: usize,
-    m: usize,
-    out: &mut [&mut [f32]; 3],
-) {
-    let end = start + m;
-    let (px, py, pz) = (
-        &soa.p[0][start..end],
-        &soa.p[1][start..end],
-        &soa.p[2][start..end],
-    );
-    let (nx, ny, nz) = (
-        &soa.n[0][start..end],
-        &soa.n[1][start..end],
-        &soa.n[2][start..end],
-    );
-    let model = &prep.model;
-    let point = |i: usize| Vec3::new(px[i], py[i], pz[i]);
-    let normal = |i: usize| Vec3::new(nx[i], ny[i], nz[i]);
-    // The view vector per point (constant for an infinite viewer).
-    let mut v = [[0.0f32; CHUNK]; 3];
-    {
-        let [vx, vy, vz] = &mut v;
-        let (vx, vy, vz) = (&mut vx[..m], &mut vy[..m], &mut vz[..m]);
-        for i in 0..m {
-            let vi = viewer.view_vector(model.local_viewer, point(i));
-            vx[i] = vi.x;
-            vy[i] = vi.y;
-            vz[i] = vi.z;
-        }
-    }
-    let (vx, vy, vz) = (&v[0][..m], &v[1][..m], &v[2][..m]);
-    let view = |i: usize| Vec3::new(vx[i], vy[i], vz[i]);
-    let mut acc = [
-        [prep.scene.r; CHUNK],
-        [prep.scene.g; CHUNK],
-        [prep.scene.b; CHUNK],
+    let m = max0(nl);
+    let diffuse = [
+        F8::splat(pl.diffuse.r) * m,
+        F8::splat(pl.diffuse.g) * m,
+        F8::splat(pl.diffuse.b) * m,
     ];
-    let mut c = [[0.0f32; CHUNK]; 3];
-    let mut ok = [true; CHUNK];
-    for (pl, k) in prep.lights.iter().zip(kernels) {
-        {
-            let [cr, cg, cb] = &mut c;
-            let (cr, cg, cb) = (&mut cr[..m], &mut cg[..m], &mut cb[..m]);
-            let okm = &mut ok[..m];
-            match *k {
-                Kernel::Distant { l, att, h: Some(h) } => {
-                    for i in 0..m {
-                        let ni = normal(i);
-                        let ci = combine(prep, pl, dp3(ni, l), dp3(ni, h), att);
-                        (cr[i], cg[i], cb[i]) = (ci.r, ci.g, ci.b);
-                    }
-                    okm.fill(true);
-                }
-                Kernel::Distant { l, att, h: None } => {
-                    for i in 0..m {
-                        let ni = normal(i);
-                        let (h, good) = halfway_fast(l, view(i));
-                        let ci = combine(prep, pl, dp3(ni, l), dp3(ni, h), att);
-                        (cr[i], cg[i], cb[i]) = (ci.r, ci.g, ci.b);
-                        okm[i] = good;
-                    }
-                }
-                Kernel::Positional => {
-                    // One loop per spot kind: a `match` inside the loop
-                    // would keep LLVM from vectorising it.
-                    let c = [cr, cg, cb];
-                    match pl.spot {
-                        PreparedSpot::None => {
-                            positional(prep, pl, m, &point, &normal, &view, |_| 1.0, c, okm);
-                        }
-                        PreparedSpot::Cutoff {
-                            direction,
-                            cos_cutoff,
-                            exponent,
-                        } => {
-                            let spot = |l: Vec3| {
-                                let sd = dp3(-l, direction);
-                                let s = crate::pow(sd, exponent);
-                                if sd > cos_cutoff { s } else { 0.0 }
-                            };
-                            positional(prep, pl, m, &point, &normal, &view, spot, c, okm);
-                        }
-                        PreparedSpot::Cone {
-                            direction,
-                            scale,
-                            offset,
-                        } => {
-                            let spot = |l: Vec3| {
-                                let cd = (-l).dot(direction);
-                                let t = clamp01(cd * scale + offset);
-                                t * t
-                            };
-                            positional(prep, pl, m, &point, &normal, &view, spot, c, okm);
-                        }
-                    }
-                }
+    let ambient = [
+        F8::splat(pl.ambient.r),
+        F8::splat(pl.ambient.g),
+        F8::splat(pl.ambient.b),
+    ];
+    let lit = if model.specular_needs_lit {
+        nl.test(|x| x > 0.0)
+    } else {
+        M8([true; LANES])
+    };
+    // Unlit lanes select 0 whatever the factor is: skip the power when no
+    // lane needs it.
+    let specular = if pl.has_specular && lit.0.contains(&true) {
+        let sf = specular8(prep, cos);
+        let zero = F8::splat(0.0);
+        [
+            F8::select(lit, F8::splat(pl.specular.r) * sf, zero),
+            F8::select(lit, F8::splat(pl.specular.g) * sf, zero),
+            F8::select(lit, F8::splat(pl.specular.b) * sf, zero),
+        ]
+    } else {
+        [F8::splat(0.0); 3]
+    };
+    if model.ambient_attenuated {
+        [
+            att * (ambient[0] + diffuse[0] + specular[0]),
+            att * (ambient[1] + diffuse[1] + specular[1]),
+            att * (ambient[2] + diffuse[2] + specular[2]),
+        ]
+    } else {
+        [
+            ambient[0] + att * (diffuse[0] + specular[0]),
+            ambient[1] + att * (diffuse[1] + specular[1]),
+            ambient[2] + att * (diffuse[2] + specular[2]),
+        ]
+    }
+}
+
+/// `l` and the distance attenuation of a positional light, as
+/// [`PreparedLight::direction_and_attenuation`].
+#[inline(always)]
+fn positional8(pl: &PreparedLight, p: V8) -> (V8, F8) {
+    let d = V8::splat(pl.position).sub(p);
+    let dist = d.dot(d).map(f32::sqrt);
+    let positive = dist.test(|x| x > 0.0);
+    let q = d.div(dist);
+    let zero = F8::splat(0.0);
+    let l = V8 {
+        x: F8::select(positive, q.x, zero),
+        y: F8::select(positive, q.y, zero),
+        z: F8::select(positive, q.z, zero),
+    };
+    let mut att = if pl.has_attenuation {
+        let a = pl.attenuation;
+        let den = F8::splat(a.constant)
+            + F8::splat(a.linear) * dist
+            + F8::splat(a.quadratic) * dist * dist;
+        F8::select(den.test(|x| x > 0.0), F8::splat(1.0) / den, F8::splat(0.0))
+    } else {
+        F8::splat(1.0)
+    };
+    if pl.inv_range > 0.0 {
+        let q = dist * F8::splat(pl.inv_range);
+        let q2 = q * q;
+        att = att * clamp8(F8::splat(1.0) - q2 * q2);
+    }
+    (l, att)
+}
+
+/// The spot factor per lane, as [`PreparedSpot::factor`].
+#[inline(always)]
+fn spot8(spot: &PreparedSpot, l: V8) -> F8 {
+    match *spot {
+        PreparedSpot::None => F8::splat(1.0),
+        PreparedSpot::Cutoff {
+            direction,
+            cos_cutoff,
+            exponent,
+        } => {
+            let sd = l.neg().dp3(V8::splat(direction));
+            let inside = sd.test(|x| x > cos_cutoff);
+            if inside.0.contains(&true) {
+                F8::select(inside, pow8(sd, exponent), F8::splat(0.0))
+            } else {
+                F8::splat(0.0)
             }
         }
-        if ok[..m].contains(&false) {
+        PreparedSpot::Cone {
+            direction,
+            scale,
+            offset,
+        } => {
+            let cd = l.neg().dot(V8::splat(direction));
+            let t = clamp8(cd * F8::splat(scale) + F8::splat(offset));
+            t * t
+        }
+    }
+}
+
+/// Shades group `g` (points `8 g .. 8 g + 8`).
+#[inline(always)]
+fn shade_group(
+    prep: &PreparedLights,
+    kernels: &[Kernel],
+    viewer: &Viewer,
+    soa: &Soa<'_>,
+    g: usize,
+    out: &mut [&mut [f32]; 3],
+) {
+    let p = V8 {
+        x: F8::load(soa.p[0], g),
+        y: F8::load(soa.p[1], g),
+        z: F8::load(soa.p[2], g),
+    };
+    let n = V8 {
+        x: F8::load(soa.n[0], g),
+        y: F8::load(soa.n[1], g),
+        z: F8::load(soa.n[2], g),
+    };
+    let model = &prep.model;
+    // The view vector (constant for an infinite viewer), as
+    // `Viewer::view_vector`: `normalize_or_zero(position - p)`.
+    let v = if model.local_viewer {
+        let d = V8::splat(viewer.position).sub(p);
+        let rcp = F8::splat(1.0) / d.dot(d).map(f32::sqrt);
+        let good = rcp.test(|r| r.is_finite() && r > 0.0);
+        let s = d.scale(rcp);
+        let zero = F8::splat(0.0);
+        V8 {
+            x: F8::select(good, s.x, zero),
+            y: F8::select(good, s.y, zero),
+            z: F8::select(good, s.z, zero),
+        }
+    } else {
+        V8::splat(viewer.direction)
+    };
+    // Normals of length at most about 1 keep every cosine, and with it the
+    // light's terms, finite (see `Kernel::Positional`).
+    let unit = n.dot(n).0.iter().all(|&x| x <= 1.0001);
+    let mut acc = [
+        F8::splat(prep.scene.r),
+        F8::splat(prep.scene.g),
+        F8::splat(prep.scene.b),
+    ];
+    for (pl, k) in prep.lights.iter().zip(kernels) {
+        let (mut c, ok) = match *k {
+            Kernel::Distant { l, att, h: Some(h) } => {
+                let (l, h) = (V8::splat(l), V8::splat(h));
+                (combine8(prep, pl, n.dp3(l), n.dp3(h), F8::splat(att)), None)
+            }
+            Kernel::Distant { l, att, h: None } => {
+                let l = V8::splat(l);
+                let (h, ok) = halfway8(l, v);
+                (
+                    combine8(prep, pl, n.dp3(l), n.dp3(h), F8::splat(att)),
+                    Some(ok),
+                )
+            }
+            Kernel::Positional { skippable } => {
+                let (l, attenuation) = positional8(pl, p);
+                let att = attenuation * spot8(&pl.spot, l);
+                if skippable && unit && !att.0.iter().any(|&a| a != 0.0) {
+                    // Outside the spot cone (or the range) on every lane:
+                    // `att * (...)` is +-0 and adding it changes nothing,
+                    // or, unattenuated, the ambient term alone is left.
+                    if model.ambient_attenuated {
+                        continue;
+                    }
+                    for ch in 0..3 {
+                        acc[ch] =
+                            acc[ch] + F8::splat([pl.ambient.r, pl.ambient.g, pl.ambient.b][ch]);
+                    }
+                    continue;
+                }
+                let (h, ok) = halfway8(l, v);
+                (combine8(prep, pl, n.dp3(l), n.dp3(h), att), Some(ok))
+            }
+        };
+        if let Some(ok) = ok
+            && ok.0.contains(&false)
+        {
             // The halfway vector left the fast path (`l = -v`, or extreme
             // input): the scalar code for those points.
-            for i in 0..m {
-                if !ok[i] {
-                    let (ci, _) =
-                        light_contribution(model, pl, prep.shininess, point(i), normal(i), view(i));
-                    (c[0][i], c[1][i], c[2][i]) = (ci.r, ci.g, ci.b);
+            for i in 0..LANES {
+                if !ok.0[i] {
+                    let (ci, _) = light_contribution(
+                        model,
+                        pl,
+                        prep.shininess,
+                        p.lane(i),
+                        n.lane(i),
+                        v.lane(i),
+                    );
+                    c[0].0[i] = ci.r;
+                    c[1].0[i] = ci.g;
+                    c[2].0[i] = ci.b;
                 }
             }
         }
         for ch in 0..3 {
-            let (a, b) = (&mut acc[ch][..m], &c[ch][..m]);
-            for i in 0..m {
-                a[i] += b[i];
-            }
+            acc[ch] = acc[ch] + c[ch];
         }
     }
-    let [or, og, ob] = out;
-    let (or, og, ob) = (
-        &mut or[start..end],
-        &mut og[start..end],
-        &mut ob[start..end],
-    );
-    let (ar, ag, ab) = (&acc[0][..m], &acc[1][..m], &acc[2][..m]);
-    for i in 0..m {
-        let col = finish(model, Color::new(ar[i], ag[i], ab[i]));
-        (or[i], og[i], ob[i]) = (col.r, col.g, col.b);
+    if model.clamp {
+        acc = [clamp8(acc[0]), clamp8(acc[1]), clamp8(acc[2])];
     }
-}
-
-/// The lane loop of a positional light with the spot factor `spot`.
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn positional(
-    prep: &PreparedLights,
-    pl: &PreparedLight,
-    m: usize,
-    point: &impl Fn(usize) -> Vec3,
-    normal: &impl Fn(usize) -> Vec3,
-    view: &impl Fn(usize) -> Vec3,
-    spot: impl Fn(Vec3) -> f32,
-    c: [&mut [f32]; 3],
-    ok: &mut [bool],
-) {
-    let [cr, cg, cb] = c;
-    let (cr, cg, cb, ok) = (&mut cr[..m], &mut cg[..m], &mut cb[..m], &mut ok[..m]);
-    for i in 0..m {
-        let ni = normal(i);
-        let (l, attenuation) = pl.direction_and_attenuation(point(i));
-        let att = attenuation * spot(l);
-        let (h, good) = halfway_fast(l, view(i));
-        let ci = combine(prep, pl, dp3(ni, l), dp3(ni, h), att);
-        (cr[i], cg[i], cb[i]) = (ci.r, ci.g, ci.b);
-        ok[i] = good;
+    for (o, a) in out.iter_mut().zip(acc) {
+        o[g * LANES..g * LANES + LANES].copy_from_slice(&a.0);
     }
 }
 
@@ -449,6 +669,7 @@ fn positional(
 mod tests {
     use super::*;
     use crate::{Attenuation, Light, LightModel, Material, Spot};
+    use lumen_math::Color;
     use proptest::prelude::*;
 
     fn fill8() -> Vec<Light> {
@@ -639,6 +860,37 @@ mod tests {
             let want = bits(&scalar(&prep, &viewer, &p, &n));
             prop_assert_eq!(bits(&run(&prep, &viewer, Path::Plain, &p, &n)), want.clone());
             prop_assert_eq!(bits(&run(&prep, &viewer, Path::detect(), &p, &n)), want);
+        }
+    }
+
+    /// Spots that miss whole groups take the shortcut of
+    /// `Kernel::Positional`; unattenuated ambient (the textbook model) keeps
+    /// its ambient term there. Both as the scalar code, bit for bit.
+    #[test]
+    fn groups_outside_every_cone_match_the_scalar_code() {
+        let away = Light::spot(Vec3::new(0.0, 0.0, 3.0), Vec3::Z, 10.0, 2.0, Color::WHITE)
+            .with_ambient(Color::splat(0.3));
+        let cone = Light::point(Vec3::new(0.0, 0.0, 3.0), Color::WHITE).with_spot(Spot::Cone {
+            direction: Vec3::Z,
+            inner_cone_angle: 0.1,
+            outer_cone_angle: 0.2,
+        });
+        let m = Material::shiny(Color::splat(0.5), Color::WHITE, 16.0);
+        let (p, n) = sphere_points(32, 1.0);
+        for model in [
+            LightModel::OPENGL,
+            LightModel::TEXTBOOK.with_specular(SpecularModel::BlinnPhong),
+        ] {
+            let prep = PreparedLights::new(&model, &[away, cone], &m);
+            let want = scalar(&prep, &Viewer::EYE, &p, &n);
+            assert_eq!(
+                bits(&run(&prep, &Viewer::EYE, Path::detect(), &p, &n)),
+                bits(&want)
+            );
+            assert_eq!(
+                bits(&run(&prep, &Viewer::EYE, Path::Plain, &p, &n)),
+                bits(&want)
+            );
         }
     }
 
