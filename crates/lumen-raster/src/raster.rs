@@ -148,6 +148,12 @@ fn quantize_lane(v: f32) -> u32 {
     (t.to_bits() - BIG.to_bits()) - (rounded > y) as u32
 }
 
+/// 8 lanes of `a` starting at entry `a0` (`a0 <= BATCH - 8`).
+#[inline(always)]
+fn chunk_at<T>(a: &[T; BATCH], a0: usize) -> &[T; L] {
+    a[a0..a0 + L].try_into().expect("a0 <= BATCH - L")
+}
+
 /// 8 lanes of `a` starting at entry `8 c` (`c < 8`).
 #[inline(always)]
 fn chunk<T>(a: &[T; BATCH], c: usize) -> &[T; L] {
@@ -169,6 +175,11 @@ pub(crate) struct Band<'a, const N: usize, S> {
     out: Box<BlockOutput>,
     /// `pos[i]`: the buffer index (within the band) of block entry `i`.
     pos: Box<[u32; BATCH]>,
+    /// Block entries that start a full row: 8 entries of 8 adjacent pixels
+    /// (`runs[..nruns]`), written 8 lanes at a time; `in_run` has their bits.
+    runs: [u8; L],
+    nruns: usize,
+    in_run: u64,
 }
 
 impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
@@ -193,6 +204,9 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             block: Box::default(),
             out: Box::default(),
             pos: Box::new([0; BATCH]),
+            runs: [0; L],
+            nruns: 0,
+            in_run: 0,
         }
     }
 
@@ -245,18 +259,48 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
                             | quantize_lane(a[i]) << 24;
                     }
                 }
-                if self.state.depth_write {
-                    for i in 0..n {
-                        if o.keep[i] {
-                            let p = pos[i] as usize;
-                            self.color[p] = packed[i].to_le_bytes();
-                            self.depth[p] = b.depth[i];
+                let dw = self.state.depth_write;
+                // Full rows: 8 lanes, a select against the old values.
+                for &a in &self.runs[..self.nruns] {
+                    let a = a as usize;
+                    let p0 = pos[a] as usize;
+                    let keep = chunk_at(&o.keep, a);
+                    let new = chunk_at(&packed, a);
+                    let c: &mut [[u8; 4]; L] = (&mut self.color[p0..p0 + L])
+                        .try_into()
+                        .expect("a full row has 8 pixels");
+                    // All-ones where kept: bitwise selects vectorise.
+                    let k: [u32; L] = std::array::from_fn(|i| (keep[i] as u32).wrapping_neg());
+                    for i in 0..L {
+                        let old = u32::from_le_bytes(c[i]);
+                        c[i] = ((new[i] & k[i]) | (old & !k[i])).to_le_bytes();
+                    }
+                    if dw {
+                        let z = chunk_at(&b.depth, a);
+                        let d: &mut [f32; L] = (&mut self.depth[p0..p0 + L])
+                            .try_into()
+                            .expect("a full row has 8 pixels");
+                        for i in 0..L {
+                            let v = (z[i].to_bits() & k[i]) | (d[i].to_bits() & !k[i]);
+                            d[i] = f32::from_bits(v);
                         }
                     }
+                }
+                // The other entries one at a time.
+                let all = if n >= BATCH {
+                    u64::MAX
                 } else {
-                    for i in 0..n {
-                        if o.keep[i] {
-                            self.color[pos[i] as usize] = packed[i].to_le_bytes();
+                    (1u64 << n) - 1
+                };
+                let mut rest = all & !self.in_run;
+                while rest != 0 {
+                    let i = rest.trailing_zeros() as usize;
+                    rest &= rest - 1;
+                    if o.keep[i] {
+                        let p = pos[i] as usize;
+                        self.color[p] = packed[i].to_le_bytes();
+                        if dw {
+                            self.depth[p] = b.depth[i];
                         }
                     }
                 }
@@ -278,6 +322,8 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             }
         }
         self.block.len = 0;
+        self.nruns = 0;
+        self.in_run = 0;
     }
 
     /// Rasterizes `s` within the inclusive pixel rectangle `clip`
@@ -493,6 +539,9 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             self.pos[dst].copy_from_slice(&pos);
             if m == (1 << L) - 1 {
                 blk.len = at + L;
+                self.runs[self.nruns] = at as u8;
+                self.nruns += 1;
+                self.in_run |= 0xFF << at;
             } else {
                 let mut n = at;
                 let mut bits = m;
