@@ -309,10 +309,54 @@ fn draw_colors(target: &mut Output<'_>, ctx: &Context<'_>, source: ColorSource) 
     };
     set_blend(&mut state, call.alpha_mode);
     let uvs = ctx.uvs;
+    // Untextured and without vertex colours, each batch of vertices is lit
+    // eight at a time (`PreparedLights::shade_soa`, bit-identical to the
+    // per-vertex `PreparedLights::shade` that `light_point` uses).
+    let batch_lit = with_vertex_colors && !layout.textured && call.mesh.colors.is_none();
+    let prelight = |b: &mut VertexBatch| {
+        if !batch_lit {
+            return;
+        }
+        for (side, pl) in prepared.iter().enumerate().take(sides) {
+            // Two-sided: the back side is lit with the flipped normal
+            // (`Materials::for_facing`).
+            let flip = side == 1 && model.two_sided;
+            let mut n = b.n;
+            if flip {
+                for c in &mut n {
+                    for v in c.iter_mut() {
+                        *v = -*v;
+                    }
+                }
+            }
+            let [r, g, bl] = &mut b.rgb[side];
+            pl.shade_soa(
+                &ctx.viewer,
+                b.len,
+                [&b.p[0], &b.p[1], &b.p[2]],
+                [&n[0], &n[1], &n[2]],
+                [r, g, bl],
+            );
+        }
+        b.lit = true;
+    };
     // Light each unique vertex once, both sides when two-sided, as its
     // post-transform vertex is written.
-    let build = |out: &mut [f32], i: usize, p: Vec3, nn: Vec3| {
-        if with_vertex_colors {
+    let build = |out: &mut [f32], i: usize, p: Vec3, nn: Vec3, b: &VertexBatch, k: usize| {
+        if with_vertex_colors && b.lit {
+            for (side, pl) in prepared.iter().enumerate().take(sides) {
+                let c = SideColor {
+                    lit: Vec4::new(
+                        b.rgb[side][0][k],
+                        b.rgb[side][1][k],
+                        b.rgb[side][2][k],
+                        pl.material().alpha,
+                    ),
+                    add: Vec3::ZERO,
+                };
+                layout.write_side(out, side, &c);
+            }
+        } else if with_vertex_colors {
             let tint = ctx.vertex_color(i);
             for (side, pl) in prepared.iter().enumerate().take(sides) {
                 let facing = if side == 0 {
@@ -332,7 +376,7 @@ fn draw_colors(target: &mut Output<'_>, ctx: &Context<'_>, source: ColorSource) 
             out[o + 1] = uv.y;
         }
     };
-    dispatch_lanes(target, ctx, &state, lanes, build, &shader)
+    dispatch_lanes(target, ctx, &state, lanes, prelight, build, &shader)
 }
 
 /// Lights each triangle once at its centroid with its face normal.
@@ -398,13 +442,14 @@ fn dispatch_lanes<S: LaneShader>(
     ctx: &Context<'_>,
     state: &RasterState,
     lanes: usize,
-    build: impl Fn(&mut [f32], usize, Vec3, Vec3) + Sync,
+    prelight: impl Fn(&mut VertexBatch) + Sync,
+    build: impl Fn(&mut [f32], usize, Vec3, Vec3, &VertexBatch, usize) + Sync,
     shader: &S,
 ) -> DrawStats {
     macro_rules! go {
         ($($n:literal),*) => {
             $(if lanes <= $n {
-                return rasterize::<$n, S>(target, ctx, state, &build, shader);
+                return rasterize::<$n, S>(target, ctx, state, &prelight, &build, shader);
             })*
         };
     }
@@ -418,15 +463,34 @@ fn dispatch_lanes<S: LaneShader>(
 /// independent, so the split does not change any result.
 const VERTEX_CHUNK: usize = 8192;
 
+/// Vertices of one batch of the vertex stage.
+const VERTEX_BATCH: usize = 64;
+
+/// One batch of transformed vertices in structure-of-arrays layout, and
+/// what `prelight` computed for it.
+struct VertexBatch {
+    /// Valid entries (the rest are zeros or earlier vertices).
+    len: usize,
+    /// Lighting-space positions, `p[k][i]`.
+    p: [[f32; VERTEX_BATCH]; 3],
+    /// Unit lighting-space normals.
+    n: [[f32; VERTEX_BATCH]; 3],
+    /// Lit colours per side, `rgb[side][channel][i]`, when `lit`.
+    rgb: [[[f32; VERTEX_BATCH]; 3]; 2],
+    lit: bool,
+}
+
 /// The vertex stage and the rasterizer: one parallel pass transforms each
 /// unique vertex (clip position, lighting-space position and unit normal,
-/// see [`transform_vertex`]) and `build` writes its varyings in place, into
-/// the cache's reused buffer.
+/// see [`transform_vertex`]), in batches of [`VERTEX_BATCH`]: `prelight`
+/// may light a whole batch at once, then `build` writes each vertex's
+/// varyings in place, into the cache's reused buffer.
 fn rasterize<const N: usize, S: LaneShader>(
     target: &mut Output<'_>,
     ctx: &Context<'_>,
     state: &RasterState,
-    build: &(impl Fn(&mut [f32], usize, Vec3, Vec3) + Sync),
+    prelight: &(impl Fn(&mut VertexBatch) + Sync),
+    build: &(impl Fn(&mut [f32], usize, Vec3, Vec3, &VertexBatch, usize) + Sync),
     shader: &S,
 ) -> DrawStats {
     let mesh = ctx.call.mesh;
@@ -437,12 +501,29 @@ fn rasterize<const N: usize, S: LaneShader>(
         .par_chunks_mut(VERTEX_CHUNK)
         .enumerate()
         .for_each(|(chunk, out)| {
-            let start = chunk * VERTEX_CHUNK;
-            for (k, v) in out.iter_mut().enumerate() {
-                let i = start + k;
-                let (clip, p, n) = transform_vertex(t, mesh, normals, i);
-                v.clip = clip;
-                build(&mut v.varyings, i, p, n);
+            let mut b = VertexBatch {
+                len: 0,
+                p: [[0.0; VERTEX_BATCH]; 3],
+                n: [[0.0; VERTEX_BATCH]; 3],
+                rgb: [[[0.0; VERTEX_BATCH]; 3]; 2],
+                lit: false,
+            };
+            for (sub, vs) in out.chunks_mut(VERTEX_BATCH).enumerate() {
+                let start = chunk * VERTEX_CHUNK + sub * VERTEX_BATCH;
+                b.len = vs.len();
+                b.lit = false;
+                for (k, v) in vs.iter_mut().enumerate() {
+                    let (clip, p, n) = transform_vertex(t, mesh, normals, start + k);
+                    v.clip = clip;
+                    (b.p[0][k], b.p[1][k], b.p[2][k]) = (p.x, p.y, p.z);
+                    (b.n[0][k], b.n[1][k], b.n[2][k]) = (n.x, n.y, n.z);
+                }
+                prelight(&mut b);
+                for (k, v) in vs.iter_mut().enumerate() {
+                    let p = Vec3::new(b.p[0][k], b.p[1][k], b.p[2][k]);
+                    let n = Vec3::new(b.n[0][k], b.n[1][k], b.n[2][k]);
+                    build(&mut v.varyings, start + k, p, n, &b, k);
+                }
             }
         });
     let adapter = Adapter::<S, N> { shader };
@@ -691,7 +772,7 @@ fn draw_phong(target: &mut Output<'_>, ctx: &Context<'_>, debug: Option<DebugVie
     let mut state = call.raster;
     set_blend(&mut state, call.alpha_mode);
     let uvs = ctx.uvs;
-    let build = |out: &mut [f32], i: usize, p: Vec3, n: Vec3| {
+    let build = |out: &mut [f32], i: usize, p: Vec3, n: Vec3, _: &VertexBatch, _: usize| {
         out[0..3].copy_from_slice(&p.to_array());
         out[3..6].copy_from_slice(&n.to_array());
         if let (Some(o), Some(uvs)) = (layout.uv, uvs) {
@@ -704,7 +785,7 @@ fn draw_phong(target: &mut Output<'_>, ctx: &Context<'_>, debug: Option<DebugVie
             out[o..o + 4].copy_from_slice(&[c.r, c.g, c.b, 1.0]);
         }
     };
-    dispatch_lanes(target, ctx, &state, lanes, build, &shader)
+    dispatch_lanes(target, ctx, &state, lanes, |_| {}, build, &shader)
 }
 
 struct PhongShader<'a> {
@@ -810,18 +891,12 @@ impl LaneShader for PhongShader<'_> {
         let side = usize::from(self.model.two_sided && !block.front_facing);
         let flip = self.model.two_sided && !block.front_facing;
         let mut n = [[0.0f32; BATCH]; 3];
-        let end = len.div_ceil(8) * 8;
-        for i in 0..end.min(BATCH) {
-            let v = Vec3::new(
-                block.varyings[3][i],
-                block.varyings[4][i],
-                block.varyings[5][i],
-            );
-            let v = v.try_normalize().unwrap_or(Vec3::Z);
+        let end = (len.div_ceil(8) * 8).min(BATCH);
+        let (vx, vy, vz) = (&block.varyings[3], &block.varyings[4], &block.varyings[5]);
+        for (i, ((x, y), z)) in vx.iter().zip(vy).zip(vz).enumerate().take(end) {
+            let v = Vec3::new(*x, *y, *z).try_normalize().unwrap_or(Vec3::Z);
             let v = if flip { -v } else { v };
-            n[0][i] = v.x;
-            n[1][i] = v.y;
-            n[2][i] = v.z;
+            (n[0][i], n[1][i], n[2][i]) = (v.x, v.y, v.z);
         }
         let [nx, ny, nz] = &n;
         let [r, g, b, _] = &mut out.rgba;
@@ -847,4 +922,206 @@ impl LaneShader for PhongShader<'_> {
 /// (`-z` in eye space).
 fn eye_distance(viewer: &Viewer, p: Vec3) -> f32 {
     (viewer.position - p).dot(viewer.direction)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Mat4;
+    use lumen_light::{Attenuation, Material};
+    use lumen_math::Mesh;
+    use proptest::prelude::*;
+
+    fn lights() -> Vec<Light> {
+        vec![
+            Light::directional(Vec3::new(-1.0, 1.0, 1.0), Color::splat(0.3)),
+            Light::point(Vec3::new(0.5, 0.4, 1.8), Color::splat(0.3))
+                .with_attenuation(Attenuation::new(0.5, 0.3, 0.2)),
+            Light::spot(
+                Vec3::new(0.0, 1.5, 1.5),
+                Vec3::new(0.0, -1.0, -1.0),
+                30.0,
+                4.0,
+                Color::splat(0.4),
+            ),
+        ]
+    }
+
+    fn materials() -> Materials {
+        Materials {
+            front: Material::shiny(Color::splat(0.7), Color::splat(0.5), 20.0),
+            back: Material {
+                alpha: 0.5,
+                ..Material::shiny(Color::new(0.2, 0.6, 0.3), Color::WHITE, 5.0)
+            },
+        }
+    }
+
+    /// A block of `len` fragments with lanes from `seed`: positions near the
+    /// unit sphere, unnormalised normals, colours in and out of `[0, 1]`.
+    fn block<const N: usize>(len: usize, seed: u32, front: bool) -> FragmentBlock<N> {
+        let mut b = FragmentBlock::<N> {
+            len,
+            front_facing: front,
+            ..FragmentBlock::default()
+        };
+        let mut x = seed.wrapping_mul(2_654_435_761).wrapping_add(1);
+        for i in 0..BATCH {
+            for k in 0..N {
+                x ^= x << 13;
+                x ^= x >> 17;
+                x ^= x << 5;
+                b.varyings[k][i] = (x % 20_000) as f32 / 10_000.0 - 0.8;
+            }
+        }
+        b
+    }
+
+    fn same(a: &BlockOutput, b: &BlockOutput, len: usize) -> Result<(), TestCaseError> {
+        for i in 0..len {
+            prop_assert_eq!(a.keep[i], b.keep[i], "keep {}", i);
+            if a.keep[i] {
+                for c in 0..4 {
+                    prop_assert_eq!(
+                        a.rgba[c][i].to_bits(),
+                        b.rgba[c][i].to_bits(),
+                        "{} {}",
+                        c,
+                        i
+                    );
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// What the default `shade_block` computes: `shade_lanes` per fragment.
+    fn reference<const N: usize>(s: &impl LaneShader, b: &FragmentBlock<N>) -> BlockOutput {
+        let mut out = BlockOutput::default();
+        let info = FragInfo {
+            front_facing: b.front_facing,
+            primitive: b.primitive,
+        };
+        for i in 0..b.len {
+            let lanes: [f32; N] = std::array::from_fn(|k| b.varyings[k][i]);
+            store(&mut out, i, s.shade_lanes(&lanes, info));
+        }
+        out
+    }
+
+    fn gouraud(mesh: &Mesh, two_sided: bool, flat: bool) -> Vec<u8> {
+        let materials = materials();
+        let lights = lights();
+        let model = LightModel::OPENGL.with_two_sided(two_sided);
+        let mut target = Target::new(96, 80).unwrap();
+        target.clear([0, 0, 0, 255], 1.0);
+        let call = DrawCall {
+            mesh,
+            model: Mat4::from_rotation_y(0.4),
+            view: Mat4::from_translation(Vec3::new(0.0, 0.0, -3.0)),
+            projection: glam::camera::rh::proj::opengl::perspective(0.9, 1.2, 0.5, 10.0),
+            materials: &materials,
+            texture: None,
+            lights: &lights,
+            camera_lights: &[],
+            light_model: &model,
+            shading: if flat {
+                Shading::Flat(FlatSource::LastVertex)
+            } else {
+                Shading::Gouraud
+            },
+            space: LightingSpace::Eye,
+            encoding: Encoding::Linear,
+            alpha_mode: AlphaMode::Opaque,
+            depth_range: None,
+            raster: RasterState::default(),
+        };
+        draw(&mut Renderer::with_threads(1), &mut target, &call);
+        target.color_bytes().to_vec()
+    }
+
+    /// The batched vertex lighting (`shade_soa`) gives the pixels of the
+    /// per-vertex path, which white vertex colours take (a white tint
+    /// changes no bit of the material).
+    #[test]
+    fn batched_vertex_lighting_equals_per_vertex_lighting() {
+        let plain = lumen_math::uv_sphere(40, 20);
+        let mut white = plain.clone();
+        white.colors = Some(vec![Color::WHITE; plain.positions.len()]);
+        for (two_sided, flat) in [(false, false), (true, false), (false, true)] {
+            let a = gouraud(&plain, two_sided, flat);
+            assert_eq!(a, gouraud(&white, two_sided, flat), "{two_sided} {flat}");
+            // Something was drawn and lit.
+            assert!(a.chunks(4).filter(|p| p[0] > 40).count() > 1000);
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+
+        #[test]
+        fn phong_block_equals_phong_per_fragment(
+            len in 0usize..=BATCH,
+            seed in any::<u32>(),
+            front in any::<bool>(),
+            two_sided in any::<bool>(),
+            local in any::<bool>(),
+            mode in 0u8..3,
+        ) {
+            let model = LightModel::OPENGL.with_two_sided(two_sided).with_local_viewer(local);
+            let lights = lights();
+            let materials = materials();
+            let viewer = Viewer::EYE;
+            let shader = PhongShader {
+                layout: PhongLayout { uv: None, color: None },
+                prepared: [
+                    PreparedLights::new(&model, &lights, &materials.front),
+                    PreparedLights::new(&model, &lights, &materials.back),
+                ],
+                lights: &lights,
+                materials: &materials,
+                model: &model,
+                viewer,
+                texture: None,
+                encoding: if mode == 2 { Encoding::Srgb } else { Encoding::Linear },
+                alpha_mode: if mode == 1 { AlphaMode::Blend } else { AlphaMode::Opaque },
+                debug: None,
+                depth_range: (0.0, 1.0),
+            };
+            let b = block::<6>(len, seed, front);
+            let mut out = BlockOutput::default();
+            shader.shade_block_lanes(&b, &mut out);
+            same(&out, &reference(&shader, &b), len)?;
+        }
+
+        #[test]
+        fn color_block_equals_color_per_fragment(
+            len in 0usize..=BATCH,
+            seed in any::<u32>(),
+            front in any::<bool>(),
+            two_sided in any::<bool>(),
+            mode in 0u8..4,
+        ) {
+            let sides = if two_sided { 2 } else { 1 };
+            let tri = [[SideColor { lit: Vec4::new(0.2, 0.4, 1.5, 0.6), add: Vec3::ZERO }; 2]];
+            let shader = ColorShader {
+                layout: ColorLayout::new(sides, false),
+                with_vertex_colors: mode != 3,
+                tri_colors: (mode == 3).then_some(&tri[..]),
+                texture: None,
+                encoding: if mode == 2 { Encoding::Srgb } else { Encoding::Linear },
+                alpha_mode: match mode {
+                    1 => AlphaMode::Blend,
+                    2 => AlphaMode::Mask(0.4),
+                    _ => AlphaMode::Opaque,
+                },
+                two_sided,
+            };
+            let mut b = block::<8>(len, seed, front);
+            b.primitive = seed % 2; // primitive 1 has no centroid colour
+            let mut out = BlockOutput::default();
+            shader.shade_block_lanes(&b, &mut out);
+            same(&out, &reference(&shader, &b), len)?;
+        }
+    }
 }
