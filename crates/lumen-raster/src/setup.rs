@@ -221,20 +221,22 @@ fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
-/// Outcode bits: outside one of the six view-volume planes...
-const OUT_VIEW: u32 = 0b11_1111;
+/// Outcode bits: outside one of the six view-volume planes (bits 0-2:
+/// `x, y, z < -w`; bits 4-6: `x, y, z > w`, as `Vec4` comparisons give
+/// them)...
+const OUT_VIEW: u32 = 0b111_0111;
 /// ...and the conditions that need the clipper: z outside `[-w, w]`,
 /// `w <= 0`, or x/y beyond the guard band.
-const NEAR: u32 = 1 << 4;
-const FAR: u32 = 1 << 5;
-const W_LOW: u32 = 1 << 6;
-const GUARD_X_LO: u32 = 1 << 7;
-const GUARD_X_HI: u32 = 1 << 8;
-const GUARD_Y_LO: u32 = 1 << 9;
-const GUARD_Y_HI: u32 = 1 << 10;
+const NEAR: u32 = 1 << 2;
+const FAR: u32 = 1 << 6;
+const W_LOW: u32 = 1 << 8;
+const GUARD_X_LO: u32 = 1 << 9;
+const GUARD_Y_LO: u32 = 1 << 10;
+const GUARD_X_HI: u32 = 1 << 12;
+const GUARD_Y_HI: u32 = 1 << 13;
 const NEEDS_CLIP: u32 = NEAR | FAR | W_LOW | GUARD_X_LO | GUARD_X_HI | GUARD_Y_LO | GUARD_Y_HI;
 /// A non-finite clip coordinate.
-const NON_FINITE: u32 = 1 << 11;
+const NON_FINITE: u32 = 1 << 15;
 
 /// What setup needs of one vertex, computed once per vertex per draw (a
 /// post-transform cache): its outcode and, when it needs no clipping, its
@@ -264,22 +266,17 @@ impl PreVertex {
     }
 }
 
+/// The outcode of a finite clip position: the view-volume tests
+/// `x, y, z < -w` and `> w`, `w <= 1e-30`, and the guard-band tests
+/// `x < -g_x w`, `x > g_x w` (and for y), each as four lanes at once.
 #[inline]
 fn outcode(vp: &Viewport, c: Vec4) -> u32 {
-    let (x, y, z, w) = (c.x, c.y, c.z, c.w);
-    let mut o = 0;
-    o |= (x < -w) as u32;
-    o |= ((x > w) as u32) << 1;
-    o |= ((y < -w) as u32) << 2;
-    o |= ((y > w) as u32) << 3;
-    o |= ((z < -w) as u32) << 4;
-    o |= ((z > w) as u32) << 5;
-    o |= ((w as f64 <= W_EPSILON) as u32) << 6;
-    o |= ((x < -vp.gx * w) as u32) << 7;
-    o |= ((x > vp.gx * w) as u32) << 8;
-    o |= ((y < -vp.gy * w) as u32) << 9;
-    o |= ((y > vp.gy * w) as u32) << 10;
-    o
+    let w = Vec4::splat(c.w);
+    let view = c.cmplt(-w).bitmask() & 0b111 | (c.cmpgt(w).bitmask() & 0b111) << 4;
+    let g = Vec4::new(vp.gx, vp.gy, 0.0, 0.0) * w;
+    let guard = (c.cmplt(-g).bitmask() & 0b11) << 9 | (c.cmpgt(g).bitmask() & 0b11) << 12;
+    let w_low = ((c.w as f64 <= W_EPSILON) as u32) << 8;
+    view | guard | w_low
 }
 
 /// The signed distance of a homogeneous point to a clip plane, given the
