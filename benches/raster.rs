@@ -1,6 +1,8 @@
 //! lumen-raster throughput at 1920x1080 with the depth test (`Less`, depth
 //! writes) and three varying lanes (a Gouraud colour), for 1 thread and all
-//! threads. Each iteration clears colour and depth, then draws.
+//! threads. Each iteration clears colour and depth and draws, with
+//! `Renderer::draw_indexed_after_clear` (each band clears its own rows just
+//! before drawing them).
 //!
 //! - `tiny_1M`: 1,000,000 triangles of about 1 pixel (a 1000x500-quad grid
 //!   over 1000x1000 pixels);
@@ -15,7 +17,7 @@
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use lumen_math::{Mat4, Vec3, Vec4, uv_sphere};
-use lumen_raster::{CullMode, Fragment, RasterState, Renderer, Target, Vertex};
+use lumen_raster::{Clear, CullMode, Fragment, RasterState, Renderer, Target, Vertex};
 use std::hint::black_box;
 
 const W: u32 = 1920;
@@ -146,9 +148,12 @@ fn raster(c: &mut Criterion) {
                 g.throughput(Throughput::Elements(n));
                 g.bench_function(BenchmarkId::new(case.name, format!("{threads}t")), |b| {
                     b.iter(|| {
-                        target.clear([0, 0, 0, 255], 1.0);
-                        black_box(r.draw_indexed(
+                        black_box(r.draw_indexed_after_clear(
                             &mut target,
+                            Clear {
+                                rgba: [0, 0, 0, 255],
+                                depth: 1.0,
+                            },
                             &case.state,
                             &case.vertices,
                             &case.indices,
