@@ -22,7 +22,8 @@
 //! its scene, mesh, two images and a difference heat-map there (every case
 //! does with `LUMEN_GL_KEEP=1`).
 //!
-//! Besides the built-in cases, the scenes of `shared/glref/scenes` run, and
+//! Besides the built-in cases, the scenes of `shared/glref/scenes` run (at
+//! 480x270; fill8 and bench1m also at their own 1920x1080), and
 //! every `NAME.scene` in `tests/gl_cases` and in the directory named by
 //! `$LUMEN_GL_CASES` runs with `NAME.mesh` or the mesh named by a
 //! `# mesh: FILE` comment line.
@@ -1043,6 +1044,52 @@ fn glref_scenes_match_mesa() {
             compare_files(&env, name, &scene, &mesh, ov)
         })
         .collect();
+    report(&env, test, results);
+}
+
+/// glref's fill-rate and 1M-triangle scenes at their own size, 1920x1080,
+/// with the meshes of their headers (`uvsphere 100 101` for fill8,
+/// `uvsphere 1000 501` for bench1m): at 2 million pixels a case meets
+/// pixel centres within a thousandth of a pixel of an edge or of a spot
+/// cone's rim, which the 480x270 runs of [`glref_scenes_match_mesa`]
+/// rarely do.
+///
+/// fill8 in phong and flat mode is left out: lumen misses the bar there
+/// today (one pixel off by 7 in phong, where the spot cosine of light 7 lies
+/// 0.73 f32 ulp above `cos(25 deg)` and lumen's `|d|`, summed in glam's
+/// order, rounds it onto the cutoff; three pixels off by up to 10 in flat,
+/// where llvmpipe's viewport transform rounds once, as a fused
+/// multiply-add, and lumen's twice, so a vertex snaps to another 1/256
+/// pixel).
+#[test]
+fn glref_scenes_full_size_match_mesa() {
+    let test = "glref_scenes_full";
+    let Some(env) = env(test) else { return };
+    let scenes = env.shared.join("glref/scenes");
+    let fill_sphere = MeshSpec::Mkmesh(&["uvsphere", "100", "101"]);
+    let million = MeshSpec::Mkmesh(&["uvsphere", "1000", "501"]);
+    let runs: Vec<(&str, &str, MeshSpec, &str)> = vec![
+        ("fill8_smooth_full", "fill8", fill_sphere, "shade smooth"),
+        ("bench1m_smooth_full", "bench1m", million, "shade smooth"),
+        ("bench1m_phong_full", "bench1m", million, "shade phong"),
+        ("bench1m_flat_full", "bench1m", million, "shade flat"),
+    ];
+    let results: Vec<CaseResult> = runs
+        .par_iter()
+        .map(|(name, file, mesh, shade)| {
+            let scene = scenes.join(format!("{file}.scene"));
+            let mesh = env.mesh(*mesh);
+            compare_files(&env, name, &scene, &mesh, &[shade])
+        })
+        .collect();
+    for r in results.iter().filter(|r| r.failure.is_none()) {
+        assert_eq!(
+            r.cmp.pixels,
+            1920 * 1080,
+            "{}: the scenes' own size, 1920x1080",
+            r.name
+        );
+    }
     report(&env, test, results);
 }
 
