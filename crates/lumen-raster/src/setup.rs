@@ -335,7 +335,7 @@ fn clip_poly(
 /// positions `s`): its snapped
 /// area against the facing, computes its bounding box and planes, and calls
 /// `emit`. Returns whether it was emitted.
-#[inline]
+#[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn emit_piece(
     vp: &Viewport,
