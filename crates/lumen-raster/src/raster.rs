@@ -276,14 +276,16 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
                         c[i] = ((new[i] & k[i]) | (old & !k[i])).to_le_bytes();
                     }
                     if dw {
-                        let z = chunk_at(&b.depth, a);
+                        // Whole-array copies in and out: no aliasing question
+                        // between the block and the buffer, so it vectorises.
+                        let z: [f32; L] = *chunk_at(&b.depth, a);
                         let d: &mut [f32; L] = (&mut self.depth[p0..p0 + L])
                             .try_into()
                             .expect("a full row has 8 pixels");
-                        for i in 0..L {
-                            let v = (z[i].to_bits() & k[i]) | (d[i].to_bits() & !k[i]);
-                            d[i] = f32::from_bits(v);
-                        }
+                        let old: [f32; L] = *d;
+                        *d = std::array::from_fn(|i| {
+                            f32::from_bits((z[i].to_bits() & k[i]) | (old[i].to_bits() & !k[i]))
+                        });
                     }
                 }
                 // The other entries one at a time.
