@@ -19,7 +19,7 @@ use glam::Vec3;
 use lumen_math::clamp01;
 
 use crate::shade::{PreparedLight, PreparedLights, light_contribution};
-use crate::{PreparedSpot, SpecularModel, Viewer};
+use crate::{MAX_LIGHTS, PreparedSpot, SpecularModel, Viewer};
 
 /// Points per SIMD group of [`PreparedLights::shade_soa`].
 pub const LANES: usize = 8;
@@ -149,13 +149,20 @@ impl PreparedLights {
                         && plain_positive(pl.diffuse)
                         && plain_positive(pl.specular)
                 });
-            let kernels: Vec<Kernel> = self
-                .lights
-                .iter()
-                .map(|pl| kernel(pl, self, viewer, skippable))
-                .collect();
             let groups = vec_end / LANES;
-            dispatch(path, self, &kernels, viewer, &soa, groups, &mut out);
+            let make = |pl| kernel(pl, self, viewer, skippable);
+            // Up to OpenGL's eight lights without allocating.
+            let mut fixed = [Kernel::Positional { skippable: false }; MAX_LIGHTS];
+            if self.lights.len() <= MAX_LIGHTS {
+                for (k, pl) in fixed.iter_mut().zip(&self.lights) {
+                    *k = make(pl);
+                }
+                let kernels = &fixed[..self.lights.len()];
+                dispatch(path, self, kernels, viewer, &soa, groups, &mut out);
+            } else {
+                let kernels: Vec<Kernel> = self.lights.iter().map(make).collect();
+                dispatch(path, self, &kernels, viewer, &soa, groups, &mut out);
+            }
         } else {
             for i in 0..vec_end {
                 scalar_point(self, viewer, &soa, i, &mut out);

@@ -12,7 +12,9 @@ use lumen_raster::{
 };
 use rayon::prelude::*;
 
-use crate::vertex::{PostTransform, ShadeCache, Transforms, transform_vertex};
+use crate::vertex::{
+    BatchScratch, PostTransform, ShadeCache, Transforms, transform_batch, transform_vertex,
+};
 use crate::{AlphaMode, DebugView, Encoding, FlatSource, LightingSpace, Shading, Term, Texture};
 
 /// Everything one draw needs: a mesh, its matrices, materials and lights,
@@ -321,14 +323,19 @@ fn draw_colors(target: &mut Output<'_>, ctx: &Context<'_>, source: ColorSource) 
             // Two-sided: the back side is lit with the flipped normal
             // (`Materials::for_facing`).
             let flip = side == 1 && model.two_sided;
-            let mut n = b.n;
-            if flip {
-                for c in &mut n {
+            let flipped;
+            let n = if flip {
+                let mut m = b.n;
+                for c in &mut m {
                     for v in c.iter_mut() {
                         *v = -*v;
                     }
                 }
-            }
+                flipped = m;
+                &flipped
+            } else {
+                &b.n
+            };
             let [r, g, bl] = &mut b.rgb[side];
             pl.shade_soa(
                 &ctx.viewer,
@@ -508,15 +515,35 @@ fn rasterize<const N: usize, S: LaneShader>(
                 rgb: [[[0.0; VERTEX_BATCH]; 3]; 2],
                 lit: false,
             };
+            let mut scratch = BatchScratch::<VERTEX_BATCH>::new();
             for (sub, vs) in out.chunks_mut(VERTEX_BATCH).enumerate() {
                 let start = chunk * VERTEX_CHUNK + sub * VERTEX_BATCH;
                 b.len = vs.len();
                 b.lit = false;
-                for (k, v) in vs.iter_mut().enumerate() {
-                    let (clip, p, n) = transform_vertex(t, mesh, normals, start + k);
-                    v.clip = clip;
-                    (b.p[0][k], b.p[1][k], b.p[2][k]) = (p.x, p.y, p.z);
-                    (b.n[0][k], b.n[1][k], b.n[2][k]) = (n.x, n.y, n.z);
+                let end = start + vs.len();
+                match normals.get(start..end) {
+                    Some(nn) => {
+                        transform_batch(
+                            t,
+                            &mesh.positions[start..end],
+                            nn,
+                            &mut scratch,
+                            &mut b.p,
+                            &mut b.n,
+                        );
+                        let clip = &scratch.clip;
+                        for (k, v) in vs.iter_mut().enumerate() {
+                            v.clip = Vec4::new(clip[0][k], clip[1][k], clip[2][k], clip[3][k]);
+                        }
+                    }
+                    None => {
+                        for (k, v) in vs.iter_mut().enumerate() {
+                            let (clip, p, n) = transform_vertex(t, mesh, normals, start + k);
+                            v.clip = clip;
+                            (b.p[0][k], b.p[1][k], b.p[2][k]) = (p.x, p.y, p.z);
+                            (b.n[0][k], b.n[1][k], b.n[2][k]) = (n.x, n.y, n.z);
+                        }
+                    }
                 }
                 prelight(&mut b);
                 for (k, v) in vs.iter_mut().enumerate() {
@@ -691,13 +718,21 @@ impl LaneShader for ColorShader<'_> {
             return; // no colour lanes (cannot happen: the layout has them)
         }
         if self.alpha_mode == AlphaMode::Opaque && self.encoding == Encoding::Linear {
+            // Whole groups of 8 up to `len`: a clamp-and-copy per channel.
+            let end = (len.div_ceil(8) * 8).min(BATCH);
             for k in 0..3 {
-                for i in 0..BATCH {
-                    out.rgba[k][i] = clamp01(lane(k, i));
+                let dst = &mut out.rgba[k][..end];
+                match c {
+                    Some(c) => dst.fill(clamp01(c[k])),
+                    None => {
+                        for (d, v) in dst.iter_mut().zip(&block.varyings[o + k][..end]) {
+                            *d = clamp01(*v);
+                        }
+                    }
                 }
             }
-            out.rgba[3] = [1.0; BATCH];
-            out.keep = [true; BATCH];
+            out.rgba[3][..end].fill(1.0);
+            out.keep[..end].fill(true);
             return;
         }
         for i in 0..len {

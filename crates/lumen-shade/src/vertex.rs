@@ -154,6 +154,88 @@ pub(crate) fn transform_vertex(
     (clip, pos, n)
 }
 
+/// Work arrays of [`transform_batch`], kept by the caller between batches
+/// (zeroing them per batch would cost as much as the transform).
+pub(crate) struct BatchScratch<const B: usize> {
+    /// Clip positions, `clip[c][k]`: the output.
+    pub clip: [[f32; B]; 4],
+    p: [[f32; B]; 3],
+    n: [[f32; B]; 3],
+    m: [[f32; B]; 3],
+}
+
+impl<const B: usize> BatchScratch<B> {
+    pub(crate) fn new() -> Self {
+        Self {
+            clip: [[0.0; B]; 4],
+            p: [[0.0; B]; 3],
+            n: [[0.0; B]; 3],
+            m: [[0.0; B]; 3],
+        }
+    }
+}
+
+/// [`transform_vertex`] for the `len = positions.len() <= B` vertices
+/// `positions[k]` with normals `normals[k]` (`normals.len() >= len`), in
+/// structure-of-arrays layout: `scratch.clip[c][k]`, `pos[c][k]`, `nrm[c][k]`.
+/// The same operations in the same order as glam's `Mat4 * Vec4`,
+/// `Mat4::transform_point3`, `Mat3 * Vec3` and `Vec3::try_normalize`, so
+/// the same bits; written as loops over the batch that LLVM vectorises.
+pub(crate) fn transform_batch<const B: usize>(
+    t: &Transforms,
+    positions: &[Vec3],
+    normals: &[Vec3],
+    scratch: &mut BatchScratch<B>,
+    pos: &mut [[f32; B]; 3],
+    nrm: &mut [[f32; B]; 3],
+) {
+    let len = positions.len().min(B).min(normals.len());
+    let positions = &positions[..len];
+    let normals = &normals[..len];
+    let BatchScratch {
+        clip,
+        p: [px, py, pz],
+        n: [nx, ny, nz],
+        m: [mx, my, mz],
+    } = scratch;
+    for (k, (p, n)) in positions.iter().zip(normals).enumerate() {
+        (px[k], py[k], pz[k]) = (p.x, p.y, p.z);
+        (nx[k], ny[k], nz[k]) = (n.x, n.y, n.z);
+    }
+    let (px, py, pz) = (&px[..len], &py[..len], &pz[..len]);
+    let (nx, ny, nz) = (&nx[..len], &ny[..len], &nz[..len]);
+    // `((x_c p.x + y_c p.y) + z_c p.z) + w_c w` with w = 1 (exact).
+    let affine = |m: &Mat4, c: usize, out: &mut [f32]| {
+        let (a, b, cc, d) = (m.x_axis[c], m.y_axis[c], m.z_axis[c], m.w_axis[c]);
+        for (k, o) in out.iter_mut().enumerate().take(len) {
+            *o = a * px[k] + b * py[k] + cc * pz[k] + d;
+        }
+    };
+    for (c, out) in clip.iter_mut().enumerate() {
+        affine(&t.mvp, c, &mut out[..len]);
+    }
+    for (c, out) in pos.iter_mut().enumerate() {
+        affine(&t.to_lighting, c, &mut out[..len]);
+    }
+    let m = &t.normal;
+    for (c, out) in [&mut *mx, &mut *my, &mut *mz].into_iter().enumerate() {
+        let (a, b, cc) = (m.x_axis[c], m.y_axis[c], m.z_axis[c]);
+        for (k, o) in out.iter_mut().enumerate().take(len) {
+            *o = a * nx[k] + b * ny[k] + cc * nz[k];
+        }
+    }
+    let [ox, oy, oz] = nrm;
+    let (ox, oy, oz) = (&mut ox[..len], &mut oy[..len], &mut oz[..len]);
+    for k in 0..len {
+        let (x, y, z) = (mx[k], my[k], mz[k]);
+        let rcp = 1.0 / (x * x + y * y + z * z).sqrt();
+        let good = rcp.is_finite() && rcp > 0.0;
+        ox[k] = if good { x * rcp } else { 0.0 };
+        oy[k] = if good { y * rcp } else { 0.0 };
+        oz[k] = if good { z * rcp } else { 1.0 };
+    }
+}
+
 /// The post-transform buffer: for each unique vertex of the mesh, its clip
 /// position, its lighting-space position and its unit lighting-space
 /// normal.
@@ -193,6 +275,45 @@ impl PostTransform {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(256))]
+
+        /// The batched transform gives `transform_vertex`'s bits, for any
+        /// matrices (also singular and mirroring ones) and degenerate normals.
+        #[test]
+        fn transform_batch_equals_transform_vertex(
+            m in prop::array::uniform16(-3.0f32..3.0),
+            pts in prop::collection::vec(prop::array::uniform3(-5.0f32..5.0), 0..64),
+            zero_normal in 0usize..64,
+            space in any::<bool>(),
+        ) {
+            let model = Mat4::from_cols_array(&m);
+            let view = Mat4::from_translation(Vec3::new(0.1, -0.2, -4.0));
+            let proj = glam::camera::rh::proj::opengl::perspective(0.8, 1.3, 0.5, 20.0);
+            let space = if space { LightingSpace::World } else { LightingSpace::Eye };
+            let t = Transforms::new(model, view, proj, space);
+            let positions: Vec<Vec3> = pts.iter().map(|p| Vec3::from(*p)).collect();
+            let mut normals: Vec<Vec3> = positions.iter().map(|p| Vec3::new(p.y, p.z, p.x) - 0.5).collect();
+            if let Some(n) = normals.get_mut(zero_normal) {
+                *n = Vec3::ZERO;
+            }
+            let mesh = Mesh::new(positions.clone(), Vec::new());
+            let mut scratch = BatchScratch::<64>::new();
+            let mut pos = [[0.0; 64]; 3];
+            let mut nrm = [[0.0; 64]; 3];
+            transform_batch(&t, &positions, &normals, &mut scratch, &mut pos, &mut nrm);
+            let clip = scratch.clip;
+            for k in 0..positions.len() {
+                let (c, p, n) = transform_vertex(&t, &mesh, &normals, k);
+                let got_c = [clip[0][k], clip[1][k], clip[2][k], clip[3][k]];
+                prop_assert_eq!(got_c.map(f32::to_bits), c.to_array().map(f32::to_bits));
+                prop_assert_eq!([pos[0][k], pos[1][k], pos[2][k]].map(f32::to_bits), p.to_array().map(f32::to_bits));
+                prop_assert_eq!([nrm[0][k], nrm[1][k], nrm[2][k]].map(f32::to_bits), n.to_array().map(f32::to_bits));
+            }
+        }
+    }
 
     #[test]
     fn eye_and_world_spaces_agree_on_geometry() {
