@@ -68,20 +68,58 @@ impl Viewport {
     /// `w > 0`: `round(256 x_w)` and `round(256 (H - y_w))`, rounding to
     /// nearest with ties to even, clamped to the guard band.
     ///
-    /// The window coordinates are evaluated in f32 exactly as Mesa does for
-    /// a top-down framebuffer: `x_w = (x * (1/w)) * W/2 + W/2` and
-    /// `H - y_w = (y * (1/w)) * (-H/2) + H/2`. (Computing `y_w` first and
-    /// subtracting it from `H` rounds differently; the glref comparison
-    /// found such a pixel.)
+    /// The window coordinates are evaluated in f32 exactly as llvmpipe's
+    /// draw module does for a top-down framebuffer: `a = x * (1/w)`, then
+    /// `x_w = fma(a, W/2, W/2)` and `H - y_w = fma(y * (1/w), -H/2, H/2)`,
+    /// one rounding each (`lp_build_fmuladd`, fused on an FMA CPU; rounding
+    /// the product first moved a vertex to another 1/256 pixel in glref's
+    /// fill8 scene). (Computing `y_w` first and subtracting it from `H`
+    /// rounds differently too.)
     #[inline]
     fn snap(&self, c: [f32; 4]) -> [i32; 2] {
         let iw = 1.0 / c[3];
-        let x = (c[0] * iw) * self.half_w + self.half_w;
-        let y = (c[1] * iw) * -self.half_h + self.half_h;
+        let x = fused_viewport(c[0] * iw, self.half_w);
+        let y = fused_viewport(c[1] * iw, -self.half_h);
         let fx = (round_even(x * ONE as f32) as i32).clamp(-FIXED_LIMIT, FIXED_LIMIT);
         let fy = (round_even(y * ONE as f32) as i32).clamp(-FIXED_LIMIT, FIXED_LIMIT);
         [fx, fy]
     }
+}
+
+/// `fma(a, s, |s|)`, `a s + |s|` rounded once to f32, without a libm call
+/// (`f32::mul_add` is a call to `fmaf` on x86-64's baseline).
+///
+/// `a s` is exact in f64 (24 + 15 significant bits, `|s| = W/2 <= 8192`
+/// being a multiple of 1/2); the sum `a s + |s|` is rounded to odd in f64
+/// (rounded to nearest, its error recovered exactly with Knuth's TwoSum,
+/// and an inexact result replaced by its odd neighbour on the side of the
+/// exact value), and rounding that to f32 gives the correctly rounded sum,
+/// because 53 >= 24 + 2 (Boldo and Melquiond, "Emulation of FMA and
+/// correctly rounded sums: proved algorithms using rounding to odd").
+/// Non-finite input gives a non-finite result.
+#[inline]
+fn fused_viewport(a: f32, s: f32) -> f32 {
+    let p = f64::from(a) * f64::from(s);
+    let h = f64::from(s.abs());
+    let sum = p + h;
+    if !sum.is_finite() {
+        return sum as f32;
+    }
+    let bp = sum - h;
+    let err = (p - bp) + (h - (sum - bp));
+    let bits = sum.to_bits();
+    let odd = if err != 0.0 && bits & 1 == 0 {
+        // Step one f64 towards the exact value (magnitude up when the
+        // error has the sum's sign).
+        f64::from_bits(if (err > 0.0) == (sum > 0.0) {
+            bits + 1
+        } else {
+            bits - 1
+        })
+    } else {
+        sum
+    };
+    odd as f32
 }
 
 /// `v.round_ties_even()` without a libm call (x86-64's baseline has no
@@ -688,6 +726,41 @@ mod tests {
         assert_eq!(*rows.iter().min().unwrap(), 2);
         assert_eq!(*rows.iter().max().unwrap(), 4);
         assert_eq!(cols.len(), 9);
+    }
+
+    proptest::proptest! {
+        /// The viewport transform rounds once, as a fused multiply-add.
+        #[test]
+        fn fused_viewport_is_mul_add(
+            bits in proptest::prelude::any::<u32>(),
+            w in 1u32..=16384,
+            neg in proptest::prelude::any::<bool>(),
+            tiny in proptest::prelude::any::<bool>(),
+        ) {
+            // Half the cases near the viewport centre (|a| ~ 2^-24), where
+            // an f64 sum without the rounding to odd rounds twice.
+            let a = if tiny {
+                (bits as i32 >> 8) as f32 * 2f32.powi(-24) * (1.0 + (bits & 0xff) as f32 * 2f32.powi(-23))
+            } else {
+                f32::from_bits(bits)
+            };
+            proptest::prop_assume!(a.is_finite());
+            let s = if neg { -(w as f32) * 0.5 } else { w as f32 * 0.5 };
+            proptest::prop_assert_eq!(fused_viewport(a, s).to_bits(), a.mul_add(s, s.abs()).to_bits());
+        }
+    }
+
+    #[test]
+    fn viewport_transform_is_fused() {
+        // Vertex 4828 of glref's fill8 scene (1920x1080, uvsphere 100 101):
+        // x / w = a. Rounding a * 960 first gives x_w = 1870.9551 and the
+        // snap 478964; llvmpipe's fused multiply-add gives 1870.9552 and
+        // 478965, which decides the owner of PNG pixel (1866, 242).
+        let a = f32::from_bits(0x3f72_ebdf);
+        let vp = Viewport::new(1920, 1080);
+        assert_eq!(a * 960.0 + 960.0, 1870.9551);
+        assert_eq!(fused_viewport(a, 960.0), a.mul_add(960.0, 960.0));
+        assert_eq!(vp.snap([a, 0.0, 0.0, 1.0])[0], 478_965);
     }
 
     #[test]
