@@ -1,7 +1,8 @@
-//! Throughput of the lighting equation (`lumen_light::shade` and its
-//! prepared form) for 1, 4 and 8 lights of each kind: directional,
-//! attenuated point and attenuated spot lights, OpenGL preset, Blinn-Phong
-//! with shininess 32, points and unit normals on a sphere in eye space.
+//! Throughput of the lighting equation (`lumen_light::shade`, its prepared
+//! form, and the eight-at-a-time `PreparedLights::shade_soa`) for 1, 4 and 8
+//! lights of each kind: directional, attenuated point and attenuated spot
+//! lights, OpenGL preset, Blinn-Phong with shininess 32, points and unit
+//! normals on a sphere in eye space.
 
 use std::hint::black_box;
 
@@ -78,6 +79,29 @@ fn bench_shade(c: &mut Criterion) {
                     });
                 },
             );
+            // The same points in structure-of-arrays layout, in blocks of
+            // 64 as the rasterizer hands them to the Phong shader.
+            let col = |f: &dyn Fn(&(Vec3, Vec3)) -> f32| points.iter().map(f).collect::<Vec<f32>>();
+            let (px, py, pz) = (col(&|q| q.0.x), col(&|q| q.0.y), col(&|q| q.0.z));
+            let (nx, ny, nz) = (col(&|q| q.1.x), col(&|q| q.1.y), col(&|q| q.1.z));
+            group.bench_with_input(BenchmarkId::new("soa", count), &prepared, |b, prepared| {
+                let (mut r, mut g, mut bl) = (vec![0.0f32; 64], vec![0.0f32; 64], vec![0.0f32; 64]);
+                b.iter(|| {
+                    let mut acc = 0.0f32;
+                    for s in (0..POINTS).step_by(64) {
+                        let e = s + 64;
+                        black_box(prepared).shade_soa(
+                            &viewer,
+                            64,
+                            [&px[s..e], &py[s..e], &pz[s..e]],
+                            [&nx[s..e], &ny[s..e], &nz[s..e]],
+                            [&mut r, &mut g, &mut bl],
+                        );
+                        acc += r[7] + g[21] + bl[63];
+                    }
+                    black_box(acc)
+                });
+            });
         }
         group.finish();
     }
