@@ -74,3 +74,4 @@ pub use shade::{
     LightTerms, MAX_LIGHTS, PreparedLight, PreparedLights, PreparedSpot, ShadeTerms, scene_color,
     shade, shade_terms,
 };
+pub use simd::SoaLights;

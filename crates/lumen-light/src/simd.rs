@@ -110,9 +110,46 @@ impl PreparedLights {
         normal: [&[f32]; 3],
         out: [&mut [f32]; 3],
     ) {
-        self.shade_soa_on(Path::detect(), viewer, len, position, normal, out);
+        self.for_viewer(viewer).shade(len, position, normal, out);
     }
 
+    /// These lights set up for shading many blocks of points seen by
+    /// `viewer` with [`SoaLights::shade`]: what [`PreparedLights::shade_soa`]
+    /// computes on every call (the kernel per light kind, constant halfway
+    /// vectors, the CPU's vector path) is computed once. Allocates only
+    /// for more than [`MAX_LIGHTS`] lights.
+    #[must_use]
+    pub fn for_viewer(&self, viewer: &Viewer) -> SoaLights<'_> {
+        self.for_viewer_on(Path::detect(), viewer)
+    }
+
+    fn for_viewer_on(&self, path: Path, viewer: &Viewer) -> SoaLights<'_> {
+        let skippable = plain_positive(self.scene)
+            && self.shininess <= 1000.0
+            && self.lights.iter().all(|pl| {
+                plain_positive(pl.ambient)
+                    && plain_positive(pl.diffuse)
+                    && plain_positive(pl.specular)
+            });
+        let make = |pl| kernel(pl, self, viewer, skippable);
+        let kernels = if self.lights.len() <= MAX_LIGHTS {
+            let mut fixed = [Kernel::Positional { skippable: false }; MAX_LIGHTS];
+            for (k, pl) in fixed.iter_mut().zip(&self.lights) {
+                *k = make(pl);
+            }
+            Kernels::Fixed(fixed, self.lights.len())
+        } else {
+            Kernels::Heap(self.lights.iter().map(make).collect())
+        };
+        SoaLights {
+            prep: self,
+            viewer: *viewer,
+            kernels,
+            path,
+        }
+    }
+
+    #[cfg(test)]
     fn shade_soa_on(
         &self,
         path: Path,
@@ -122,6 +159,52 @@ impl PreparedLights {
         normal: [&[f32]; 3],
         out: [&mut [f32]; 3],
     ) {
+        self.for_viewer_on(path, viewer)
+            .shade(len, position, normal, out);
+    }
+}
+
+/// The kernels of one [`SoaLights`].
+// Inline for up to eight lights on purpose: no allocation per call of
+// `PreparedLights::shade_soa`.
+#[allow(clippy::large_enum_variant)]
+#[derive(Clone, Debug)]
+enum Kernels {
+    Fixed([Kernel; MAX_LIGHTS], usize),
+    Heap(Vec<Kernel>),
+}
+
+impl Kernels {
+    fn as_slice(&self) -> &[Kernel] {
+        match self {
+            Self::Fixed(k, n) => &k[..*n],
+            Self::Heap(k) => k,
+        }
+    }
+}
+
+/// [`PreparedLights`] set up for one viewer (see
+/// [`PreparedLights::for_viewer`]), to shade many blocks of points.
+#[derive(Clone, Debug)]
+pub struct SoaLights<'a> {
+    prep: &'a PreparedLights,
+    viewer: Viewer,
+    kernels: Kernels,
+    path: Path,
+}
+
+impl SoaLights<'_> {
+    /// Exactly [`PreparedLights::shade_soa`] with this viewer: the colours
+    /// of the points `i < len` (and possibly up to the next multiple of 8),
+    /// bit-identical to [`PreparedLights::shade`].
+    pub fn shade(
+        &self,
+        len: usize,
+        position: [&[f32]; 3],
+        normal: [&[f32]; 3],
+        out: [&mut [f32]; 3],
+    ) {
+        let (prep, viewer, path) = (self.prep, &self.viewer, self.path);
         let avail = position
             .iter()
             .chain(normal.iter())
@@ -141,35 +224,17 @@ impl PreparedLights {
         };
         let [r, g, b] = out;
         let mut out = [r, g, b];
-        if self.model.specular == SpecularModel::BlinnPhong && vec_end > 0 {
-            let skippable = plain_positive(self.scene)
-                && self.shininess <= 1000.0
-                && self.lights.iter().all(|pl| {
-                    plain_positive(pl.ambient)
-                        && plain_positive(pl.diffuse)
-                        && plain_positive(pl.specular)
-                });
+        if prep.model.specular == SpecularModel::BlinnPhong && vec_end > 0 {
             let groups = vec_end / LANES;
-            let make = |pl| kernel(pl, self, viewer, skippable);
-            // Up to OpenGL's eight lights without allocating.
-            let mut fixed = [Kernel::Positional { skippable: false }; MAX_LIGHTS];
-            if self.lights.len() <= MAX_LIGHTS {
-                for (k, pl) in fixed.iter_mut().zip(&self.lights) {
-                    *k = make(pl);
-                }
-                let kernels = &fixed[..self.lights.len()];
-                dispatch(path, self, kernels, viewer, &soa, groups, &mut out);
-            } else {
-                let kernels: Vec<Kernel> = self.lights.iter().map(make).collect();
-                dispatch(path, self, &kernels, viewer, &soa, groups, &mut out);
-            }
+            let kernels = self.kernels.as_slice();
+            dispatch(path, prep, kernels, viewer, &soa, groups, &mut out);
         } else {
             for i in 0..vec_end {
-                scalar_point(self, viewer, &soa, i, &mut out);
+                scalar_point(prep, viewer, &soa, i, &mut out);
             }
         }
         for i in vec_end..len {
-            scalar_point(self, viewer, &soa, i, &mut out);
+            scalar_point(prep, viewer, &soa, i, &mut out);
         }
     }
 }

@@ -4,7 +4,9 @@
 use std::borrow::Cow;
 
 use glam::{Mat4, Vec2, Vec3, Vec4};
-use lumen_light::{Facing, Light, LightModel, Material, Materials, PreparedLights, Viewer, shade};
+use lumen_light::{
+    Facing, Light, LightModel, Material, Materials, PreparedLights, SoaLights, Viewer, shade,
+};
 use lumen_math::{Color, Mesh, NormalWeighting, clamp01, linear_to_srgb};
 use lumen_raster::{
     BATCH, BlendMode, BlockOutput, DrawStats, Fragment, FragmentBlock, FragmentShader,
@@ -315,11 +317,15 @@ fn draw_colors(target: &mut Output<'_>, ctx: &Context<'_>, source: ColorSource) 
     // eight at a time (`PreparedLights::shade_soa`, bit-identical to the
     // per-vertex `PreparedLights::shade` that `light_point` uses).
     let batch_lit = with_vertex_colors && !layout.textured && call.mesh.colors.is_none();
+    let soa = [
+        prepared[0].for_viewer(&ctx.viewer),
+        prepared[1].for_viewer(&ctx.viewer),
+    ];
     let prelight = |b: &mut VertexBatch| {
         if !batch_lit {
             return;
         }
-        for (side, pl) in prepared.iter().enumerate().take(sides) {
+        for (side, pl) in soa.iter().enumerate().take(sides) {
             // Two-sided: the back side is lit with the flipped normal
             // (`Materials::for_facing`).
             let flip = side == 1 && model.two_sided;
@@ -337,8 +343,7 @@ fn draw_colors(target: &mut Output<'_>, ctx: &Context<'_>, source: ColorSource) 
                 &b.n
             };
             let [r, g, bl] = &mut b.rgb[side];
-            pl.shade_soa(
-                &ctx.viewer,
+            pl.shade(
                 b.len,
                 [&b.p[0], &b.p[1], &b.p[2]],
                 [&n[0], &n[1], &n[2]],
@@ -772,11 +777,16 @@ fn draw_phong(target: &mut Output<'_>, ctx: &Context<'_>, debug: Option<DebugVie
             lanes - 4
         });
     let layout = PhongLayout { uv, color };
+    let prepared = [
+        PreparedLights::new(model, ctx.lights, &call.materials.front),
+        PreparedLights::new(model, ctx.lights, &call.materials.back),
+    ];
     let shader = PhongShader {
         layout,
-        prepared: [
-            PreparedLights::new(model, ctx.lights, &call.materials.front),
-            PreparedLights::new(model, ctx.lights, &call.materials.back),
+        prepared: &prepared,
+        soa: [
+            prepared[0].for_viewer(&ctx.viewer),
+            prepared[1].for_viewer(&ctx.viewer),
         ],
         lights: ctx.lights,
         materials: call.materials,
@@ -825,7 +835,9 @@ fn draw_phong(target: &mut Output<'_>, ctx: &Context<'_>, debug: Option<DebugVie
 
 struct PhongShader<'a> {
     layout: PhongLayout,
-    prepared: [PreparedLights; 2],
+    prepared: &'a [PreparedLights; 2],
+    /// `prepared` set up for the viewer, for blocks.
+    soa: [SoaLights<'a>; 2],
     lights: &'a [Light],
     materials: &'a Materials,
     model: &'a LightModel,
@@ -905,7 +917,7 @@ impl LaneShader for PhongShader<'_> {
     /// The common case (no debug view, texture or vertex colours): the
     /// normals renormalised and flipped for the side as in
     /// [`LaneShader::shade_lanes`], then all fragments lit eight at a time by
-    /// [`PreparedLights::shade_soa`] (bit-identical to
+    /// [`SoaLights::shade`] (bit-identical to
     /// [`PreparedLights::shade`]), then [`finish`].
     #[inline]
     fn shade_block_lanes<const N: usize>(&self, block: &FragmentBlock<N>, out: &mut BlockOutput) {
@@ -914,7 +926,14 @@ impl LaneShader for PhongShader<'_> {
             primitive: block.primitive,
         };
         let len = block.len.min(BATCH);
-        if self.debug.is_some() || self.texture.is_some() || self.layout.color.is_some() || N < 6 {
+        // Blocks of one or two fragments (tiny triangles) are cheaper one
+        // by one than as a group of 8.
+        if len <= 2
+            || self.debug.is_some()
+            || self.texture.is_some()
+            || self.layout.color.is_some()
+            || N < 6
+        {
             for i in 0..len {
                 let lanes: [f32; N] = std::array::from_fn(|k| block.varyings[k][i]);
                 store(out, i, self.shade_lanes(&lanes, info));
@@ -935,8 +954,7 @@ impl LaneShader for PhongShader<'_> {
         }
         let [nx, ny, nz] = &n;
         let [r, g, b, _] = &mut out.rgba;
-        self.prepared[side].shade_soa(
-            &self.viewer,
+        self.soa[side].shade(
             len,
             [&block.varyings[0], &block.varyings[1], &block.varyings[2]],
             [nx, ny, nz],
@@ -1107,12 +1125,14 @@ mod tests {
             let lights = lights();
             let materials = materials();
             let viewer = Viewer::EYE;
+            let prepared = [
+                PreparedLights::new(&model, &lights, &materials.front),
+                PreparedLights::new(&model, &lights, &materials.back),
+            ];
             let shader = PhongShader {
                 layout: PhongLayout { uv: None, color: None },
-                prepared: [
-                    PreparedLights::new(&model, &lights, &materials.front),
-                    PreparedLights::new(&model, &lights, &materials.back),
-                ],
+                prepared: &prepared,
+                soa: [prepared[0].for_viewer(&viewer), prepared[1].for_viewer(&viewer)],
                 lights: &lights,
                 materials: &materials,
                 model: &model,
