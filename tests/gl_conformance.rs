@@ -1052,15 +1052,10 @@ fn glref_scenes_match_mesa() {
 /// `uvsphere 1000 501` for bench1m): at 2 million pixels a case meets
 /// pixel centres within a thousandth of a pixel of an edge or of a spot
 /// cone's rim, which the 480x270 runs of [`glref_scenes_match_mesa`]
-/// rarely do.
-///
-/// fill8 in phong and flat mode is left out: lumen misses the bar there
-/// today (one pixel off by 7 in phong, where the spot cosine of light 7 lies
-/// 0.73 f32 ulp above `cos(25 deg)` and lumen's `|d|`, summed in glam's
-/// order, rounds it onto the cutoff; three pixels off by up to 10 in flat,
-/// where llvmpipe's viewport transform rounds once, as a fused
-/// multiply-add, and lumen's twice, so a vertex snaps to another 1/256
-/// pixel).
+/// rarely do: fill8's PNG pixel (1115, 932) in phong mode, whose spot
+/// cosine for light 7 lies 0.73 f32 ulp above `cos(25 deg)`, and its pixels
+/// (1866, 242), (1859, 277) and (1866, 837) in flat mode, whose owner
+/// depends on a vertex snapped after a fused multiply-add.
 #[test]
 fn glref_scenes_full_size_match_mesa() {
     let test = "glref_scenes_full";
@@ -1070,6 +1065,8 @@ fn glref_scenes_full_size_match_mesa() {
     let million = MeshSpec::Mkmesh(&["uvsphere", "1000", "501"]);
     let runs: Vec<(&str, &str, MeshSpec, &str)> = vec![
         ("fill8_smooth_full", "fill8", fill_sphere, "shade smooth"),
+        ("fill8_phong_full", "fill8", fill_sphere, "shade phong"),
+        ("fill8_flat_full", "fill8", fill_sphere, "shade flat"),
         ("bench1m_smooth_full", "bench1m", million, "shade smooth"),
         ("bench1m_phong_full", "bench1m", million, "shade phong"),
         ("bench1m_flat_full", "bench1m", million, "shade flat"),

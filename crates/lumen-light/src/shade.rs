@@ -265,7 +265,11 @@ impl PreparedLight {
     /// attenuation (times the range window) there.
     ///
     /// Distant light: `l = normalize(P.xyz)`, attenuation 1. Positional
-    /// light: `d = P.xyz - p`, `dist = |d|`, `l = d / dist`, attenuation
+    /// light: `d = P.xyz - p`, `dist = |d| = sqrt(d . d)` with `d . d`
+    /// summed in Mesa's `DP3` order `x + (y + z)` (as GLSL's `length` and
+    /// the fixed-function `DP3`/`RSQ` compute it on llvmpipe; glam's
+    /// `length` sums `(x + y) + z`, which moved a spot cosine lying 0.73 ulp
+    /// above the cutoff onto it in glref's fill8 scene), `l = d / dist`, attenuation
     /// `1 / (a + b dist + c dist^2)` (see [`Attenuation::factor`]) times
     /// glTF's window `clamp(1 - (dist / range)^4, 0, 1)`. At the light's own
     /// position `l` is 0.
@@ -276,7 +280,7 @@ impl PreparedLight {
             return (self.to_light, 1.0);
         }
         let d = self.position - p;
-        let dist = d.length();
+        let dist = dp3(d, d).sqrt();
         let l = if dist > 0.0 { d / dist } else { Vec3::ZERO };
         let mut att = if self.has_attenuation {
             self.attenuation.factor(dist)

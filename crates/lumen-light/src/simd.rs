@@ -569,7 +569,7 @@ fn combine8(prep: &PreparedLights, pl: &PreparedLight, nl: F8, cos: F8, att: F8)
 #[inline(always)]
 fn positional8(pl: &PreparedLight, p: V8) -> (V8, F8) {
     let d = V8::splat(pl.position).sub(p);
-    let dist = d.dot(d).map(f32::sqrt);
+    let dist = d.dp3(d).map(f32::sqrt);
     let positive = dist.test(|x| x > 0.0);
     let q = d.div(dist);
     let zero = F8::splat(0.0);

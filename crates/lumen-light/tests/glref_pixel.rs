@@ -286,3 +286,39 @@ fn two_sided_back_face_uses_back_material_and_flipped_normal() {
     let a = 0.2f32 * 0.2; // global ambient k_a I_a
     assert_eq!(c, Color::new(a, 1.0, a));
 }
+
+/// glref's fill8 scene in phong mode at 1920x1080, PNG pixel (1115, 932):
+/// lumen's interpolated eye-space point there, and light 7 (a spot at
+/// `(1.5, -0.5, 1.5)` in world space, `(1.5, -0.5, 0.2)` in eye space after
+/// the view's f32 translation by -1.3, axis `(-1, 0.3, -1)`, cutoff 25,
+/// exponent 8). The spot cosine lies 0.73 f32 ulp above `cos 25` (exactly,
+/// from this point); llvmpipe rounds it to `cos 25` + 1 ulp (measured by
+/// moving the cutoff one ulp at a time), so the point is lit (spot factor
+/// 0.4552) and the pixel is (102, 107, 104). Summing `|d|^2` in glam's
+/// order `(x + y) + z` instead of `DP3`'s `x + (y + z)` made `|d|` 1 ulp
+/// long and the cosine exactly `cos 25`, which the strict test rejects.
+#[test]
+fn fill8_spot_cosine_just_above_the_cutoff() {
+    let p = Vec3::new(0.051_578_213, -0.130_189_36, -0.310_234_6);
+    let light = Light::spot(
+        Vec3::new(1.5, -0.5, 1.5f32 + -1.3f32),
+        Vec3::new(-1.0, 0.3, -1.0),
+        25.0,
+        8.0,
+        Color::new(0.2, 0.15, 0.25),
+    )
+    .with_specular(Color::splat(0.25))
+    .with_attenuation(Attenuation::new(1.0, 0.1, 0.05));
+    let material = Material {
+        ambient: Color::splat(0.2),
+        ..Material::shiny(Color::splat(0.7), Color::splat(0.5), 20.0)
+    };
+    let n = Vec3::new(0.051_597_696, -0.130_238_55, 0.990_139_25);
+    let t = shade_terms(&LightModel::OPENGL, &[light], &material, p, n, &Viewer::EYE);
+    let spot = t.lights()[0].spot;
+    // sd = 0x3f6803cb, one ulp above Mesa's f32 cos(25 deg) = 0x3f6803ca;
+    // sd^8 = 0.455204 (0 when sd is rounded onto the cutoff).
+    assert!(near(spot, 0.455_204, 2e-6), "{spot}");
+    let c = t.total.to_rgb8();
+    assert!(c.iter().all(|&v| v > 0), "{c:?}");
+}
