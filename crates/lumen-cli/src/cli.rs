@@ -11,7 +11,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use lumen::light::LightModel;
 use lumen::scene_file::{self, SceneFile};
 use lumen::shade::{DebugView, Encoding, FlatSource, Shading, Term};
-use lumen::{Camera, MAX_SIZE, RenderOptions, Scene};
+use lumen::{Camera, MAX_SIZE, Projection, RenderOptions, Scene};
 
 use crate::figures::{GALLERY, Look, demo};
 use crate::output::{OutputError, check_not_input, check_png_name, save_png, write_atomic};
@@ -562,6 +562,14 @@ fn run_render(rep: &Reporter, args: &RenderArgs) -> Result<(), CliError> {
             ));
         }
     };
+    // A glTF camera's aspectRatio describes the viewport it was authored
+    // for; lumen keeps its vertical field of view and takes the output's
+    // aspect ratio, so that the picture is never stretched.
+    let camera = if input.gltf.is_some() {
+        output_aspect(camera)
+    } else {
+        camera
+    };
     let options =
         render_options(args, input.options).map_err(|m| CliError::file(&args.scene, m))?;
     let internal =
@@ -709,6 +717,18 @@ pub fn gallery_index(look: &Look) -> String {
         );
     }
     s
+}
+
+/// The camera with its projection's own aspect ratio dropped, so that the
+/// output's width / height is used.
+fn output_aspect(mut camera: Camera) -> Camera {
+    match &mut camera.projection {
+        Projection::Perspective { aspect, .. } | Projection::Orthographic { aspect, .. } => {
+            *aspect = None;
+        }
+        Projection::Matrix(_) => {}
+    }
+    camera
 }
 
 #[cfg(test)]
