@@ -259,16 +259,7 @@ pub fn plane_grid(n: u32, size: f32) -> Mesh {
             ));
         }
     }
-    let mut indices = Vec::with_capacity(6 * n * n);
-    for r in 0..n {
-        for q in 0..n {
-            let v00 = (r * w + q) as u32;
-            let v01 = v00 + 1;
-            let v10 = v00 + w as u32;
-            let v11 = v10 + 1;
-            indices.extend_from_slice(&[v00, v10, v11, v00, v11, v01]);
-        }
-    }
+    let indices = grid_indices(n, n);
     Mesh {
         normals: Some(vec![Vec3::Y; positions.len()]),
         positions,
@@ -441,16 +432,7 @@ pub fn torus(
             ));
         }
     }
-    let mut indices = Vec::with_capacity(6 * big * small);
-    for i in 0..big {
-        for j in 0..small {
-            let v00 = (i * w + j) as u32;
-            let v01 = v00 + 1;
-            let v10 = v00 + w as u32;
-            let v11 = v10 + 1;
-            indices.extend_from_slice(&[v00, v10, v11, v00, v11, v01]);
-        }
-    }
+    let indices = grid_indices(big, small);
     Mesh {
         positions,
         normals: Some(normals),
@@ -458,6 +440,24 @@ pub fn torus(
         uvs: Some(uvs),
         indices,
     }
+}
+
+/// The indices of a `rows x cols` grid of quads over a `(rows + 1) x
+/// (cols + 1)` vertex grid laid out row by row: each quad `v00 v01 / v10 v11`
+/// becomes the triangles `(v00, v10, v11)` and `(v00, v11, v01)`.
+fn grid_indices(rows: usize, cols: usize) -> Vec<u32> {
+    let w = cols + 1;
+    let mut indices = Vec::with_capacity(6 * rows * cols);
+    for r in 0..rows {
+        for q in 0..cols {
+            let v00 = (r * w + q) as u32;
+            let v01 = v00 + 1;
+            let v10 = v00 + w as u32;
+            let v11 = v10 + 1;
+            indices.extend_from_slice(&[v00, v10, v11, v00, v11, v01]);
+        }
+    }
+    indices
 }
 
 #[cfg(test)]
