@@ -825,6 +825,25 @@ mod tests {
             .collect()
     }
 
+    /// Asserts that both the plain and the detected (AVX2 where present)
+    /// paths give exactly the scalar code's bits for the points `p`, `n`.
+    fn assert_paths_match_scalar(
+        prep: &PreparedLights,
+        viewer: &Viewer,
+        p: &[[f32; 3]],
+        n: &[[f32; 3]],
+    ) -> Vec<[f32; 3]> {
+        let want = scalar(prep, viewer, p, n);
+        for path in [Path::Plain, Path::detect()] {
+            assert_eq!(
+                bits(&run(prep, viewer, path, p, n)),
+                bits(&want),
+                "{path:?}"
+            );
+        }
+        want
+    }
+
     fn bits(v: &[[f32; 3]]) -> Vec<[u32; 3]> {
         v.iter().map(|c| c.map(f32::to_bits)).collect()
     }
@@ -843,12 +862,7 @@ mod tests {
         let viewer = Viewer::EYE;
         // 61 points: 7 full groups and a tail done by the scalar code.
         let (p, n) = sphere_points(61, 0.5);
-        let want = scalar(&prep, &viewer, &p, &n);
-        assert_eq!(bits(&run(&prep, &viewer, Path::Plain, &p, &n)), bits(&want));
-        assert_eq!(
-            bits(&run(&prep, &viewer, Path::detect(), &p, &n)),
-            bits(&want)
-        );
+        let want = assert_paths_match_scalar(&prep, &viewer, &p, &n);
         // The spots light some of the points and not others.
         assert!(want.iter().any(|c| c[0] > 0.3) && want.iter().any(|c| c[0] < 0.3));
     }
@@ -954,15 +968,7 @@ mod tests {
             LightModel::TEXTBOOK.with_specular(SpecularModel::BlinnPhong),
         ] {
             let prep = PreparedLights::new(&model, &[away, cone], &m);
-            let want = scalar(&prep, &Viewer::EYE, &p, &n);
-            assert_eq!(
-                bits(&run(&prep, &Viewer::EYE, Path::detect(), &p, &n)),
-                bits(&want)
-            );
-            assert_eq!(
-                bits(&run(&prep, &Viewer::EYE, Path::Plain, &p, &n)),
-                bits(&want)
-            );
+            assert_paths_match_scalar(&prep, &Viewer::EYE, &p, &n);
         }
     }
 
@@ -980,15 +986,7 @@ mod tests {
         p[3] = [f32::NAN, 0.0, 0.0];
         p[5] = [1e20, 0.0, 0.0];
         let n = vec![[0.0f32, 0.0, 1.0]; 8];
-        let want = scalar(&prep, &Viewer::EYE, &p, &n);
-        assert_eq!(
-            bits(&run(&prep, &Viewer::EYE, Path::detect(), &p, &n)),
-            bits(&want)
-        );
-        assert_eq!(
-            bits(&run(&prep, &Viewer::EYE, Path::Plain, &p, &n)),
-            bits(&want)
-        );
+        assert_paths_match_scalar(&prep, &Viewer::EYE, &p, &n);
     }
 
     #[test]
