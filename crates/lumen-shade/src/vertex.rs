@@ -78,14 +78,15 @@ impl Transforms {
     }
 }
 
-/// The inverse transpose of the upper 3x3 of `m`; for a singular matrix the
-/// transpose of the adjugate direction is meaningless, so the upper 3x3
-/// itself is used (normals are renormalised afterwards either way).
+/// The inverse transpose of the upper 3x3 of `m`, computed in `f64` (so
+/// that the rounded result is as close to OpenGL's as possible). A singular
+/// matrix has no inverse: then [`lumen_math::normal_matrix`]'s defined result
+/// (the cofactor matrix, the normals of the flattened image) is used.
 fn normal_matrix_f64(m: DMat4) -> DMat3 {
     let m3 = DMat3::from_mat4(m);
     let det = m3.determinant();
     if det == 0.0 || !det.is_finite() {
-        m3
+        lumen_math::normal_matrix(&m.as_mat4()).as_dmat3()
     } else {
         m3.inverse().transpose()
     }
