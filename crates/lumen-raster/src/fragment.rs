@@ -149,6 +149,31 @@ impl Default for BlockOutput {
     }
 }
 
+/// How the fragments of one triangle get their colour, as a shader declares
+/// it with [`FragmentShader::block_color`]: by the shader, or by one of the
+/// rasterizer's specialised loops, which skip gathering fragments into a
+/// [`FragmentBlock`] (the fast paths of Gouraud and flat shading).
+///
+/// The specialised forms must give exactly what the shader's
+/// [`FragmentShader::shade`] gives for every fragment of the triangle
+/// (after quantisation); they are used only with [`BlendMode::Replace`].
+///
+/// [`BlendMode::Replace`]: crate::BlendMode::Replace
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum BlockColor {
+    /// Call [`FragmentShader::shade_block`].
+    Shader,
+    /// Every fragment is kept, with the colour
+    /// `(v[k], v[k + 1], v[k + 2], 1)` of its interpolated varyings `v`
+    /// (quantised with [`lumen_math::quantize`], which clamps): Gouraud
+    /// shading, the colour interpolated from the vertices. `k + 3 <= N` is
+    /// required; a larger `k` falls back to [`BlockColor::Shader`].
+    Varyings(usize),
+    /// Every fragment is kept, with this colour (quantised): one colour per
+    /// polygon, flat shading.
+    Constant([f32; 4]),
+}
+
 /// The per-fragment stage supplied by the caller, monomorphised into the
 /// rasterizer's inner loop.
 ///
@@ -160,10 +185,38 @@ pub trait FragmentShader<const N: usize>: Sync {
     /// `floor(255 v + 0.5)` ([`lumen_math::quantize`]).
     fn shade(&self, frag: &Fragment<N>) -> Option<[f32; 4]>;
 
+    /// How the fragments of triangle `primitive` (front-facing or not) are
+    /// coloured: [`BlockColor::Shader`] (the default) calls
+    /// [`FragmentShader::shade_block`]; the other forms let the rasterizer
+    /// write the colour itself. Called once per triangle (per tile).
+    #[inline]
+    fn block_color(&self, front_facing: bool, primitive: u32) -> BlockColor {
+        let _ = (front_facing, primitive);
+        BlockColor::Shader
+    }
+
+    /// `true` promises that [`FragmentShader::shade_block`] keeps every
+    /// fragment (`out.keep[i] = true`) and does not read
+    /// [`FragmentBlock::primitive`]. The rasterizer may then gather the
+    /// fragments of several small triangles of the same facing into one
+    /// block (so that a SIMD shader works on full lanes), writing each
+    /// fragment's depth as soon as it passes the depth test (which is
+    /// exact, since no fragment is discarded). The pixels are the same as
+    /// with `false` (the default). A block may then hold the same pixel
+    /// twice; its entries are written in order.
+    #[inline]
+    fn batches_triangles(&self) -> bool {
+        false
+    }
+
     /// Shades the fragments `0..block.len` of one triangle inside one
-    /// rectangle of at most 8x8 pixels (distinct pixels that passed the depth test), writing
+    /// rectangle of at most 8x8 pixels (distinct pixels that passed the
+    /// depth test; fragments of several triangles when
+    /// [`FragmentShader::batches_triangles`] allows it), writing
     /// `out.rgba[c][i]` and `out.keep[i]` for each `i < block.len` (entries
-    /// above `len` are ignored). The rasterizer calls only this; the default
+    /// above `len` are ignored). The rasterizer calls this (never `shade`)
+    /// unless [`FragmentShader::block_color`] lets it colour the triangle
+    /// itself; the default
     /// builds each [`Fragment`] ([`FragmentBlock::fragment`]) and calls
     /// [`FragmentShader::shade`]. Override it to shade several pixels at once
     /// (SIMD); the results must equal `shade`'s to keep the traversals and

@@ -114,6 +114,8 @@
 //! reference: it covers exactly the same pixels and gives the same values up
 //! to f32 rounding.
 
+#[cfg(target_arch = "x86_64")]
+mod avx2;
 mod fragment;
 mod raster;
 mod renderer;
@@ -122,7 +124,7 @@ mod setup;
 mod state;
 mod target;
 
-pub use fragment::{BlockOutput, Fragment, FragmentBlock, FragmentShader, Vertex};
+pub use fragment::{BlockColor, BlockOutput, Fragment, FragmentBlock, FragmentShader, Vertex};
 pub use raster::BATCH;
 pub use renderer::{Clear, Renderer, TILE, draw, draw_indexed};
 pub use scanline::draw_indexed_scanline;

@@ -10,7 +10,7 @@
 //! vectorises 8 wide).
 #![allow(clippy::needless_range_loop)]
 
-use crate::fragment::{BlockOutput, Fragment, FragmentBlock, FragmentShader, Vertex};
+use crate::fragment::{BlockColor, BlockOutput, Fragment, FragmentBlock, FragmentShader, Vertex};
 use crate::setup::{Edge, Setup};
 use crate::state::{BlendMode, DepthFunc, RasterState};
 use lumen_math::quantize;
@@ -160,6 +160,60 @@ fn chunk<T>(a: &[T; BATCH], c: usize) -> &[T; L] {
     a[c * L..c * L + L].try_into().expect("c < BATCH / L")
 }
 
+/// A triangle whose colour the rasterizer writes itself ([`BlockColor`]
+/// other than [`BlockColor::Shader`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Direct {
+    /// Colour = varyings `k, k + 1, k + 2`, alpha 1.
+    Varyings(usize),
+    /// One packed RGBA8 colour.
+    Constant(u32),
+}
+
+impl Direct {
+    /// The band's form of `c` for `N` lanes and blend mode `blend`; `None`
+    /// for the shader.
+    #[inline]
+    fn new<const N: usize>(c: BlockColor, blend: BlendMode) -> Option<Self> {
+        match (c, blend) {
+            (_, BlendMode::SrcAlphaOver) | (BlockColor::Shader, _) => None,
+            (BlockColor::Varyings(k), _) => (k + 3 <= N).then_some(Self::Varyings(k)),
+            (BlockColor::Constant(c), _) => {
+                Some(Self::Constant(u32::from_le_bytes(c.map(quantize))))
+            }
+        }
+    }
+}
+
+/// A small triangle's coverage mask ([`Setup::mask`]) restricted to the
+/// inclusive pixel rectangle `r` (inside its bounding box): columns
+/// `r[0]..=r[2]`, rows `r[1]..=r[3]`.
+#[inline(always)]
+fn clip_mask(s: &Setup, r: [u32; 4]) -> u64 {
+    let (ox, oy) = (s.bbox[0] as u32, s.bbox[1] as u32);
+    if r == [ox, oy, s.bbox[2] as u32, s.bbox[3] as u32] {
+        return s.mask;
+    }
+    let cols = ((1u64 << (r[2] - r[0] + 1)) - 1) << (r[0] - ox);
+    let row_mask = cols * 0x0101_0101_0101_0101;
+    let rows_lo = 8 * (r[1] - oy);
+    let rows_n = 8 * (r[3] - r[1] + 1);
+    let rows = if rows_n >= 64 {
+        u64::MAX
+    } else {
+        ((1u64 << rows_n) - 1) << rows_lo
+    };
+    s.mask & row_mask & rows
+}
+
+/// Packs quantised red, green and blue lanes with alpha 255.
+#[inline(always)]
+fn pack_rgb(r: &[f32; L], g: &[f32; L], b: &[f32; L]) -> [u32; L] {
+    std::array::from_fn(|i| {
+        quantize_lane(r[i]) | quantize_lane(g[i]) << 8 | quantize_lane(b[i]) << 16 | 0xFF00_0000
+    })
+}
+
 /// A horizontal band of the target owned by one task: rows
 /// `y0 .. y0 + color.len() / width`.
 pub(crate) struct Band<'a, const N: usize, S> {
@@ -180,6 +234,14 @@ pub(crate) struct Band<'a, const N: usize, S> {
     runs: [u8; L],
     nruns: usize,
     in_run: u64,
+    /// Small triangles' fragments are gathered across triangles
+    /// ([`FragmentShader::batches_triangles`]).
+    batch: bool,
+    /// The gathered fragments' depths are written already (gathered across
+    /// triangles: written at the depth test).
+    depth_written: bool,
+    /// Use the AVX2 kernels (only set when the CPU has AVX2).
+    pub simd: bool,
 }
 
 impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
@@ -207,7 +269,17 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             runs: [0; L],
             nruns: 0,
             in_run: 0,
+            batch: shader.batches_triangles() && state.blend == BlendMode::Replace,
+            depth_written: false,
+            simd: false,
         }
+    }
+
+    /// Shades and writes the fragments still gathered; called once the
+    /// band's last triangle is rasterized.
+    #[inline(always)]
+    pub fn finish(&mut self) {
+        self.flush();
     }
 
     /// Depth test, shade and write one fragment (the scanline reference's
@@ -259,7 +331,7 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
                             | quantize_lane(a[i]) << 24;
                     }
                 }
-                let dw = self.state.depth_write;
+                let dw = self.state.depth_write && !self.depth_written;
                 // Full rows: 8 lanes, a select against the old values.
                 for &a in &self.runs[..self.nruns] {
                     let a = a as usize;
@@ -326,6 +398,7 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
         self.block.len = 0;
         self.nruns = 0;
         self.in_run = 0;
+        self.depth_written = false;
     }
 
     /// Rasterizes `s` within the inclusive pixel rectangle `clip`
@@ -349,16 +422,27 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             self.state.flat_mask,
             self.state.provoking_vertex.index(),
         );
-        self.block.front_facing = s.front;
-        self.block.primitive = s.prim;
+        let direct = Direct::new::<N>(self.shader.block_color(s.front, s.prim), self.state.blend);
         if s.mask != 0 {
-            self.small(s, &lanes, [x0, y0, x1, y1]);
+            let m = clip_mask(s, [x0, y0, x1, y1]);
+            match direct {
+                None => self.small(s, &lanes, m),
+                Some(d) => self.small_direct(s, &lanes, m, d),
+            }
             return;
+        }
+        if direct.is_none() {
+            if self.block.len > 0 {
+                // Fragments gathered from small triangles go first.
+                self.flush();
+            }
+            self.block.front_facing = s.front;
+            self.block.primitive = s.prim;
         }
         let e = Edge::triangle(&s.v);
         if x1 - x0 < BLOCK && y1 - y0 < BLOCK {
             // Small: the whole rectangle is one block (one shading batch).
-            self.block(s, &e, &lanes, [x0, y0, x1, y1]);
+            self.block(s, &e, &lanes, [x0, y0, x1, y1], direct);
             return;
         }
         let mut by = y0 - y0 % BLOCK;
@@ -369,37 +453,37 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             while bx <= x1 {
                 let rx0 = bx.max(x0);
                 let rx1 = (bx + BLOCK - 1).min(x1);
-                self.block(s, &e, &lanes, [rx0, ry0, rx1, ry1]);
+                self.block(s, &e, &lanes, [rx0, ry0, rx1, ry1], direct);
                 bx += BLOCK;
             }
             by += BLOCK;
         }
     }
 
-    /// A small triangle: the pixels of its coverage mask ([`Setup::mask`])
-    /// inside the rectangle `r`, one at a time, with the values of
-    /// [`Band::block`] (the same operations on the same offsets from the
-    /// bounding box corner).
+    /// A small triangle: the pixels `m` of its coverage mask
+    /// ([`Setup::mask`], clipped by [`clip_mask`]), one at a time, with the
+    /// values of [`Band::block`] (the same operations on the same offsets
+    /// from the bounding box corner). Gathered with the fragments of earlier
+    /// small triangles when the band batches ([`Band::batch`]), else shaded
+    /// at once.
     #[inline(always)]
-    fn small(&mut self, s: &Setup, lanes: &Lanes<N>, r: [u32; 4]) {
-        let (ox, oy) = (s.bbox[0] as u32, s.bbox[1] as u32);
-        let mut m = s.mask;
-        if r != [ox, oy, s.bbox[2] as u32, s.bbox[3] as u32] {
-            // Clipped by the tile: keep columns r[0]..=r[2], rows r[1]..=r[3].
-            let cols = ((1u64 << (r[2] - r[0] + 1)) - 1) << (r[0] - ox);
-            let row_mask = cols * 0x0101_0101_0101_0101;
-            let rows_lo = 8 * (r[1] - oy);
-            let rows_n = 8 * (r[3] - r[1] + 1);
-            let rows = if rows_n >= 64 {
-                u64::MAX
-            } else {
-                ((1u64 << rows_n) - 1) << rows_lo
-            };
-            m &= row_mask & rows;
+    fn small(&mut self, s: &Setup, lanes: &Lanes<N>, mut m: u64) {
+        if self.batch
+            && self.block.len > 0
+            && (self.block.front_facing != s.front
+                || self.block.len + m.count_ones() as usize > BATCH)
+        {
+            self.flush();
         }
+        self.block.front_facing = s.front;
+        self.block.primitive = s.prim;
+        // Gathering across triangles: the depth is written at the test, so
+        // that the next triangle's test sees it.
+        let early = self.batch && self.state.depth_write;
+        let (ox, oy) = (s.bbox[0] as u32, s.bbox[1] as u32);
         let func = self.state.depth_func;
         let blk = &mut *self.block;
-        let mut n = 0;
+        let mut n = blk.len;
         while m != 0 {
             let bit = m.trailing_zeros();
             m &= m - 1;
@@ -410,6 +494,9 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             let p = (y - self.y0) as usize * self.width + x as usize;
             if !func.test(z, self.depth[p]) {
                 continue;
+            }
+            if early {
+                self.depth[p] = z;
             }
             let b = perspective_weights(
                 (s.f[0][0] + s.f[0][2] * fy) + s.f[0][1] * fx,
@@ -429,7 +516,53 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             n += 1;
         }
         blk.len = n;
-        self.flush();
+        // (Only with gathered fragments: the flush resets it.)
+        self.depth_written |= early && n > 0;
+        if !self.batch {
+            self.flush();
+        }
+    }
+
+    /// [`Band::small`] with the colour written directly ([`Direct`]): the
+    /// same depth, weights and varyings, no block.
+    #[inline(always)]
+    fn small_direct(&mut self, s: &Setup, lanes: &Lanes<N>, mut m: u64, direct: Direct) {
+        let (ox, oy) = (s.bbox[0] as u32, s.bbox[1] as u32);
+        let func = self.state.depth_func;
+        let dw = self.state.depth_write;
+        while m != 0 {
+            let bit = m.trailing_zeros();
+            m &= m - 1;
+            let (dx, dy) = (bit & 7, bit >> 3);
+            let (x, y) = (ox + dx, oy + dy);
+            let (fx, fy) = (dx as f32, dy as f32);
+            let z = clamp_depth((s.z[0] + s.z[2] * fy) + s.z[1] * fx);
+            let p = (y - self.y0) as usize * self.width + x as usize;
+            if !func.test(z, self.depth[p]) {
+                continue;
+            }
+            self.shaded += 1;
+            let c = match direct {
+                Direct::Constant(c) => c,
+                Direct::Varyings(k) => {
+                    let b = perspective_weights(
+                        (s.f[0][0] + s.f[0][2] * fy) + s.f[0][1] * fx,
+                        (s.f[1][0] + s.f[1][2] * fy) + s.f[1][1] * fx,
+                        (s.f[2][0] + s.f[2][2] * fy) + s.f[2][1] * fx,
+                    );
+                    let v = |j: usize| {
+                        quantize_lane(
+                            lanes.base[k + j] + b[1] * lanes.d1[k + j] + b[2] * lanes.d2[k + j],
+                        )
+                    };
+                    v(0) | v(1) << 8 | v(2) << 16 | 0xFF00_0000
+                }
+            };
+            self.color[p] = c.to_le_bytes();
+            if dw {
+                self.depth[p] = z;
+            }
+        }
     }
 
     /// One block, the inclusive rectangle `r` of at most 8x8 pixels:
@@ -442,7 +575,14 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
     /// [`Band::block_wide`]). Pixel `i` of a row is covered iff
     /// `(E_0 - 1) | (E_1 - 1) | (E_2 - 1) >= 0`, i.e. every `E_k >= 1`.
     #[inline(always)]
-    fn block(&mut self, s: &Setup, e: &[Edge; 3], lanes: &Lanes<N>, r: [u32; 4]) {
+    fn block(
+        &mut self,
+        s: &Setup,
+        e: &[Edge; 3],
+        lanes: &Lanes<N>,
+        r: [u32; 4],
+        direct: Option<Direct>,
+    ) {
         let (bx, by) = (r[0] as i64, r[1] as i64);
         let (sx, sy) = ((r[2] - r[0]) as i64, (r[3] - r[1]) as i64);
         let mut start = [0i32; 3];
@@ -466,6 +606,47 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             step_x[k] = e[k].a as i32;
             step_y[k] = e[k].b as i32;
         }
+        let contiguous = r[0] as usize + L <= self.width;
+        #[cfg(target_arch = "x86_64")]
+        if let Some(d) = direct
+            && self.simd
+            && contiguous
+        {
+            let colour = match d {
+                Direct::Constant(c) => crate::avx2::Color::Constant(c),
+                Direct::Varyings(k) => crate::avx2::Color::Varyings {
+                    base: std::array::from_fn(|j| lanes.base[k + j]),
+                    d1: std::array::from_fn(|j| lanes.d1[k + j]),
+                    d2: std::array::from_fn(|j| lanes.d2[k + j]),
+                },
+            };
+            let (ox, oy) = (s.bbox[0] as u32, s.bbox[1] as u32);
+            let at = (r[1] - self.y0) as usize * self.width + r[0] as usize;
+            let blk = crate::avx2::DirectBlock {
+                color: &mut self.color[at..],
+                depth: &mut self.depth[at..],
+                width: self.width,
+                rows: r[3] - r[1] + 1,
+                start,
+                step_x,
+                step_y,
+                last_col: sx as u32,
+                z: s.z,
+                f: s.f,
+                fx0: (r[0] - ox) as f32,
+                fy0: (r[1] - oy) as f32,
+                func: self.state.depth_func,
+                depth_write: self.state.depth_write,
+                colour,
+            };
+            // SAFETY: `simd` is only set when the CPU has AVX2 (see
+            // `Renderer::with_simd`).
+            #[allow(unsafe_code)]
+            if let Some(n) = unsafe { crate::avx2::block(blk) } {
+                self.shaded += u64::from(n);
+                return;
+            }
+        }
         // Lane i of a row: E - 1 at column r[0] + i. Lanes past the
         // rectangle may wrap; the column mask (sign bit set) hides them.
         let mut w: [[i32; L]; 3] = std::array::from_fn(|k| {
@@ -476,7 +657,6 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
         let (ox, oy) = (s.bbox[0] as u32, s.bbox[1] as u32);
         let fx: [f32; L] = std::array::from_fn(|i| (r[0] - ox + i as u32) as f32);
         let xs: [u32; L] = std::array::from_fn(|i| r[0] + i as u32);
-        let contiguous = r[0] as usize + L <= self.width;
         for y in r[1]..=r[3] {
             let mut cover = 0u32;
             for i in 0..L {
@@ -510,6 +690,32 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             let f0r = s.f[0][0] + s.f[0][2] * fy;
             let f1r = s.f[1][0] + s.f[1][2] * fy;
             let f2r = s.f[2][0] + s.f[2][2] * fy;
+            if let Some(direct) = direct {
+                let packed = match direct {
+                    Direct::Constant(c) => [c; L],
+                    Direct::Varyings(k) => {
+                        let mut b1 = [0.0f32; L];
+                        let mut b2 = [0.0f32; L];
+                        for i in 0..L {
+                            let w = perspective_weights(
+                                f0r + s.f[0][1] * fx[i],
+                                f1r + s.f[1][1] * fx[i],
+                                f2r + s.f[2][1] * fx[i],
+                            );
+                            b1[i] = w[1];
+                            b2[i] = w[2];
+                        }
+                        let ch = |j: usize| -> [f32; L] {
+                            let (a, d1, d2) = (lanes.base[k + j], lanes.d1[k + j], lanes.d2[k + j]);
+                            std::array::from_fn(|i| a + b1[i] * d1 + b2[i] * d2)
+                        };
+                        pack_rgb(&ch(0), &ch(1), &ch(2))
+                    }
+                };
+                self.shaded += m.count_ones() as u64;
+                self.write_row(row, m, &packed, &z, contiguous);
+                continue;
+            }
             let mut b = [[0.0f32; L]; 3];
             for i in 0..L {
                 let w = perspective_weights(
@@ -564,13 +770,59 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
                 blk.len = n;
             }
         }
-        self.flush();
+        if direct.is_none() {
+            self.flush();
+        }
+    }
+
+    /// Writes the packed colours and depths of the lanes `m` of a block row
+    /// starting at buffer index `row` (the direct colour paths);
+    /// `contiguous`: all 8 lanes lie inside the row.
+    #[inline(always)]
+    fn write_row(&mut self, row: usize, m: u32, packed: &[u32; L], z: &[f32; L], contiguous: bool) {
+        let dw = self.state.depth_write;
+        if contiguous {
+            // All-ones where written: bitwise selects vectorise.
+            let k: [u32; L] = std::array::from_fn(|i| 0u32.wrapping_sub(m >> i & 1));
+            let c: &mut [[u8; 4]; L] = (&mut self.color[row..row + L])
+                .try_into()
+                .expect("a contiguous row has 8 pixels");
+            for i in 0..L {
+                let old = u32::from_le_bytes(c[i]);
+                c[i] = ((packed[i] & k[i]) | (old & !k[i])).to_le_bytes();
+            }
+            if dw {
+                let d: &mut [f32; L] = (&mut self.depth[row..row + L])
+                    .try_into()
+                    .expect("a contiguous row has 8 pixels");
+                let old: [f32; L] = *d;
+                *d = std::array::from_fn(|i| {
+                    f32::from_bits((z[i].to_bits() & k[i]) | (old[i].to_bits() & !k[i]))
+                });
+            }
+        } else {
+            let mut bits = m;
+            while bits != 0 {
+                let i = bits.trailing_zeros() as usize;
+                bits &= bits - 1;
+                self.color[row + i] = packed[i].to_le_bytes();
+                if dw {
+                    self.depth[row + i] = z[i];
+                }
+            }
+        }
     }
 
     /// [`Band::block`] for edges too long for i32 lanes: i64 edge functions,
     /// one pixel at a time (same values).
     #[inline(never)]
     fn block_wide(&mut self, s: &Setup, e: &[Edge; 3], lanes: &Lanes<N>, r: [u32; 4]) {
+        // Always through the shader (a direct colour skipped this setup).
+        if self.block.len > 0 {
+            self.flush();
+        }
+        self.block.front_facing = s.front;
+        self.block.primitive = s.prim;
         let func = self.state.depth_func;
         let (ox, oy) = (s.bbox[0] as u32, s.bbox[1] as u32);
         let mut start: [i64; 3] = std::array::from_fn(|k| e[k].eval(r[0] as i64, r[1] as i64));

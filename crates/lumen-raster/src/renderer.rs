@@ -205,6 +205,27 @@ impl Renderer {
         self.run(target, state, vertices, Tris::Indexed(indices), shader)
     }
 
+    /// Schedules `clear` for the next draw call of this renderer (any of
+    /// [`Renderer::draw`], [`Renderer::draw_indexed`],
+    /// [`Renderer::draw_indexed_after_clear`]): that call clears its target
+    /// first, band by band, as [`Renderer::draw_indexed_after_clear`] does.
+    /// For a frame of several draws whose first draw is not known in
+    /// advance (a scene of objects, some of which may draw nothing); call
+    /// [`Renderer::finish_clear`] after the last draw so that the clear
+    /// happens even when no draw was made. A later schedule replaces an
+    /// earlier one.
+    pub fn clear_before_next_draw(&mut self, clear: Clear) {
+        self.clear = Some(clear);
+    }
+
+    /// Performs the clear scheduled by [`Renderer::clear_before_next_draw`]
+    /// on `target` if no draw call has taken it yet; otherwise does nothing.
+    pub fn finish_clear(&mut self, target: &mut Target) {
+        if let Some(c) = self.clear.take() {
+            self.clear(target, c);
+        }
+    }
+
     /// Clears `target` like [`Target::clear`], with this renderer's threads
     /// (one band of rows per task).
     pub fn clear(&mut self, target: &mut Target, clear: Clear) {
@@ -342,6 +363,7 @@ impl Renderer {
             let y0 = ty as u32 * TILE;
             let y1 = y0 + (color.len() / width) as u32 - 1;
             let mut band = Band::new(state, vertices, shader, width, y0, color, depth);
+            band.simd = simd;
             let job = BandJob {
                 chunks,
                 ty,
@@ -405,6 +427,7 @@ fn raster_band_body<const N: usize, S: FragmentShader<N>>(
             }
         }
     }
+    band.finish();
 }
 
 /// [`raster_band_body`] compiled with AVX2 (the same operations in the same

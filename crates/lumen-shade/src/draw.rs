@@ -9,7 +9,7 @@ use lumen_light::{
 };
 use lumen_math::{Color, Mesh, NormalWeighting, clamp01, linear_to_srgb};
 use lumen_raster::{
-    BATCH, BlendMode, BlockOutput, DrawStats, Fragment, FragmentBlock, FragmentShader,
+    BATCH, BlendMode, BlockColor, BlockOutput, DrawStats, Fragment, FragmentBlock, FragmentShader,
     ProvokingVertex, RasterState, Renderer, Target, Vertex,
 };
 use rayon::prelude::*;
@@ -570,6 +570,18 @@ fn rasterize<const N: usize, S: LaneShader>(
 trait LaneShader: Sync {
     fn shade_lanes(&self, lanes: &[f32], frag: FragInfo) -> Option<[f32; 4]>;
 
+    /// [`FragmentShader::block_color`]: the default shades every block.
+    #[inline]
+    fn block_color(&self, _front_facing: bool, _primitive: u32) -> BlockColor {
+        BlockColor::Shader
+    }
+
+    /// [`FragmentShader::batches_triangles`]: the default does not batch.
+    #[inline]
+    fn batches_triangles(&self) -> bool {
+        false
+    }
+
     /// Shades the fragments `0..block.len` of one block; the same results as
     /// [`LaneShader::shade_lanes`] per fragment (the default does exactly
     /// that).
@@ -625,6 +637,16 @@ impl<S: LaneShader, const N: usize> FragmentShader<N> for Adapter<'_, S, N> {
     #[inline]
     fn shade_block(&self, block: &FragmentBlock<N>, out: &mut BlockOutput) {
         self.shader.shade_block_lanes(block, out);
+    }
+
+    #[inline]
+    fn block_color(&self, front_facing: bool, primitive: u32) -> BlockColor {
+        self.shader.block_color(front_facing, primitive)
+    }
+
+    #[inline]
+    fn batches_triangles(&self) -> bool {
+        self.shader.batches_triangles()
     }
 }
 
@@ -684,6 +706,32 @@ impl LaneShader for ColorShader<'_> {
             None => (c.lit.truncate(), c.lit.w),
         };
         finish(rgb, alpha, self.alpha_mode, self.encoding)
+    }
+
+    /// Untextured, opaque and linear: the chosen side's colour lanes
+    /// (Gouraud, GL flat) or the triangle's colour (flat from the
+    /// centroid), written by the rasterizer itself; exactly
+    /// [`ColorShader::shade_block_lanes`]'s clamp-and-copy (quantisation
+    /// clamps).
+    #[inline]
+    fn block_color(&self, front_facing: bool, primitive: u32) -> BlockColor {
+        if self.texture.is_some()
+            || self.alpha_mode != AlphaMode::Opaque
+            || self.encoding != Encoding::Linear
+        {
+            return BlockColor::Shader;
+        }
+        let side = usize::from(self.two_sided && !front_facing);
+        match self.tri_colors {
+            Some(tc) => match tc.get(primitive as usize) {
+                Some(c) => {
+                    let c = c[side].lit;
+                    BlockColor::Constant([clamp01(c.x), clamp01(c.y), clamp01(c.z), 1.0])
+                }
+                None => BlockColor::Shader,
+            },
+            None => BlockColor::Varyings(side * self.layout.side_stride),
+        }
     }
 
     /// Untextured: the chosen side's four colour lanes (per-vertex) or the
@@ -912,6 +960,13 @@ impl LaneShader for PhongShader<'_> {
             _ => self.prepared[side].shade(p, n, &self.viewer).into(),
         };
         finish(rgb, alpha, self.alpha_mode, self.encoding)
+    }
+
+    /// Every fragment is kept unless alpha masking may discard it, and no
+    /// result depends on the triangle's index.
+    #[inline]
+    fn batches_triangles(&self) -> bool {
+        !matches!(self.alpha_mode, AlphaMode::Mask(_))
     }
 
     /// The common case (no debug view, texture or vertex colours): the

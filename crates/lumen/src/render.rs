@@ -3,7 +3,9 @@
 
 use image::RgbaImage;
 use lumen_math::{Color, linear_to_srgb, quantize, srgb_to_linear};
-use lumen_raster::{CullMode, DepthFunc, DrawStats, RasterError, RasterState, Renderer, Target};
+use lumen_raster::{
+    Clear, CullMode, DepthFunc, DrawStats, RasterError, RasterState, Renderer, Target,
+};
 use lumen_shade::{AlphaMode, DebugView, DrawCall, Encoding, ShadeCache, Shading, draw_with};
 
 use crate::{Camera, Culling, MAX_SIZE, Object, RenderOptions, Scene};
@@ -90,7 +92,12 @@ impl FrameRenderer {
                 &mut slot.insert((options.threads, r)).1
             }
         };
-        target.clear(encode_rgba(scene.background, options.encoding), 1.0);
+        // The first draw clears the target in its band tasks (each band's
+        // rows are cleared just before they are drawn, on all threads).
+        renderer.clear_before_next_draw(Clear {
+            rgba: encode_rgba(scene.background, options.encoding),
+            depth: 1.0,
+        });
         let projection = camera.projection.matrix(w as f32 / h as f32);
         let mut stats = DrawStats::default();
         // Only the depth view needs the scene's depth range (a pass over
@@ -143,6 +150,7 @@ impl FrameRenderer {
             };
             stats.accumulate(&draw_with(renderer, target, &call, &mut self.cache));
         }
+        renderer.finish_clear(target);
         self.stats = stats;
         Ok(target)
     }

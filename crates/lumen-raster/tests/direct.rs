@@ -1,0 +1,249 @@
+//! The rasterizer's specialised colour paths give the pixels of the shader
+//! they stand for, bit for bit: `BlockColor::Varyings` (Gouraud: the colour
+//! is the interpolated varyings), `BlockColor::Constant` (flat: one colour
+//! per triangle) and `batches_triangles` (fragments of several small
+//! triangles shaded in one block), on 1 and 2 threads, with and without the
+//! AVX2 build, for several depth functions, with and without depth writes.
+
+mod common;
+
+use common::*;
+use lumen_math::Vec4;
+use lumen_raster::{
+    BATCH, BlendMode, BlockColor, BlockOutput, DepthFunc, DrawStats, Fragment, FragmentBlock,
+    FragmentShader, RasterState, Renderer, Target, Vertex,
+};
+use proptest::prelude::*;
+
+/// The colour of a triangle of the flat shaders (distinct per index).
+fn tri_color(prim: u32) -> [f32; 4] {
+    let p = prim as f32;
+    [
+        (p * 0.37).fract(),
+        (p * 0.61).fract(),
+        (p * 0.13).fract(),
+        1.0,
+    ]
+}
+
+/// Gouraud-like: the colour is varyings 0..3 (out of range too: the
+/// quantiser clamps), alpha 1; `direct` says so with `block_color`.
+struct Interp {
+    direct: bool,
+}
+
+impl FragmentShader<4> for Interp {
+    fn shade(&self, f: &Fragment<4>) -> Option<[f32; 4]> {
+        Some([f.varyings[0], f.varyings[1], f.varyings[2], 1.0])
+    }
+
+    fn block_color(&self, _front: bool, _prim: u32) -> BlockColor {
+        if self.direct {
+            BlockColor::Varyings(0)
+        } else {
+            BlockColor::Shader
+        }
+    }
+}
+
+/// Like [`Interp`] on lanes 1..4 of 4 (`k + 3 > N`: must fall back to the
+/// shader and still be right).
+struct Misfit;
+
+impl FragmentShader<4> for Misfit {
+    fn shade(&self, f: &Fragment<4>) -> Option<[f32; 4]> {
+        Some([f.varyings[1], f.varyings[2], f.varyings[3], 1.0])
+    }
+
+    fn block_color(&self, _front: bool, _prim: u32) -> BlockColor {
+        BlockColor::Varyings(2)
+    }
+}
+
+/// Flat: one colour per triangle (back faces darker); `direct` declares it.
+struct Flat {
+    direct: bool,
+}
+
+fn flat_color(front: bool, prim: u32) -> [f32; 4] {
+    let c = tri_color(prim);
+    if front {
+        c
+    } else {
+        [c[0] * 0.5, c[1] * 0.5, c[2] * 0.5, 1.0]
+    }
+}
+
+impl FragmentShader<4> for Flat {
+    fn shade(&self, f: &Fragment<4>) -> Option<[f32; 4]> {
+        Some(flat_color(f.front_facing, f.primitive))
+    }
+
+    fn block_color(&self, front: bool, prim: u32) -> BlockColor {
+        if self.direct {
+            BlockColor::Constant(flat_color(front, prim))
+        } else {
+            BlockColor::Shader
+        }
+    }
+}
+
+/// A shader that keeps every fragment and reads only per-fragment values
+/// and the facing, with an SoA `shade_block`; `batch` lets the rasterizer
+/// gather small triangles.
+struct Lit {
+    batch: bool,
+}
+
+fn lit(v: [f32; 4], depth: f32, b: [f32; 3], front: bool) -> [f32; 4] {
+    let s = if front { 1.0 } else { 0.25 };
+    [v[0] * s, v[1] * depth, b[0] + v[3] * b[2], 1.0]
+}
+
+impl FragmentShader<4> for Lit {
+    fn shade(&self, f: &Fragment<4>) -> Option<[f32; 4]> {
+        Some(lit(f.varyings, f.depth, f.barycentric, f.front_facing))
+    }
+
+    fn shade_block(&self, blk: &FragmentBlock<4>, out: &mut BlockOutput) {
+        for i in 0..blk.len.min(BATCH) {
+            let v = std::array::from_fn(|k| blk.varyings[k][i]);
+            let b = std::array::from_fn(|k| blk.barycentric[k][i]);
+            let c = lit(v, blk.depth[i], b, blk.front_facing);
+            for (ch, c) in out.rgba.iter_mut().zip(c) {
+                ch[i] = c;
+            }
+            out.keep[i] = true;
+        }
+    }
+
+    fn batches_triangles(&self) -> bool {
+        self.batch
+    }
+}
+
+/// Random triangles: mostly tiny ones (1-4 pixels, many overlapping, both
+/// facings), some medium and a few large, in perspective.
+fn scene(seed: u64, n: usize, w: u32, h: u32) -> (Vec<Vertex<4>>, Vec<u32>) {
+    let mut rng = XorShift(seed | 1);
+    let mut v = Vec::with_capacity(3 * n);
+    for _ in 0..n {
+        let kind = rng.range(0, 10);
+        let size = match kind {
+            0 => 0.9,
+            1..=2 => 12.0 / w as f64,
+            _ => 2.5 / w as f64,
+        };
+        let (cx, cy) = (rng.unit() * 2.0 - 1.0, rng.unit() * 2.0 - 1.0);
+        for _ in 0..3 {
+            let wc = 0.5 + rng.unit() as f32 * 2.0;
+            let x = cx + (rng.unit() * 2.0 - 1.0) * size;
+            let y = cy + (rng.unit() * 2.0 - 1.0) * size * w as f64 / h as f64;
+            let c = Vec4::new(
+                x as f32 * wc,
+                y as f32 * wc,
+                (rng.unit() as f32 * 1.8 - 0.9) * wc,
+                wc,
+            );
+            let a = std::array::from_fn(|_| rng.unit() as f32 * 1.2 - 0.1);
+            v.push(Vertex::new(c, a));
+        }
+    }
+    (v, (0..3 * n as u32).collect())
+}
+
+fn draw<S: FragmentShader<4>>(
+    threads: usize,
+    simd: bool,
+    state: &RasterState,
+    v: &[Vertex<4>],
+    idx: &[u32],
+    shader: &S,
+    (w, h): (u32, u32),
+) -> (Target, DrawStats) {
+    let mut t = target(w, h);
+    let mut r = Renderer::with_threads(threads).with_simd(simd);
+    let s = r.draw_indexed(&mut t, state, v, idx, shader);
+    (t, s)
+}
+
+fn funcs() -> impl Strategy<Value = DepthFunc> {
+    prop::sample::select(vec![
+        DepthFunc::Less,
+        DepthFunc::LessEqual,
+        DepthFunc::Greater,
+        DepthFunc::Always,
+    ])
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// `BlockColor::Varyings` and `BlockColor::Constant` give the shader's
+    /// colour and depth buffers and statistics; so does a `Varyings` lane
+    /// past `N` (ignored) and either form under blending (ignored).
+    #[test]
+    fn direct_colour_is_the_shader(seed in any::<u64>(), n in 1usize..300, func in funcs(),
+                                   depth_write in any::<bool>(), blend in any::<bool>(),
+                                   threads in 1usize..3, simd in any::<bool>()) {
+        let size = (83, 61);
+        let (v, idx) = scene(seed, n, size.0, size.1);
+        let state = RasterState {
+            depth_func: func,
+            depth_write,
+            blend: if blend { BlendMode::SrcAlphaOver } else { BlendMode::Replace },
+            ..RasterState::default()
+        };
+        let (a, sa) = draw(1, false, &state, &v, &idx, &Interp { direct: false }, size);
+        let (b, sb) = draw(threads, simd, &state, &v, &idx, &Interp { direct: true }, size);
+        prop_assert_eq!(sa, sb);
+        prop_assert!(a == b, "Varyings differs");
+        let (c, sc) = draw(threads, simd, &state, &v, &idx, &Misfit, size);
+        let misfit = |f: &Fragment<4>| Misfit.shade(f);
+        let (d, sd) = draw(1, false, &state, &v, &idx, &misfit, size);
+        prop_assert_eq!(sc, sd);
+        prop_assert!(c == d, "Misfit differs");
+        let (e, se) = draw(1, false, &state, &v, &idx, &Flat { direct: false }, size);
+        let (f, sf) = draw(threads, simd, &state, &v, &idx, &Flat { direct: true }, size);
+        prop_assert_eq!(se, sf);
+        prop_assert!(e == f, "Constant differs");
+    }
+
+    /// Gathering small triangles into shared blocks gives the pixels,
+    /// depths and statistics of shading each triangle on its own, also
+    /// where tiny triangles overlap (the same pixel twice in a block).
+    #[test]
+    fn batching_triangles_is_invisible(seed in any::<u64>(), n in 1usize..400, func in funcs(),
+                                       depth_write in any::<bool>(), blend in any::<bool>(),
+                                       threads in 1usize..3, simd in any::<bool>()) {
+        let size = (71, 53);
+        let (v, idx) = scene(seed, n, size.0, size.1);
+        let state = RasterState {
+            depth_func: func,
+            depth_write,
+            blend: if blend { BlendMode::SrcAlphaOver } else { BlendMode::Replace },
+            ..RasterState::default()
+        };
+        let (a, sa) = draw(1, false, &state, &v, &idx, &Lit { batch: false }, size);
+        let (b, sb) = draw(threads, simd, &state, &v, &idx, &Lit { batch: true }, size);
+        prop_assert_eq!(sa, sb);
+        prop_assert!(a == b);
+    }
+}
+
+/// The scenes above do exercise what they claim: tiny triangles that
+/// overlap, so that a gathered block holds a pixel twice.
+#[test]
+fn scenes_have_overlapping_small_triangles() {
+    let size = (71, 53);
+    let (v, idx) = scene(7, 400, size.0, size.1);
+    let counter = Counter::new(size.0, size.1);
+    lumen_raster::draw_indexed(&mut target(size.0, size.1), &no_depth(), &v, &idx, &counter);
+    let mut twice = 0;
+    for y in 0..size.1 {
+        for x in 0..size.0 {
+            twice += (counter.get(x, y) >= 2) as u32;
+        }
+    }
+    assert!(twice > 100, "only {twice} pixels covered twice");
+}
