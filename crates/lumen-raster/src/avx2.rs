@@ -181,17 +181,12 @@ fn depth_test(func: DepthFunc, z: __m256, d: __m256) -> __m256 {
 }
 
 /// `floor(255 clamp(v) + 0.5)` as the portable `quantize_lane`: clamp by
-/// max/min (NaN gives 0), `y = 255 v + 0.5`, `t = y + 2^23` holds
-/// `round(y)` in its low bits, minus 1 where `round(y) > y`.
+/// max/min (NaN gives 0), `y = 255 v + 0.5`, then the truncating
+/// conversion, which is `floor` for `y` in `[0.5, 255.5]`.
 #[inline]
 #[target_feature(enable = "avx2")]
 fn quantize(v: __m256) -> __m256i {
-    let big = _mm256_set1_ps(8_388_608.0);
     let v = _mm256_min_ps(_mm256_max_ps(v, _mm256_setzero_ps()), _mm256_set1_ps(1.0));
     let y = _mm256_add_ps(_mm256_mul_ps(v, _mm256_set1_ps(255.0)), _mm256_set1_ps(0.5));
-    let t = _mm256_add_ps(y, big);
-    let rounded = _mm256_sub_ps(t, big);
-    let up = _mm256_castps_si256(_mm256_cmp_ps::<_CMP_GT_OQ>(rounded, y));
-    let q = _mm256_sub_epi32(_mm256_castps_si256(t), _mm256_castps_si256(big));
-    _mm256_add_epi32(q, up)
+    _mm256_cvttps_epi32(y)
 }

@@ -242,6 +242,8 @@ pub(crate) struct Band<'a, const N: usize, S> {
     depth_written: bool,
     /// Use the AVX2 kernels (only set when the CPU has AVX2).
     pub simd: bool,
+    /// The colour and depth [`Band::clear_rect`] writes, if any.
+    pub clear: Option<([u8; 4], f32)>,
 }
 
 impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
@@ -272,6 +274,22 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             batch: shader.batches_triangles() && state.blend == BlendMode::Replace,
             depth_written: false,
             simd: false,
+            clear: None,
+        }
+    }
+
+    /// Clears the inclusive pixel rectangle `r` (`[x0, y0, x1, y1]`, inside
+    /// this band) to [`Band::clear`], if set.
+    #[inline(always)]
+    pub fn clear_rect(&mut self, r: [u32; 4]) {
+        let Some((rgba, d)) = self.clear else {
+            return;
+        };
+        for y in r[1]..=r[3] {
+            let row = (y - self.y0) as usize * self.width;
+            let span = row + r[0] as usize..row + r[2] as usize + 1;
+            self.color[span.clone()].fill(rgba);
+            self.depth[span].fill(d);
         }
     }
 

@@ -356,14 +356,12 @@ impl Renderer {
             .take()
             .map(|c| (c.rgba, Target::clear_depth_value(c.depth)));
         let band_task = |(ty, (color, depth)): (usize, (&mut [[u8; 4]], &mut [f32]))| -> u64 {
-            if let Some((rgba, d)) = clear {
-                color.fill(rgba);
-                depth.fill(d);
-            }
             let y0 = ty as u32 * TILE;
             let y1 = y0 + (color.len() / width) as u32 - 1;
             let mut band = Band::new(state, vertices, shader, width, y0, color, depth);
             band.simd = simd;
+            // Each tile is cleared just before it is drawn (in cache).
+            band.clear = clear;
             let job = BandJob {
                 chunks,
                 ty,
@@ -420,6 +418,7 @@ fn raster_band_body<const N: usize, S: FragmentShader<N>>(
     for tx in 0..job.tiles_x {
         let x0 = tx as u32 * TILE;
         let rect = [x0, y0, (x0 + TILE - 1).min(job.width - 1), job.y1];
+        band.clear_rect(rect);
         let tile = job.ty * job.tiles_x + tx;
         for chunk in job.chunks {
             for &ri in &chunk.bins[tile] {
