@@ -124,31 +124,9 @@ pub(crate) fn block(b: DirectBlock<'_>) -> Option<u32> {
             Color::Constant(c) => _mm256_set1_epi32(c as i32),
             Color::Varyings { base, d1, d2 } => {
                 let fr: [f32; 3] = std::array::from_fn(|k| b.f[k][0] + b.f[k][2] * fy);
-                let f0 = _mm256_add_ps(_mm256_set1_ps(fr[0]), fdx[0]);
-                let f1 = _mm256_add_ps(_mm256_set1_ps(fr[1]), fdx[1]);
-                let f2 = _mm256_add_ps(_mm256_set1_ps(fr[2]), fdx[2]);
-                let inv = _mm256_div_ps(one, _mm256_add_ps(_mm256_add_ps(f0, f1), f2));
-                // Finite: |inv| < inf (false for NaN).
-                let abs = _mm256_andnot_ps(_mm256_set1_ps(-0.0), inv);
-                let finite = _mm256_cmp_ps::<_CMP_LT_OQ>(abs, _mm256_set1_ps(f32::INFINITY));
-                let third = _mm256_set1_ps(1.0 / 3.0);
-                let b1 = _mm256_blendv_ps(third, _mm256_mul_ps(f1, inv), finite);
-                let b2 = _mm256_blendv_ps(third, _mm256_mul_ps(f2, inv), finite);
-                let ch = |j: usize| {
-                    let a = _mm256_add_ps(
-                        _mm256_set1_ps(base[j]),
-                        _mm256_mul_ps(b1, _mm256_set1_ps(d1[j])),
-                    );
-                    quantize(_mm256_add_ps(a, _mm256_mul_ps(b2, _mm256_set1_ps(d2[j]))))
-                };
-                let (r, g, bl) = (ch(0), ch(1), ch(2));
-                _mm256_or_si256(
-                    _mm256_or_si256(r, _mm256_slli_epi32::<8>(g)),
-                    _mm256_or_si256(
-                        _mm256_slli_epi32::<16>(bl),
-                        _mm256_set1_epi32(0xFF00_0000_u32 as i32),
-                    ),
-                )
+                let fv: [__m256; 3] =
+                    std::array::from_fn(|k| _mm256_add_ps(_mm256_set1_ps(fr[k]), fdx[k]));
+                varyings_rgba(fv, base, d1, d2)
             }
         };
         let cp = b.color[at..at + 8].as_mut_ptr().cast::<i32>();
@@ -161,6 +139,205 @@ pub(crate) fn block(b: DirectBlock<'_>) -> Option<u32> {
         }
     }
     Some(written)
+}
+
+/// A whole direct-colour triangle inside one tile, walked row by row: per
+/// row, 8-lane chunks from the rectangle's left edge until the first
+/// covered chunk, then chunks starting at the first covered pixel until
+/// the span ends (a triangle covers one span per row). Fewer lanes are
+/// evaluated than with aligned 8x8 blocks, and the values are the same:
+/// each pixel's edge functions are exact integers and its depth and
+/// weights are the same plane evaluations at the same offsets.
+pub(crate) struct DirectTri<'a> {
+    /// The band's colour and depth buffers (`width` pixels a row).
+    pub color: &'a mut [[u8; 4]],
+    pub depth: &'a mut [f32],
+    pub width: usize,
+    /// The band's first row.
+    pub band_y0: u32,
+    /// Inclusive pixel rectangle `[x0, y0, x1, y1]` (inside the band).
+    pub rect: [u32; 4],
+    /// Per edge `a x + b y + c`: `a`, `b` and `E - 1` at `(x0, y0)`; every
+    /// `E - 1` over the rectangle fits an i32 (the caller checks).
+    pub a: [i32; 3],
+    pub b: [i32; 3],
+    pub start: [i32; 3],
+    /// The triangle's bounding-box corner (plane offsets are from it).
+    pub origin: [u32; 2],
+    pub z: [f32; 3],
+    pub f: [[f32; 3]; 3],
+    pub func: DepthFunc,
+    pub depth_write: bool,
+    pub colour: Color,
+}
+
+/// Rasterizes `t` and returns the number of fragments written, or `None`
+/// (before writing anything) when the buffers are shorter than the
+/// rectangle's rows or a row is narrower than 8 pixels.
+///
+/// Callers outside AVX2 code must ensure that the CPU supports AVX2.
+#[target_feature(enable = "avx2")]
+pub(crate) fn triangle(t: DirectTri<'_>) -> Option<u32> {
+    let [x0, y0, x1, y1] = t.rect;
+    let w = t.width;
+    let last_row = (y1.checked_sub(t.band_y0)?) as usize;
+    if w < 8
+        || x1 as usize >= w
+        || x0 > x1
+        || y0 > y1
+        || y0 < t.band_y0
+        || t.color.len() < (last_row + 1) * w
+        || t.depth.len() < (last_row + 1) * w
+    {
+        return None;
+    }
+    let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    let lanef = _mm256_setr_ps(0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0);
+    let zero = _mm256_setzero_ps();
+    let one = _mm256_set1_ps(1.0);
+    let minus_one = _mm256_set1_epi32(-1);
+    let av: [__m256i; 3] = std::array::from_fn(|k| _mm256_set1_epi32(t.a[k]));
+    let step8: [__m256i; 3] = std::array::from_fn(|k| _mm256_set1_epi32(t.a[k].wrapping_mul(8)));
+    let lane_a: [__m256i; 3] = std::array::from_fn(|k| _mm256_mullo_epi32(av[k], lane));
+    let [ox, oy] = t.origin;
+    let mut written = 0u32;
+    for y in y0..=y1 {
+        let dy = (y - y0) as i32;
+        let row_start: [i32; 3] =
+            std::array::from_fn(|k| t.start[k].wrapping_add(t.b[k].wrapping_mul(dy)));
+        // Edge values of the 8 lanes starting at column x.
+        let edges_at = |x: u32| -> [__m256i; 3] {
+            let dx = (x as i32).wrapping_sub(x0 as i32);
+            std::array::from_fn(|k| {
+                let base = row_start[k].wrapping_add(t.a[k].wrapping_mul(dx));
+                _mm256_add_epi32(_mm256_set1_epi32(base), lane_a[k])
+            })
+        };
+        // Lanes whose column lies in [lo, x1], for a chunk starting at x.
+        let range = |x: u32, lo: u32| -> __m256i {
+            let col = _mm256_add_epi32(_mm256_set1_epi32(x as i32), lane);
+            let ge = _mm256_cmpgt_epi32(col, _mm256_set1_epi32(lo as i32 - 1));
+            let le = _mm256_cmpgt_epi32(_mm256_set1_epi32(x1 as i32 + 1), col);
+            _mm256_and_si256(ge, le)
+        };
+        let covered = |e: &[__m256i; 3]| -> __m256i {
+            let v = _mm256_or_si256(_mm256_or_si256(e[0], e[1]), e[2]);
+            _mm256_cmpgt_epi32(v, minus_one)
+        };
+        // The first covered pixel of the row.
+        let mut x = x0;
+        let mut e = edges_at(x);
+        let first = loop {
+            let c = _mm256_and_si256(covered(&e), range(x, x0));
+            let bits = _mm256_movemask_ps(_mm256_castsi256_ps(c)) as u32;
+            if bits != 0 {
+                break Some(x + bits.trailing_zeros());
+            }
+            if x + 8 > x1 {
+                break None;
+            }
+            x += 8;
+            for k in 0..3 {
+                e[k] = _mm256_add_epi32(e[k], step8[k]);
+            }
+        };
+        let Some(first) = first else {
+            continue;
+        };
+        let fy = (y - oy) as f32;
+        let zr = t.z[0] + t.z[2] * fy;
+        let fr: [f32; 3] = std::array::from_fn(|k| t.f[k][0] + t.f[k][2] * fy);
+        let row = (y - t.band_y0) as usize * w;
+        let mut lo = first;
+        loop {
+            // A chunk may not run past the row: shift it left and keep the
+            // lanes from `lo` on.
+            let cx = lo.min((w - 8) as u32);
+            let e = edges_at(cx);
+            let m = _mm256_and_si256(covered(&e), range(cx, lo));
+            let bits = _mm256_movemask_ps(_mm256_castsi256_ps(m)) as u32;
+            if bits == 0 {
+                break;
+            }
+            // Offsets from the box corner, exact small integers (a chunk
+            // shifted left of the corner has negative ones, in lanes
+            // outside the range mask).
+            let fx = _mm256_add_ps(_mm256_set1_ps((cx as i32 - ox as i32) as f32), lanef);
+            let z = _mm256_add_ps(
+                _mm256_set1_ps(zr),
+                _mm256_mul_ps(_mm256_set1_ps(t.z[1]), fx),
+            );
+            let z = _mm256_min_ps(one, _mm256_max_ps(zero, z));
+            let at = row + cx as usize;
+            let dp = t.depth[at..at + 8].as_mut_ptr();
+            // SAFETY: `dp` points at 8 f32 of `t.depth` (the slice above).
+            let d = unsafe { _mm256_loadu_ps(dp) };
+            let pass = _mm256_and_si256(m, _mm256_castps_si256(depth_test(t.func, z, d)));
+            let pbits = _mm256_movemask_ps(_mm256_castsi256_ps(pass)) as u32;
+            if pbits != 0 {
+                written += pbits.count_ones();
+                let packed = match t.colour {
+                    Color::Constant(c) => _mm256_set1_epi32(c as i32),
+                    Color::Varyings { base, d1, d2 } => {
+                        let fv: [__m256; 3] = std::array::from_fn(|k| {
+                            _mm256_add_ps(
+                                _mm256_set1_ps(fr[k]),
+                                _mm256_mul_ps(_mm256_set1_ps(t.f[k][1]), fx),
+                            )
+                        });
+                        varyings_rgba(fv, base, d1, d2)
+                    }
+                };
+                let cp = t.color[at..at + 8].as_mut_ptr().cast::<i32>();
+                // SAFETY: `cp` points at 8 pixels of `t.color` (the slice
+                // above); only the lanes of `pass` are written.
+                unsafe { _mm256_maskstore_epi32(cp, pass, packed) };
+                if t.depth_write {
+                    // SAFETY: as the load above.
+                    unsafe { _mm256_maskstore_ps(dp, pass, z) };
+                }
+            }
+            // The span ends inside this chunk, or at the rectangle.
+            if bits & 0x80 == 0 || cx + 8 > x1 {
+                break;
+            }
+            lo = cx + 8;
+        }
+    }
+    Some(written)
+}
+
+/// Perspective-correct weights from the plane values `f_0, f_1, f_2`
+/// (`b_i = f_i / sum f`, `1/3` each where the reciprocal is not finite),
+/// the colour lanes `base + b1 d1 + b2 d2`, quantised and packed with alpha
+/// 255: the portable `perspective_weights`, `Lanes::eval` and
+/// `quantize_lane`, operation for operation.
+#[inline]
+#[target_feature(enable = "avx2")]
+fn varyings_rgba(f: [__m256; 3], base: [f32; 3], d1: [f32; 3], d2: [f32; 3]) -> __m256i {
+    let one = _mm256_set1_ps(1.0);
+    let inv = _mm256_div_ps(one, _mm256_add_ps(_mm256_add_ps(f[0], f[1]), f[2]));
+    // Finite: |inv| < inf (false for NaN).
+    let abs = _mm256_andnot_ps(_mm256_set1_ps(-0.0), inv);
+    let finite = _mm256_cmp_ps::<_CMP_LT_OQ>(abs, _mm256_set1_ps(f32::INFINITY));
+    let third = _mm256_set1_ps(1.0 / 3.0);
+    let b1 = _mm256_blendv_ps(third, _mm256_mul_ps(f[1], inv), finite);
+    let b2 = _mm256_blendv_ps(third, _mm256_mul_ps(f[2], inv), finite);
+    let ch = |j: usize| {
+        let a = _mm256_add_ps(
+            _mm256_set1_ps(base[j]),
+            _mm256_mul_ps(b1, _mm256_set1_ps(d1[j])),
+        );
+        quantize(_mm256_add_ps(a, _mm256_mul_ps(b2, _mm256_set1_ps(d2[j]))))
+    };
+    let (r, g, bl) = (ch(0), ch(1), ch(2));
+    _mm256_or_si256(
+        _mm256_or_si256(r, _mm256_slli_epi32::<8>(g)),
+        _mm256_or_si256(
+            _mm256_slli_epi32::<16>(bl),
+            _mm256_set1_epi32(0xFF00_0000_u32 as i32),
+        ),
+    )
 }
 
 /// The depth test of 8 lanes as a lane mask: `incoming OP stored`, false

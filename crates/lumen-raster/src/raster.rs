@@ -449,6 +449,13 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             }
             return;
         }
+        #[cfg(target_arch = "x86_64")]
+        if let Some(d) = direct
+            && self.simd
+            && self.triangle_direct(s, &lanes, [x0, y0, x1, y1], d)
+        {
+            return;
+        }
         if direct.is_none() {
             if self.block.len > 0 {
                 // Fragments gathered from small triangles go first.
@@ -790,6 +797,65 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
         }
         if direct.is_none() {
             self.flush();
+        }
+    }
+
+    /// A direct-colour triangle within the rectangle `r` by the AVX2 row
+    /// walker ([`crate::avx2::triangle`]); `false` (nothing done) where its
+    /// edge functions over `r` do not fit i32 lanes or the band is too
+    /// narrow, for [`Band::block`] to take over.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    fn triangle_direct(&mut self, s: &Setup, lanes: &Lanes<N>, r: [u32; 4], d: Direct) -> bool {
+        let e = Edge::triangle(&s.v);
+        let (sx, sy) = ((r[2] - r[0]) as i64, (r[3] - r[1]) as i64);
+        let mut start = [0i32; 3];
+        for k in 0..3 {
+            let v = e[k].eval(r[0] as i64, r[1] as i64);
+            let max = v + e[k].a.max(0) * sx + e[k].b.max(0) * sy;
+            if max <= 0 {
+                return true; // the rectangle is outside this edge
+            }
+            let min = v + e[k].a.min(0) * sx + e[k].b.min(0) * sy;
+            if min <= i32::MIN as i64 || max > i32::MAX as i64 {
+                return false;
+            }
+            start[k] = (v - 1) as i32;
+        }
+        let colour = match d {
+            Direct::Constant(c) => crate::avx2::Color::Constant(c),
+            Direct::Varyings(k) => crate::avx2::Color::Varyings {
+                base: std::array::from_fn(|j| lanes.base[k + j]),
+                d1: std::array::from_fn(|j| lanes.d1[k + j]),
+                d2: std::array::from_fn(|j| lanes.d2[k + j]),
+            },
+        };
+        let t = crate::avx2::DirectTri {
+            color: &mut *self.color,
+            depth: &mut *self.depth,
+            width: self.width,
+            band_y0: self.y0,
+            rect: r,
+            // |a|, |b| <= 2^29 (edge vectors within the guard band).
+            a: std::array::from_fn(|k| e[k].a as i32),
+            b: std::array::from_fn(|k| e[k].b as i32),
+            start,
+            origin: [s.bbox[0] as u32, s.bbox[1] as u32],
+            z: s.z,
+            f: s.f,
+            func: self.state.depth_func,
+            depth_write: self.state.depth_write,
+            colour,
+        };
+        // SAFETY: `simd` is only set when the CPU has AVX2 (see
+        // `Renderer::with_simd`).
+        #[allow(unsafe_code)]
+        match unsafe { crate::avx2::triangle(t) } {
+            Some(n) => {
+                self.shaded += u64::from(n);
+                true
+            }
+            None => false,
         }
     }
 

@@ -247,3 +247,36 @@ fn scenes_have_overlapping_small_triangles() {
     }
     assert!(twice > 100, "only {twice} pixels covered twice");
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(24))]
+
+    /// Triangles much larger than the target (edge functions beyond i32
+    /// over the whole rectangle: the per-block kernel and the i64 path take
+    /// them) give the shader's pixels too.
+    #[test]
+    fn large_triangles_direct_is_the_shader(seed in any::<u64>(), n in 1usize..6, func in funcs(),
+                                            threads in 1usize..3) {
+        let size = (403, 297);
+        let mut rng = XorShift(seed | 1);
+        let v: Vec<Vertex<4>> = (0..3 * n)
+            .map(|_| {
+                let s = [1.5, 6.0, 400.0][rng.range(0, 3) as usize];
+                let wc = 0.5 + rng.unit() as f32;
+                let c = Vec4::new(
+                    (rng.unit() as f32 * 2.0 - 1.0) * s * wc,
+                    (rng.unit() as f32 * 2.0 - 1.0) * s * wc,
+                    (rng.unit() as f32 * 1.8 - 0.9) * wc,
+                    wc,
+                );
+                Vertex::new(c, std::array::from_fn(|_| rng.unit() as f32))
+            })
+            .collect();
+        let idx: Vec<u32> = (0..3 * n as u32).collect();
+        let state = RasterState { depth_func: func, ..RasterState::default() };
+        let (a, sa) = draw(1, false, &state, &v, &idx, &Interp { direct: false }, size);
+        let (b, sb) = draw(threads, true, &state, &v, &idx, &Interp { direct: true }, size);
+        prop_assert_eq!(sa, sb);
+        prop_assert!(a == b);
+    }
+}
