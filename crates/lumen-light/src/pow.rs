@@ -4,30 +4,30 @@
 
 /// `1.5 * 2^23`: adding it to an `|x| < 2^22` rounds `x` to the nearest
 /// integer (ties to even), which then sits in the low mantissa bits.
-const ROUND_MAGIC: f32 = 12_582_912.0;
+pub(crate) const ROUND_MAGIC: f32 = 12_582_912.0;
 /// The bits of `ROUND_MAGIC`.
-const ROUND_MAGIC_BITS: i32 = 0x4B40_0000;
+pub(crate) const ROUND_MAGIC_BITS: i32 = 0x4B40_0000;
 /// The bits of `sqrt(1/2)` rounded down: the mantissa split point of
 /// [`log2_approx`].
-const SQRT_HALF_BITS: u32 = 0x3F35_04F3;
+pub(crate) const SQRT_HALF_BITS: u32 = 0x3F35_04F3;
 
 const LN2: f64 = core::f64::consts::LN_2;
 /// `2 / ln 2`: the first coefficient of `log2(m) = (2 / ln 2) atanh(s)`;
 /// `L{k} = (2 / ln 2) / k` are the series' further coefficients.
-const L1: f32 = (2.0 / LN2) as f32;
-const L3: f32 = (2.0 / LN2 / 3.0) as f32;
-const L5: f32 = (2.0 / LN2 / 5.0) as f32;
-const L7: f32 = (2.0 / LN2 / 7.0) as f32;
-const L9: f32 = (2.0 / LN2 / 9.0) as f32;
+pub(crate) const L1: f32 = (2.0 / LN2) as f32;
+pub(crate) const L3: f32 = (2.0 / LN2 / 3.0) as f32;
+pub(crate) const L5: f32 = (2.0 / LN2 / 5.0) as f32;
+pub(crate) const L7: f32 = (2.0 / LN2 / 7.0) as f32;
+pub(crate) const L9: f32 = (2.0 / LN2 / 9.0) as f32;
 
 /// `E{k} = ln(2)^k / k!`, the Taylor coefficients of `2^f = e^(f ln 2)`.
-const E1: f32 = LN2 as f32;
-const E2: f32 = (LN2 * LN2 / 2.0) as f32;
-const E3: f32 = (LN2 * LN2 * LN2 / 6.0) as f32;
-const E4: f32 = (LN2 * LN2 * LN2 * LN2 / 24.0) as f32;
-const E5: f32 = (LN2 * LN2 * LN2 * LN2 * LN2 / 120.0) as f32;
-const E6: f32 = (LN2 * LN2 * LN2 * LN2 * LN2 * LN2 / 720.0) as f32;
-const E7: f32 = (LN2 * LN2 * LN2 * LN2 * LN2 * LN2 * LN2 / 5040.0) as f32;
+pub(crate) const E1: f32 = LN2 as f32;
+pub(crate) const E2: f32 = (LN2 * LN2 / 2.0) as f32;
+pub(crate) const E3: f32 = (LN2 * LN2 * LN2 / 6.0) as f32;
+pub(crate) const E4: f32 = (LN2 * LN2 * LN2 * LN2 / 24.0) as f32;
+pub(crate) const E5: f32 = (LN2 * LN2 * LN2 * LN2 * LN2 / 120.0) as f32;
+pub(crate) const E6: f32 = (LN2 * LN2 * LN2 * LN2 * LN2 * LN2 / 720.0) as f32;
+pub(crate) const E7: f32 = (LN2 * LN2 * LN2 * LN2 * LN2 * LN2 * LN2 / 5040.0) as f32;
 
 /// `log2(x)` for a positive normal `x` (at least `2^-126`, finite), within
 /// about `2e-7` absolute of the exact value (`log2(1) = 0` exactly).

@@ -2,14 +2,15 @@
 //! structure-of-arrays form of [`PreparedLights::shade`] for per-pixel
 //! lighting.
 //!
-//! The kernels are plain Rust over `[f32; 8]` lanes, specialised per light
-//! kind (distant light with a constant halfway vector, distant light with a
-//! local viewer, positional light with or without attenuation, range and
-//! spot), so that LLVM vectorises each lane loop. They are compiled twice,
-//! once for the baseline x86-64 and once with AVX2 enabled, and the AVX2
-//! copy is chosen at run time when the CPU has it. Both copies run the same
-//! operations in the same order (no fused multiply-add), so they give the
-//! same bits, and both give exactly [`PreparedLights::shade`]'s bits.
+//! The kernels are generic over the lane type ([`Lanes`]) and specialised
+//! per light kind (distant light with a constant halfway vector, distant
+//! light with a local viewer, positional light with or without
+//! attenuation, range and spot). They are instantiated twice: with plain
+//! Rust `[f32; 8]` lanes (loops LLVM vectorises, for any CPU) and with
+//! AVX2 registers written with `core::arch` intrinsics, chosen at run time
+//! when the CPU has AVX2. Both run the same IEEE operations in the same
+//! order (no fused multiply-add), so they give the same bits, and both give
+//! exactly [`PreparedLights::shade`]'s bits.
 
 // The lane loops index several structure-of-arrays at the same `i`; that is
 // the shape LLVM vectorises.
@@ -301,7 +302,7 @@ fn groups_plain(
     out: &mut [&mut [f32]; 3],
 ) {
     for g in 0..groups {
-        shade_group(prep, kernels, viewer, soa, g, out);
+        shade_group::<F8>(prep, kernels, viewer, soa, g, out);
     }
 }
 
@@ -316,18 +317,66 @@ fn groups_avx2(
     out: &mut [&mut [f32]; 3],
 ) {
     for g in 0..groups {
-        shade_group(prep, kernels, viewer, soa, g, out);
+        shade_group::<avx2::Y8>(prep, kernels, viewer, soa, g, out);
     }
 }
 
-/// Eight `f32` lanes. Every operation is one short loop over the lanes with
-/// no branch inside, which LLVM turns into one vector instruction (or two
-/// on the baseline path); each lane computes exactly what the scalar code
-/// computes.
+/// Eight `f32` lanes and the operations the kernels use on them. Each
+/// operation computes per lane exactly what the scalar code computes (the
+/// same IEEE operation on the same operands), so every implementation gives
+/// the scalar code's bits.
+trait Lanes:
+    Copy
+    + core::ops::Add<Output = Self>
+    + core::ops::Sub<Output = Self>
+    + core::ops::Mul<Output = Self>
+    + core::ops::Div<Output = Self>
+{
+    /// Eight lane conditions.
+    type Mask: Copy;
+    /// `x` on every lane.
+    fn splat(x: f32) -> Self;
+    /// Entries `8 g .. 8 g + 8` of `s`.
+    fn load(s: &[f32], g: usize) -> Self;
+    /// The lanes as an array.
+    fn to_array(self) -> [f32; LANES];
+    /// Lanes from an array.
+    fn from_array(a: [f32; LANES]) -> Self;
+    /// `-x` (the sign bit flipped).
+    fn neg(self) -> Self;
+    /// `sqrt(x)`.
+    fn sqrt(self) -> Self;
+    /// `f32::max(x, 0.0)`: `x` where `x > 0`, else `+0` (NaN and `-0`
+    /// included).
+    fn max0(self) -> Self;
+    /// [`clamp01`]: `min(max(x, 0), 1)`, NaN becomes 0.
+    fn clamp01(self) -> Self;
+    /// `x > t` (false for NaN).
+    fn gt(self, t: f32) -> Self::Mask;
+    /// `lo <= x <= hi` (false for NaN).
+    fn within(self, lo: f32, hi: f32) -> Self::Mask;
+    /// `x > 0 && x` finite (false for NaN).
+    fn positive_finite(self) -> Self::Mask;
+    /// `if m { a } else { b }` per lane.
+    fn select(m: Self::Mask, a: Self, b: Self) -> Self;
+    /// True when some lane of `m` is true.
+    fn any(m: Self::Mask) -> bool;
+    /// True when every lane of `m` is true.
+    fn all(m: Self::Mask) -> bool;
+    /// True when some lane is not `+-0` (NaN counts as not 0).
+    fn any_nonzero(self) -> bool;
+    /// True when every lane is `<= t` (false for NaN).
+    fn all_le(self, t: f32) -> bool;
+    /// [`pow`](crate::pow)`(x, y)` per lane.
+    fn pow(self, y: f32) -> Self;
+}
+
+/// The portable lanes: every operation is one short loop over the lanes
+/// with no branch inside, which LLVM vectorises.
 #[derive(Clone, Copy, Debug)]
 struct F8([f32; LANES]);
 
-/// Eight lane conditions.
+/// The portable lane conditions.
 #[derive(Clone, Copy, Debug)]
 struct M8([bool; LANES]);
 
@@ -351,25 +400,7 @@ lanewise!(Sub, sub, -);
 lanewise!(Mul, mul, *);
 lanewise!(Div, div, /);
 
-impl core::ops::Neg for F8 {
-    type Output = F8;
-    #[inline(always)]
-    fn neg(self) -> F8 {
-        self.map(|x| -x)
-    }
-}
-
 impl F8 {
-    #[inline(always)]
-    fn splat(x: f32) -> Self {
-        Self([x; LANES])
-    }
-    #[inline(always)]
-    fn load(s: &[f32], g: usize) -> Self {
-        let mut o = [0.0; LANES];
-        o.copy_from_slice(&s[g * LANES..g * LANES + LANES]);
-        Self(o)
-    }
     #[inline(always)]
     fn map(self, f: impl Fn(f32) -> f32) -> Self {
         let mut r = [0.0; LANES];
@@ -386,7 +417,56 @@ impl F8 {
         }
         M8(r)
     }
-    /// `if m { a } else { b }` per lane.
+}
+
+impl Lanes for F8 {
+    type Mask = M8;
+    #[inline(always)]
+    fn splat(x: f32) -> Self {
+        Self([x; LANES])
+    }
+    #[inline(always)]
+    fn load(s: &[f32], g: usize) -> Self {
+        let mut o = [0.0; LANES];
+        o.copy_from_slice(&s[g * LANES..g * LANES + LANES]);
+        Self(o)
+    }
+    #[inline(always)]
+    fn to_array(self) -> [f32; LANES] {
+        self.0
+    }
+    #[inline(always)]
+    fn from_array(a: [f32; LANES]) -> Self {
+        Self(a)
+    }
+    #[inline(always)]
+    fn neg(self) -> Self {
+        self.map(|x| -x)
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        self.map(f32::sqrt)
+    }
+    #[inline(always)]
+    fn max0(self) -> Self {
+        self.map(|v| v.max(0.0))
+    }
+    #[inline(always)]
+    fn clamp01(self) -> Self {
+        self.map(clamp01)
+    }
+    #[inline(always)]
+    fn gt(self, t: f32) -> M8 {
+        self.test(|x| x > t)
+    }
+    #[inline(always)]
+    fn within(self, lo: f32, hi: f32) -> M8 {
+        self.test(|x| (lo..=hi).contains(&x))
+    }
+    #[inline(always)]
+    fn positive_finite(self) -> M8 {
+        self.test(|r| r.is_finite() && r > 0.0)
+    }
     #[inline(always)]
     fn select(m: M8, a: Self, b: Self) -> Self {
         let mut r = [0.0; LANES];
@@ -395,23 +475,279 @@ impl F8 {
         }
         Self(r)
     }
+    #[inline(always)]
+    fn any(m: M8) -> bool {
+        m.0.contains(&true)
+    }
+    #[inline(always)]
+    fn all(m: M8) -> bool {
+        !m.0.contains(&false)
+    }
+    #[inline(always)]
+    fn any_nonzero(self) -> bool {
+        self.0.iter().any(|&a| a != 0.0)
+    }
+    #[inline(always)]
+    fn all_le(self, t: f32) -> bool {
+        self.0.iter().all(|&x| x <= t)
+    }
+    #[inline(always)]
+    fn pow(self, y: f32) -> Self {
+        // Branch-free, so it vectorises.
+        self.map(|v| crate::pow(v, y))
+    }
+}
+
+/// The AVX2 lanes: one `__m256` register, each operation one instruction
+/// (or a few for `pow`), the same IEEE operations as the scalar code.
+#[cfg(target_arch = "x86_64")]
+#[allow(unsafe_code)]
+mod avx2 {
+    use super::{LANES, Lanes};
+    use crate::pow as c;
+    use core::arch::x86_64::*;
+
+    /// Eight lanes in an AVX register.
+    ///
+    /// Only created inside `groups_avx2`, which runs only after
+    /// `is_x86_feature_detected!("avx2")` returned true: every `unsafe`
+    /// block below calls an AVX/AVX2 intrinsic, which needs exactly that.
+    #[derive(Clone, Copy, Debug)]
+    pub(super) struct Y8(__m256);
+
+    macro_rules! binop {
+        ($tr:ident, $f:ident, $intr:ident) => {
+            impl core::ops::$tr for Y8 {
+                type Output = Y8;
+                #[inline(always)]
+                fn $f(self, o: Y8) -> Y8 {
+                    // SAFETY: AVX is present (see `Y8`).
+                    Y8(unsafe { $intr(self.0, o.0) })
+                }
+            }
+        };
+    }
+    binop!(Add, add, _mm256_add_ps);
+    binop!(Sub, sub, _mm256_sub_ps);
+    binop!(Mul, mul, _mm256_mul_ps);
+    binop!(Div, div, _mm256_div_ps);
+
+    impl Y8 {
+        #[inline(always)]
+        fn cmp<const P: i32>(self, o: Y8) -> __m256 {
+            // SAFETY: AVX is present (see `Y8`).
+            unsafe { _mm256_cmp_ps::<P>(self.0, o.0) }
+        }
+        #[inline(always)]
+        fn mask_bits(m: __m256) -> i32 {
+            // SAFETY: AVX is present (see `Y8`).
+            unsafe { _mm256_movemask_ps(m) }
+        }
+        #[inline(always)]
+        fn bits(self) -> __m256i {
+            // SAFETY: AVX is present (see `Y8`).
+            unsafe { _mm256_castps_si256(self.0) }
+        }
+        #[inline(always)]
+        fn from_bits(b: __m256i) -> Self {
+            // SAFETY: AVX is present (see `Y8`).
+            Self(unsafe { _mm256_castsi256_ps(b) })
+        }
+        #[inline(always)]
+        fn isplat(x: i32) -> __m256i {
+            // SAFETY: AVX is present (see `Y8`).
+            unsafe { _mm256_set1_epi32(x) }
+        }
+        /// `max_ps(a, b)`: `a > b ? a : b` per lane.
+        #[inline(always)]
+        fn maxps(a: Y8, b: Y8) -> Y8 {
+            // SAFETY: AVX is present (see `Y8`).
+            Y8(unsafe { _mm256_max_ps(a.0, b.0) })
+        }
+        /// `min_ps(a, b)`: `a < b ? a : b` per lane.
+        #[inline(always)]
+        fn minps(a: Y8, b: Y8) -> Y8 {
+            // SAFETY: AVX is present (see `Y8`).
+            Y8(unsafe { _mm256_min_ps(a.0, b.0) })
+        }
+        #[inline(always)]
+        fn blend(m: __m256, a: Y8, b: Y8) -> Y8 {
+            // SAFETY: AVX is present (see `Y8`).
+            Y8(unsafe { _mm256_blendv_ps(b.0, a.0, m) })
+        }
+
+        /// `log2_approx` of `pow.rs`, the same operations per lane.
+        #[inline(always)]
+        fn log2(self) -> Y8 {
+            // SAFETY: AVX2 is present (see `Y8`).
+            let (e, m) = unsafe {
+                let bits = self.bits();
+                let e = _mm256_srai_epi32::<23>(_mm256_sub_epi32(
+                    bits,
+                    Self::isplat(c::SQRT_HALF_BITS as i32),
+                ));
+                let m = Self::from_bits(_mm256_sub_epi32(bits, _mm256_slli_epi32::<23>(e)));
+                (Y8(_mm256_cvtepi32_ps(e)), m)
+            };
+            let one = Y8::splat(1.0);
+            let s = (m - one) / (m + one);
+            let s2 = s * s;
+            let poly = Y8::splat(c::L1)
+                + s2 * (Y8::splat(c::L3)
+                    + s2 * (Y8::splat(c::L5) + s2 * (Y8::splat(c::L7) + s2 * Y8::splat(c::L9))));
+            e + s * poly
+        }
+
+        /// `exp2_approx` of `pow.rs`, the same operations per lane.
+        #[inline(always)]
+        fn exp2(self) -> Y8 {
+            // `z.clamp(-126, 127)`: `if z < -126 { -126 }`, then
+            // `if z > 127 { 127 }` (NaN stays NaN).
+            let z = Y8::minps(Y8::splat(127.0), Y8::maxps(Y8::splat(-126.0), self));
+            let shifted = z + Y8::splat(c::ROUND_MAGIC);
+            // SAFETY: AVX2 is present (see `Y8`).
+            let i = unsafe { _mm256_sub_epi32(shifted.bits(), Self::isplat(c::ROUND_MAGIC_BITS)) };
+            let f = z - (shifted - Y8::splat(c::ROUND_MAGIC));
+            let s = |k: f32| Y8::splat(k);
+            let p = s(1.0)
+                + f * (s(c::E1)
+                    + f * (s(c::E2)
+                        + f * (s(c::E3)
+                            + f * (s(c::E4) + f * (s(c::E5) + f * (s(c::E6) + f * s(c::E7)))))));
+            // SAFETY: AVX2 is present (see `Y8`).
+            let scale = Self::from_bits(unsafe {
+                _mm256_slli_epi32::<23>(_mm256_add_epi32(i, Self::isplat(127)))
+            });
+            p * scale
+        }
+    }
+
+    impl Lanes for Y8 {
+        type Mask = __m256;
+        #[inline(always)]
+        fn splat(x: f32) -> Self {
+            // SAFETY: AVX is present (see `Y8`).
+            Self(unsafe { _mm256_set1_ps(x) })
+        }
+        #[inline(always)]
+        fn load(s: &[f32], g: usize) -> Self {
+            let a: &[f32] = &s[g * LANES..g * LANES + LANES];
+            // SAFETY: AVX is present (see `Y8`); `a` holds exactly eight
+            // `f32`, read unaligned.
+            Self(unsafe { _mm256_loadu_ps(a.as_ptr()) })
+        }
+        #[inline(always)]
+        fn to_array(self) -> [f32; LANES] {
+            // SAFETY: `__m256` and `[f32; 8]` have the same size and every
+            // bit pattern is valid for both.
+            unsafe { core::mem::transmute::<__m256, [f32; LANES]>(self.0) }
+        }
+        #[inline(always)]
+        fn from_array(a: [f32; LANES]) -> Self {
+            // SAFETY: as `to_array`.
+            Self(unsafe { core::mem::transmute::<[f32; LANES], __m256>(a) })
+        }
+        #[inline(always)]
+        fn neg(self) -> Self {
+            // SAFETY: AVX is present (see `Y8`).
+            Self(unsafe { _mm256_xor_ps(self.0, _mm256_set1_ps(-0.0)) })
+        }
+        #[inline(always)]
+        fn sqrt(self) -> Self {
+            // SAFETY: AVX is present (see `Y8`).
+            Self(unsafe { _mm256_sqrt_ps(self.0) })
+        }
+        #[inline(always)]
+        fn max0(self) -> Self {
+            Y8::maxps(self, Y8::splat(0.0))
+        }
+        #[inline(always)]
+        fn clamp01(self) -> Self {
+            Y8::minps(Y8::maxps(self, Y8::splat(0.0)), Y8::splat(1.0))
+        }
+        #[inline(always)]
+        fn gt(self, t: f32) -> __m256 {
+            self.cmp::<_CMP_GT_OQ>(Y8::splat(t))
+        }
+        #[inline(always)]
+        fn within(self, lo: f32, hi: f32) -> __m256 {
+            let a = self.cmp::<_CMP_GE_OQ>(Y8::splat(lo));
+            let b = self.cmp::<_CMP_LE_OQ>(Y8::splat(hi));
+            // SAFETY: AVX is present (see `Y8`).
+            unsafe { _mm256_and_ps(a, b) }
+        }
+        #[inline(always)]
+        fn positive_finite(self) -> __m256 {
+            let a = self.cmp::<_CMP_GT_OQ>(Y8::splat(0.0));
+            let b = self.cmp::<_CMP_LT_OQ>(Y8::splat(f32::INFINITY));
+            // SAFETY: AVX is present (see `Y8`).
+            unsafe { _mm256_and_ps(a, b) }
+        }
+        #[inline(always)]
+        fn select(m: __m256, a: Self, b: Self) -> Self {
+            Y8::blend(m, a, b)
+        }
+        #[inline(always)]
+        fn any(m: __m256) -> bool {
+            Y8::mask_bits(m) != 0
+        }
+        #[inline(always)]
+        fn all(m: __m256) -> bool {
+            Y8::mask_bits(m) == 0xff
+        }
+        #[inline(always)]
+        fn any_nonzero(self) -> bool {
+            Y8::mask_bits(self.cmp::<_CMP_NEQ_UQ>(Y8::splat(0.0))) != 0
+        }
+        #[inline(always)]
+        fn all_le(self, t: f32) -> bool {
+            Y8::mask_bits(self.cmp::<_CMP_LE_OQ>(Y8::splat(t))) == 0xff
+        }
+        /// [`pow`](crate::pow) with its selects in the same order.
+        #[inline(always)]
+        fn pow(self, y: f32) -> Self {
+            if y == 0.0 {
+                return Y8::splat(1.0);
+            }
+            if y.is_nan() {
+                return Y8::splat(f32::NAN);
+            }
+            let x = self;
+            let z = Y8::splat(y) * x.log2();
+            let r = z.exp2();
+            let r = Y8::blend(
+                z.cmp::<_CMP_GT_OQ>(Y8::splat(127.0)),
+                Y8::splat(f32::INFINITY),
+                r,
+            );
+            let r = Y8::blend(z.cmp::<_CMP_LT_OQ>(Y8::splat(-126.0)), Y8::splat(0.0), r);
+            let zero_base = if y > 0.0 { 0.0 } else { f32::INFINITY };
+            let r = Y8::blend(
+                x.cmp::<_CMP_LT_OQ>(Y8::splat(f32::MIN_POSITIVE)),
+                Y8::splat(zero_base),
+                r,
+            );
+            // `x < 0 || x.is_nan()`: not `x >= 0`.
+            Y8::blend(x.cmp::<_CMP_NGE_UQ>(Y8::splat(0.0)), Y8::splat(f32::NAN), r)
+        }
+    }
 }
 
 /// Three coordinates of eight points.
 #[derive(Clone, Copy, Debug)]
-struct V8 {
-    x: F8,
-    y: F8,
-    z: F8,
+struct V8<S> {
+    x: S,
+    y: S,
+    z: S,
 }
 
-impl V8 {
+impl<S: Lanes> V8<S> {
     #[inline(always)]
     fn splat(v: Vec3) -> Self {
         Self {
-            x: F8::splat(v.x),
-            y: F8::splat(v.y),
-            z: F8::splat(v.z),
+            x: S::splat(v.x),
+            y: S::splat(v.y),
+            z: S::splat(v.z),
         }
     }
     #[inline(always)]
@@ -431,7 +767,7 @@ impl V8 {
         }
     }
     #[inline(always)]
-    fn scale(self, s: F8) -> Self {
+    fn scale(self, s: S) -> Self {
         Self {
             x: self.x * s,
             y: self.y * s,
@@ -439,7 +775,7 @@ impl V8 {
         }
     }
     #[inline(always)]
-    fn div(self, s: F8) -> Self {
+    fn div(self, s: S) -> Self {
         Self {
             x: self.x / s,
             y: self.y / s,
@@ -449,68 +785,59 @@ impl V8 {
     #[inline(always)]
     fn neg(self) -> Self {
         Self {
-            x: -self.x,
-            y: -self.y,
-            z: -self.z,
+            x: self.x.neg(),
+            y: self.y.neg(),
+            z: self.z.neg(),
+        }
+    }
+    #[inline(always)]
+    fn select(m: S::Mask, a: Self, b: Self) -> Self {
+        Self {
+            x: S::select(m, a.x, b.x),
+            y: S::select(m, a.y, b.y),
+            z: S::select(m, a.z, b.z),
         }
     }
     /// Mesa's `DP3` order, `x + (y + z)` (as the scalar `dp3`).
     #[inline(always)]
-    fn dp3(self, o: Self) -> F8 {
+    fn dp3(self, o: Self) -> S {
         self.x * o.x + (self.y * o.y + self.z * o.z)
     }
     /// glam's order, `(x + y) + z` (as `Vec3::dot`).
     #[inline(always)]
-    fn dot(self, o: Self) -> F8 {
+    fn dot(self, o: Self) -> S {
         self.x * o.x + self.y * o.y + self.z * o.z
     }
     #[inline(always)]
-    fn lane(&self, i: usize) -> Vec3 {
-        Vec3::new(self.x.0[i], self.y.0[i], self.z.0[i])
+    fn lanes(&self) -> [Vec3; LANES] {
+        let (x, y, z) = (self.x.to_array(), self.y.to_array(), self.z.to_array());
+        core::array::from_fn(|i| Vec3::new(x[i], y[i], z[i]))
     }
-}
-
-/// `f32::max(x, 0.0)` per lane.
-#[inline(always)]
-fn max0(x: F8) -> F8 {
-    x.map(|v| v.max(0.0))
-}
-
-/// [`clamp01`] per lane.
-#[inline(always)]
-fn clamp8(x: F8) -> F8 {
-    x.map(clamp01)
-}
-
-/// [`pow`](crate::pow) per lane (branch-free, so it vectorises).
-#[inline(always)]
-fn pow8(x: F8, y: f32) -> F8 {
-    x.map(|v| crate::pow(v, y))
 }
 
 /// The halfway vector's fast path, exactly as [`lumen_math::halfway`] takes
 /// it when `|l + v|^2` is in `[1e-30, 1e30]`; a false lane in the second
 /// place needs the scalar code.
 #[inline(always)]
-fn halfway8(l: V8, v: V8) -> (V8, M8) {
+fn halfway8<S: Lanes>(l: V8<S>, v: V8<S>) -> (V8<S>, S::Mask) {
     let s = l.add(v);
     let l2 = s.dot(s);
-    let ok = l2.test(|x| (1e-30..=1e30).contains(&x));
-    (s.scale(F8::splat(1.0) / l2.map(f32::sqrt)), ok)
+    let ok = l2.within(1e-30, 1e30);
+    (s.scale(S::splat(1.0) / l2.sqrt()), ok)
 }
 
 /// The specular factor per lane, as the scalar `specular_factor`.
 #[inline(always)]
-fn specular8(prep: &PreparedLights, cos: F8) -> F8 {
+fn specular8<S: Lanes>(prep: &PreparedLights, cos: S) -> S {
     let s = prep.shininess;
     if prep.model.shininess_zero_is_one {
         if s == 0.0 {
-            F8::splat(1.0)
+            S::splat(1.0)
         } else {
-            pow8(max0(cos), s)
+            cos.max0().pow(s)
         }
     } else {
-        F8::select(cos.test(|c| c > 0.0), pow8(cos, s), F8::splat(0.0))
+        S::select(cos.gt(0.0), cos.pow(s), S::splat(0.0))
     }
 }
 
@@ -518,36 +845,35 @@ fn specular8(prep: &PreparedLights, cos: F8) -> F8 {
 /// attenuation times spot: the tail of the scalar `light_contribution`,
 /// with the specular factor computed on every lane and selected.
 #[inline(always)]
-fn combine8(prep: &PreparedLights, pl: &PreparedLight, nl: F8, cos: F8, att: F8) -> [F8; 3] {
+fn combine8<S: Lanes>(prep: &PreparedLights, pl: &PreparedLight, nl: S, cos: S, att: S) -> [S; 3] {
     let model = &prep.model;
-    let m = max0(nl);
+    let m = nl.max0();
     let diffuse = [
-        F8::splat(pl.diffuse.r) * m,
-        F8::splat(pl.diffuse.g) * m,
-        F8::splat(pl.diffuse.b) * m,
+        S::splat(pl.diffuse.r) * m,
+        S::splat(pl.diffuse.g) * m,
+        S::splat(pl.diffuse.b) * m,
     ];
     let ambient = [
-        F8::splat(pl.ambient.r),
-        F8::splat(pl.ambient.g),
-        F8::splat(pl.ambient.b),
+        S::splat(pl.ambient.r),
+        S::splat(pl.ambient.g),
+        S::splat(pl.ambient.b),
     ];
-    let lit = if model.specular_needs_lit {
-        nl.test(|x| x > 0.0)
-    } else {
-        M8([true; LANES])
-    };
+    let lit = model.specular_needs_lit.then(|| nl.gt(0.0));
     // Unlit lanes select 0 whatever the factor is: skip the power when no
     // lane needs it.
-    let specular = if pl.has_specular && lit.0.contains(&true) {
+    let specular = if pl.has_specular && lit.is_none_or(S::any) {
         let sf = specular8(prep, cos);
-        let zero = F8::splat(0.0);
-        [
-            F8::select(lit, F8::splat(pl.specular.r) * sf, zero),
-            F8::select(lit, F8::splat(pl.specular.g) * sf, zero),
-            F8::select(lit, F8::splat(pl.specular.b) * sf, zero),
-        ]
+        let spec = [
+            S::splat(pl.specular.r) * sf,
+            S::splat(pl.specular.g) * sf,
+            S::splat(pl.specular.b) * sf,
+        ];
+        match lit {
+            Some(lit) => spec.map(|s| S::select(lit, s, S::splat(0.0))),
+            None => spec,
+        }
     } else {
-        [F8::splat(0.0); 3]
+        [S::splat(0.0); 3]
     };
     if model.ambient_attenuated {
         [
@@ -567,50 +893,42 @@ fn combine8(prep: &PreparedLights, pl: &PreparedLight, nl: F8, cos: F8, att: F8)
 /// `l` and the distance attenuation of a positional light, as
 /// [`PreparedLight::direction_and_attenuation`].
 #[inline(always)]
-fn positional8(pl: &PreparedLight, p: V8) -> (V8, F8) {
+fn positional8<S: Lanes>(pl: &PreparedLight, p: V8<S>) -> (V8<S>, S) {
     let d = V8::splat(pl.position).sub(p);
-    let dist = d.dp3(d).map(f32::sqrt);
-    let positive = dist.test(|x| x > 0.0);
-    let q = d.div(dist);
-    let zero = F8::splat(0.0);
-    let l = V8 {
-        x: F8::select(positive, q.x, zero),
-        y: F8::select(positive, q.y, zero),
-        z: F8::select(positive, q.z, zero),
-    };
+    let dist = d.dp3(d).sqrt();
+    let l = V8::select(dist.gt(0.0), d.div(dist), V8::splat(Vec3::ZERO));
     let mut att = if pl.has_attenuation {
         let a = pl.attenuation;
-        let den = F8::splat(a.constant)
-            + F8::splat(a.linear) * dist
-            + F8::splat(a.quadratic) * dist * dist;
-        F8::select(den.test(|x| x > 0.0), F8::splat(1.0) / den, F8::splat(0.0))
+        let den =
+            S::splat(a.constant) + S::splat(a.linear) * dist + S::splat(a.quadratic) * dist * dist;
+        S::select(den.gt(0.0), S::splat(1.0) / den, S::splat(0.0))
     } else {
-        F8::splat(1.0)
+        S::splat(1.0)
     };
     if pl.inv_range > 0.0 {
-        let q = dist * F8::splat(pl.inv_range);
+        let q = dist * S::splat(pl.inv_range);
         let q2 = q * q;
-        att = att * clamp8(F8::splat(1.0) - q2 * q2);
+        att = att * (S::splat(1.0) - q2 * q2).clamp01();
     }
     (l, att)
 }
 
 /// The spot factor per lane, as [`PreparedSpot::factor`].
 #[inline(always)]
-fn spot8(spot: &PreparedSpot, l: V8) -> F8 {
+fn spot8<S: Lanes>(spot: &PreparedSpot, l: V8<S>) -> S {
     match *spot {
-        PreparedSpot::None => F8::splat(1.0),
+        PreparedSpot::None => S::splat(1.0),
         PreparedSpot::Cutoff {
             direction,
             cos_cutoff,
             exponent,
         } => {
             let sd = l.neg().dp3(V8::splat(direction));
-            let inside = sd.test(|x| x > cos_cutoff);
-            if inside.0.contains(&true) {
-                F8::select(inside, pow8(sd, exponent), F8::splat(0.0))
+            let inside = sd.gt(cos_cutoff);
+            if S::any(inside) {
+                S::select(inside, sd.pow(exponent), S::splat(0.0))
             } else {
-                F8::splat(0.0)
+                S::splat(0.0)
             }
         }
         PreparedSpot::Cone {
@@ -619,7 +937,7 @@ fn spot8(spot: &PreparedSpot, l: V8) -> F8 {
             offset,
         } => {
             let cd = l.neg().dot(V8::splat(direction));
-            let t = clamp8(cd * F8::splat(scale) + F8::splat(offset));
+            let t = (cd * S::splat(scale) + S::splat(offset)).clamp01();
             t * t
         }
     }
@@ -627,7 +945,7 @@ fn spot8(spot: &PreparedSpot, l: V8) -> F8 {
 
 /// Shades group `g` (points `8 g .. 8 g + 8`).
 #[inline(always)]
-fn shade_group(
+fn shade_group<S: Lanes>(
     prep: &PreparedLights,
     kernels: &[Kernel],
     viewer: &Viewer,
@@ -636,67 +954,60 @@ fn shade_group(
     out: &mut [&mut [f32]; 3],
 ) {
     let p = V8 {
-        x: F8::load(soa.p[0], g),
-        y: F8::load(soa.p[1], g),
-        z: F8::load(soa.p[2], g),
+        x: S::load(soa.p[0], g),
+        y: S::load(soa.p[1], g),
+        z: S::load(soa.p[2], g),
     };
     let n = V8 {
-        x: F8::load(soa.n[0], g),
-        y: F8::load(soa.n[1], g),
-        z: F8::load(soa.n[2], g),
+        x: S::load(soa.n[0], g),
+        y: S::load(soa.n[1], g),
+        z: S::load(soa.n[2], g),
     };
     let model = &prep.model;
     // The view vector (constant for an infinite viewer), as
     // `Viewer::view_vector`: `normalize_or_zero(position - p)`.
     let v = if model.local_viewer {
         let d = V8::splat(viewer.position).sub(p);
-        let rcp = F8::splat(1.0) / d.dot(d).map(f32::sqrt);
-        let good = rcp.test(|r| r.is_finite() && r > 0.0);
-        let s = d.scale(rcp);
-        let zero = F8::splat(0.0);
-        V8 {
-            x: F8::select(good, s.x, zero),
-            y: F8::select(good, s.y, zero),
-            z: F8::select(good, s.z, zero),
-        }
+        let rcp = S::splat(1.0) / d.dot(d).sqrt();
+        V8::select(rcp.positive_finite(), d.scale(rcp), V8::splat(Vec3::ZERO))
     } else {
         V8::splat(viewer.direction)
     };
     // Normals of length at most about 1 keep every cosine, and with it the
     // light's terms, finite (see `Kernel::Positional`).
-    let unit = n.dot(n).0.iter().all(|&x| x <= 1.0001);
+    let unit = n.dot(n).all_le(1.0001);
     let mut acc = [
-        F8::splat(prep.scene.r),
-        F8::splat(prep.scene.g),
-        F8::splat(prep.scene.b),
+        S::splat(prep.scene.r),
+        S::splat(prep.scene.g),
+        S::splat(prep.scene.b),
     ];
     for (pl, k) in prep.lights.iter().zip(kernels) {
-        let (mut c, ok) = match *k {
+        let (c, ok) = match *k {
             Kernel::Distant { l, att, h: Some(h) } => {
                 let (l, h) = (V8::splat(l), V8::splat(h));
-                (combine8(prep, pl, n.dp3(l), n.dp3(h), F8::splat(att)), None)
+                (combine8(prep, pl, n.dp3(l), n.dp3(h), S::splat(att)), None)
             }
             Kernel::Distant { l, att, h: None } => {
                 let l = V8::splat(l);
                 let (h, ok) = halfway8(l, v);
                 (
-                    combine8(prep, pl, n.dp3(l), n.dp3(h), F8::splat(att)),
+                    combine8(prep, pl, n.dp3(l), n.dp3(h), S::splat(att)),
                     Some(ok),
                 )
             }
             Kernel::Positional { skippable } => {
                 let (l, attenuation) = positional8(pl, p);
                 let att = attenuation * spot8(&pl.spot, l);
-                if skippable && unit && !att.0.iter().any(|&a| a != 0.0) {
+                if skippable && unit && !att.any_nonzero() {
                     // Outside the spot cone (or the range) on every lane:
                     // `att * (...)` is +-0 and adding it changes nothing,
                     // or, unattenuated, the ambient term alone is left.
                     if model.ambient_attenuated {
                         continue;
                     }
+                    let a = [pl.ambient.r, pl.ambient.g, pl.ambient.b];
                     for ch in 0..3 {
-                        acc[ch] =
-                            acc[ch] + F8::splat([pl.ambient.r, pl.ambient.g, pl.ambient.b][ch]);
+                        acc[ch] = acc[ch] + S::splat(a[ch]);
                     }
                     continue;
                 }
@@ -704,37 +1015,47 @@ fn shade_group(
                 (combine8(prep, pl, n.dp3(l), n.dp3(h), att), Some(ok))
             }
         };
-        if let Some(ok) = ok
-            && ok.0.contains(&false)
-        {
-            // The halfway vector left the fast path (`l = -v`, or extreme
-            // input): the scalar code for those points.
-            for i in 0..LANES {
-                if !ok.0[i] {
-                    let (ci, _) = light_contribution(
-                        model,
-                        pl,
-                        prep.shininess,
-                        p.lane(i),
-                        n.lane(i),
-                        v.lane(i),
-                    );
-                    c[0].0[i] = ci.r;
-                    c[1].0[i] = ci.g;
-                    c[2].0[i] = ci.b;
-                }
-            }
-        }
+        let c = match ok {
+            Some(ok) if !S::all(ok) => fix_lanes(prep, pl, &p, &n, &v, ok, c),
+            _ => c,
+        };
         for ch in 0..3 {
             acc[ch] = acc[ch] + c[ch];
         }
     }
     if model.clamp {
-        acc = [clamp8(acc[0]), clamp8(acc[1]), clamp8(acc[2])];
+        acc = acc.map(S::clamp01);
     }
     for (o, a) in out.iter_mut().zip(acc) {
-        o[g * LANES..g * LANES + LANES].copy_from_slice(&a.0);
+        o[g * LANES..g * LANES + LANES].copy_from_slice(&a.to_array());
     }
+}
+
+/// The halfway vector left the fast path (`l = -v`, or extreme input) on
+/// the lanes where `ok` is false: the scalar code for those points.
+#[cold]
+#[inline(never)]
+fn fix_lanes<S: Lanes>(
+    prep: &PreparedLights,
+    pl: &PreparedLight,
+    p: &V8<S>,
+    n: &V8<S>,
+    v: &V8<S>,
+    ok: S::Mask,
+    c: [S; 3],
+) -> [S; 3] {
+    let good = S::select(ok, S::splat(1.0), S::splat(0.0)).to_array();
+    let (p, n, v) = (p.lanes(), n.lanes(), v.lanes());
+    let mut c = c.map(S::to_array);
+    for i in 0..LANES {
+        if good[i] == 0.0 {
+            let (ci, _) = light_contribution(&prep.model, pl, prep.shininess, p[i], n[i], v[i]);
+            c[0][i] = ci.r;
+            c[1][i] = ci.g;
+            c[2][i] = ci.b;
+        }
+    }
+    c.map(S::from_array)
 }
 
 #[cfg(test)]
