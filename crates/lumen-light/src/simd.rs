@@ -2,7 +2,7 @@
 //! structure-of-arrays form of [`PreparedLights::shade`] for per-pixel
 //! lighting.
 //!
-//! The kernels are generic over the lane type ([`Lanes`]) and specialised
+//! The kernels are generic over the lane type (the trait `Lanes`) and specialised
 //! per light kind (distant light with a constant halfway vector, distant
 //! light with a local viewer, positional light with or without
 //! attenuation, range and spot). They are instantiated twice: with plain
@@ -369,6 +369,13 @@ trait Lanes:
     fn all_le(self, t: f32) -> bool;
     /// [`pow`](crate::pow)`(x, y)` per lane.
     fn pow(self, y: f32) -> Self;
+    /// [`pow`](crate::pow)`(x, y)` on the lanes where `x >= 0` (not NaN);
+    /// the other lanes are unspecified (callers select them away). Saves
+    /// the negative-or-NaN select.
+    #[inline(always)]
+    fn pow_nonneg(self, y: f32) -> Self {
+        self.pow(y)
+    }
 }
 
 /// The portable lanes: every operation is one short loop over the lanes
@@ -608,7 +615,7 @@ mod avx2 {
             // SAFETY: AVX2 is present (see `Y8`).
             let i = unsafe { _mm256_sub_epi32(shifted.bits(), Self::isplat(c::ROUND_MAGIC_BITS)) };
             let f = z - (shifted - Y8::splat(c::ROUND_MAGIC));
-            let s = |k: f32| Y8::splat(k);
+            let s = Y8::splat;
             let p = s(1.0)
                 + f * (s(c::E1)
                     + f * (s(c::E2)
@@ -706,6 +713,19 @@ mod avx2 {
         /// [`pow`](crate::pow) with its selects in the same order.
         #[inline(always)]
         fn pow(self, y: f32) -> Self {
+            let r = self.pow_nonneg(y);
+            if y == 0.0 || y.is_nan() {
+                return r;
+            }
+            // `x < 0 || x.is_nan()`: not `x >= 0`.
+            Y8::blend(
+                self.cmp::<_CMP_NGE_UQ>(Y8::splat(0.0)),
+                Y8::splat(f32::NAN),
+                r,
+            )
+        }
+        #[inline(always)]
+        fn pow_nonneg(self, y: f32) -> Self {
             if y == 0.0 {
                 return Y8::splat(1.0);
             }
@@ -722,13 +742,11 @@ mod avx2 {
             );
             let r = Y8::blend(z.cmp::<_CMP_LT_OQ>(Y8::splat(-126.0)), Y8::splat(0.0), r);
             let zero_base = if y > 0.0 { 0.0 } else { f32::INFINITY };
-            let r = Y8::blend(
+            Y8::blend(
                 x.cmp::<_CMP_LT_OQ>(Y8::splat(f32::MIN_POSITIVE)),
                 Y8::splat(zero_base),
                 r,
-            );
-            // `x < 0 || x.is_nan()`: not `x >= 0`.
-            Y8::blend(x.cmp::<_CMP_NGE_UQ>(Y8::splat(0.0)), Y8::splat(f32::NAN), r)
+            )
         }
     }
 }
@@ -826,18 +844,23 @@ fn halfway8<S: Lanes>(l: V8<S>, v: V8<S>) -> (V8<S>, S::Mask) {
     (s.scale(S::splat(1.0) / l2.sqrt()), ok)
 }
 
-/// The specular factor per lane, as the scalar `specular_factor`.
+/// The specular factor per lane, as the scalar `specular_factor`. Where
+/// no lane has `cos > 0` it is 0 on every lane (shininess 0 aside), without
+/// evaluating the power: `pow(0, s) = 0` for `s > 0`.
 #[inline(always)]
 fn specular8<S: Lanes>(prep: &PreparedLights, cos: S) -> S {
     let s = prep.shininess;
+    if prep.model.shininess_zero_is_one && s == 0.0 {
+        return S::splat(1.0);
+    }
+    let positive = cos.gt(0.0);
+    if !S::any(positive) {
+        return S::splat(0.0);
+    }
     if prep.model.shininess_zero_is_one {
-        if s == 0.0 {
-            S::splat(1.0)
-        } else {
-            cos.max0().pow(s)
-        }
+        cos.max0().pow_nonneg(s)
     } else {
-        S::select(cos.gt(0.0), cos.pow(s), S::splat(0.0))
+        S::select(positive, cos.pow_nonneg(s), S::splat(0.0))
     }
 }
 
@@ -858,19 +881,32 @@ fn combine8<S: Lanes>(prep: &PreparedLights, pl: &PreparedLight, nl: S, cos: S, 
         S::splat(pl.ambient.g),
         S::splat(pl.ambient.b),
     ];
-    let lit = model.specular_needs_lit.then(|| nl.gt(0.0));
+    let needs_lit = model.specular_needs_lit;
+    let lit = nl.gt(0.0);
     // Unlit lanes select 0 whatever the factor is: skip the power when no
-    // lane needs it.
-    let specular = if pl.has_specular && lit.is_none_or(S::any) {
+    // lane needs it. (No closures or array `map` here: the AVX2 copy must
+    // inline every lane operation.)
+    let specular = if pl.has_specular && (!needs_lit || S::any(lit)) {
         let sf = specular8(prep, cos);
-        let spec = [
-            S::splat(pl.specular.r) * sf,
-            S::splat(pl.specular.g) * sf,
-            S::splat(pl.specular.b) * sf,
-        ];
-        match lit {
-            Some(lit) => spec.map(|s| S::select(lit, s, S::splat(0.0))),
-            None => spec,
+        let k = pl.specular;
+        let zero = S::splat(0.0);
+        if k.r.to_bits() == k.g.to_bits() && k.g.to_bits() == k.b.to_bits() {
+            // A grey product: the three channels are the same bits.
+            let mut t = S::splat(k.r) * sf;
+            if needs_lit {
+                t = S::select(lit, t, zero);
+            }
+            [t, t, t]
+        } else {
+            let mut spec = [S::splat(k.r) * sf, S::splat(k.g) * sf, S::splat(k.b) * sf];
+            if needs_lit {
+                spec = [
+                    S::select(lit, spec[0], zero),
+                    S::select(lit, spec[1], zero),
+                    S::select(lit, spec[2], zero),
+                ];
+            }
+            spec
         }
     } else {
         [S::splat(0.0); 3]
@@ -926,7 +962,8 @@ fn spot8<S: Lanes>(spot: &PreparedSpot, l: V8<S>) -> S {
             let sd = l.neg().dp3(V8::splat(direction));
             let inside = sd.gt(cos_cutoff);
             if S::any(inside) {
-                S::select(inside, sd.pow(exponent), S::splat(0.0))
+                // `sd > cos_cutoff >= 0` on the lanes kept.
+                S::select(inside, sd.pow_nonneg(exponent), S::splat(0.0))
             } else {
                 S::splat(0.0)
             }
@@ -1024,7 +1061,7 @@ fn shade_group<S: Lanes>(
         }
     }
     if model.clamp {
-        acc = acc.map(S::clamp01);
+        acc = [acc[0].clamp01(), acc[1].clamp01(), acc[2].clamp01()];
     }
     for (o, a) in out.iter_mut().zip(acc) {
         o[g * LANES..g * LANES + LANES].copy_from_slice(&a.to_array());
