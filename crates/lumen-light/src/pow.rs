@@ -11,32 +11,36 @@ pub(crate) const ROUND_MAGIC_BITS: i32 = 0x4B40_0000;
 /// [`log2_approx`].
 pub(crate) const SQRT_HALF_BITS: u32 = 0x3F35_04F3;
 
-const LN2: f64 = core::f64::consts::LN_2;
-/// `2 / ln 2`: the first coefficient of `log2(m) = (2 / ln 2) atanh(s)`;
-/// `L{k} = (2 / ln 2) / k` are the series' further coefficients.
-pub(crate) const L1: f32 = (2.0 / LN2) as f32;
-pub(crate) const L3: f32 = (2.0 / LN2 / 3.0) as f32;
-pub(crate) const L5: f32 = (2.0 / LN2 / 5.0) as f32;
-pub(crate) const L7: f32 = (2.0 / LN2 / 7.0) as f32;
-pub(crate) const L9: f32 = (2.0 / LN2 / 9.0) as f32;
+/// The coefficients of `log2(m) / s = L1 + L3 s^2 + L5 s^4` (see
+/// [`log2_approx`]): a near-minimax fit (Lawson's iteratively reweighted
+/// least squares on Chebyshev nodes, in double, rounded to `f32`) of
+/// `(2 / ln 2) atanh(s) / s` over `|s| <= 0.1716`, relative error below
+/// `1.2e-7`. The series' own coefficients `(2 / ln 2) / k` (`2.8853901`,
+/// `0.9617967`, `0.5770780`) need two more terms for the same accuracy.
+pub(crate) const L1: f32 = 2.885_390_5;
+pub(crate) const L3: f32 = 0.961_588_26;
+pub(crate) const L5: f32 = 0.595_782_46;
 
-/// `E{k} = ln(2)^k / k!`, the Taylor coefficients of `2^f = e^(f ln 2)`.
-pub(crate) const E1: f32 = LN2 as f32;
-pub(crate) const E2: f32 = (LN2 * LN2 / 2.0) as f32;
-pub(crate) const E3: f32 = (LN2 * LN2 * LN2 / 6.0) as f32;
-pub(crate) const E4: f32 = (LN2 * LN2 * LN2 * LN2 / 24.0) as f32;
-pub(crate) const E5: f32 = (LN2 * LN2 * LN2 * LN2 * LN2 / 120.0) as f32;
-pub(crate) const E6: f32 = (LN2 * LN2 * LN2 * LN2 * LN2 * LN2 / 720.0) as f32;
-pub(crate) const E7: f32 = (LN2 * LN2 * LN2 * LN2 * LN2 * LN2 * LN2 / 5040.0) as f32;
+/// The coefficients of `(2^f - 1) / f = E1 + E2 f + ... + E5 f^4` (see
+/// [`exp2_approx`]): a near-minimax fit (as for `L1`) over `|f| <= 1/2`
+/// weighted so that `2^f = 1 + f (E1 + ...)` has relative error below
+/// `1e-7`. The Taylor coefficients `ln(2)^k / k!` need degree 7 for it.
+/// (`E1 = 0.6931470`, written as bits: it lies three ulp below `ln 2`.)
+pub(crate) const E1: f32 = f32::from_bits(0x3F31_7215);
+pub(crate) const E2: f32 = 0.240_222_42;
+pub(crate) const E3: f32 = 0.055_507_336;
+pub(crate) const E4: f32 = 0.009_671_513;
+pub(crate) const E5: f32 = 0.001_326_472_7;
 
 /// `log2(x)` for a positive normal `x` (at least `2^-126`, finite), within
 /// about `2e-7` absolute of the exact value (`log2(1) = 0` exactly).
 ///
 /// `x = 2^e m` with `m` in `[sqrt(1/2), sqrt(2))`; with `s = (m - 1) / (m + 1)`
-/// (`|s| <= 0.1716`), `log2(m) = (2 / ln 2) atanh(s)`, whose series
-/// `(2 / ln 2) (s + s^3/3 + s^5/5 + s^7/7 + s^9/9)` is truncated after the
-/// `s^9` term (relative error below `3e-9`). Other input gives an
-/// unspecified finite or infinite value (callers select around it).
+/// (`|s| <= 0.1716`), `log2(m) = (2 / ln 2) atanh(s)`, evaluated as
+/// `s (L1 + s^2 (L3 + s^2 L5))` (the fitted polynomial of [`L1`], relative
+/// error below `1.2e-7`): `log2(x) = e + s (L1 + s^2 (L3 + s^2 L5))`. Other
+/// input gives an unspecified finite or infinite value (callers select
+/// around it).
 #[inline(always)]
 fn log2_approx(x: f32) -> f32 {
     let bits = x.to_bits();
@@ -44,23 +48,24 @@ fn log2_approx(x: f32) -> f32 {
     let m = f32::from_bits(bits.wrapping_sub((e as u32) << 23));
     let s = (m - 1.0) / (m + 1.0);
     let s2 = s * s;
-    let poly = L1 + s2 * (L3 + s2 * (L5 + s2 * (L7 + s2 * L9)));
+    let poly = L1 + s2 * (L3 + s2 * L5);
     e as f32 + s * poly
 }
 
 /// `2^z` for `z` in `[-126, 127]`, within about `2e-7` relative; `2^0 = 1`
 /// exactly.
 ///
-/// `z = i + f` with `i = round(z)` and `|f| <= 1/2`; `2^f` is the Taylor
-/// polynomial of `e^(f ln 2)` to degree 7 (truncation error below `6e-9`)
-/// and `2^i` is built in the exponent bits.
+/// `z = i + f` with `i = round(z)` and `|f| <= 1/2`;
+/// `2^f = 1 + f (E1 + f (E2 + f (E3 + f (E4 + f E5))))` (the fitted
+/// polynomial of [`E1`], relative error below `1e-7`) and `2^i` is built in
+/// the exponent bits.
 #[inline(always)]
 fn exp2_approx(z: f32) -> f32 {
     let z = z.clamp(-126.0, 127.0);
     let shifted = z + ROUND_MAGIC;
     let i = (shifted.to_bits() as i32).wrapping_sub(ROUND_MAGIC_BITS);
     let f = z - (shifted - ROUND_MAGIC);
-    let p = 1.0 + f * (E1 + f * (E2 + f * (E3 + f * (E4 + f * (E5 + f * (E6 + f * E7))))));
+    let p = 1.0 + f * (E1 + f * (E2 + f * (E3 + f * (E4 + f * E5))));
     let scale = f32::from_bits((i.wrapping_add(127) as u32) << 23);
     p * scale
 }
@@ -160,6 +165,25 @@ mod tests {
         assert_eq!(pow(0.25, 0.5), 0.5);
         assert_eq!(pow(1e-20, 10.0), 0.0);
         assert_eq!(pow(2.0, 200.0), f32::INFINITY);
+    }
+
+    /// The fitted polynomials keep the documented bounds: `log2` within
+    /// `2e-7` absolute, `exp2` within `2e-7` relative, on dense sweeps.
+    #[test]
+    fn fitted_log2_and_exp2_are_within_their_bounds() {
+        for i in 0..=200_000 {
+            let x = 0.25 + i as f32 * (3.75 / 200_000.0);
+            let err = (f64::from(log2_approx(x)) - f64::from(x).log2()).abs();
+            assert!(err <= 2e-7, "log2({x}): error {err}");
+        }
+        for i in 0..=200_000 {
+            let z = -20.0 + i as f32 * (40.0 / 200_000.0);
+            let want = 2f64.powf(f64::from(z));
+            let err = (f64::from(exp2_approx(z)) - want).abs() / want;
+            assert!(err <= 2e-7, "exp2({z}): relative error {err}");
+        }
+        assert_eq!(exp2_approx(0.0), 1.0);
+        assert_eq!(log2_approx(1.0), 0.0);
     }
 
     #[test]

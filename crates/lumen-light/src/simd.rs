@@ -599,9 +599,7 @@ mod avx2 {
             let one = Y8::splat(1.0);
             let s = (m - one) / (m + one);
             let s2 = s * s;
-            let poly = Y8::splat(c::L1)
-                + s2 * (Y8::splat(c::L3)
-                    + s2 * (Y8::splat(c::L5) + s2 * (Y8::splat(c::L7) + s2 * Y8::splat(c::L9))));
+            let poly = Y8::splat(c::L1) + s2 * (Y8::splat(c::L3) + s2 * Y8::splat(c::L5));
             e + s * poly
         }
 
@@ -617,10 +615,7 @@ mod avx2 {
             let f = z - (shifted - Y8::splat(c::ROUND_MAGIC));
             let s = Y8::splat;
             let p = s(1.0)
-                + f * (s(c::E1)
-                    + f * (s(c::E2)
-                        + f * (s(c::E3)
-                            + f * (s(c::E4) + f * (s(c::E5) + f * (s(c::E6) + f * s(c::E7)))))));
+                + f * (s(c::E1) + f * (s(c::E2) + f * (s(c::E3) + f * (s(c::E4) + f * s(c::E5)))));
             // SAFETY: AVX2 is present (see `Y8`).
             let scale = Self::from_bits(unsafe {
                 _mm256_slli_epi32::<23>(_mm256_add_epi32(i, Self::isplat(127)))
