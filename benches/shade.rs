@@ -2,12 +2,14 @@
 //! form, and the eight-at-a-time `PreparedLights::shade_soa`) for 1, 4 and 8
 //! lights of each kind: directional, attenuated point and attenuated spot
 //! lights, OpenGL preset, Blinn-Phong with shininess 32, points and unit
-//! normals on a sphere in eye space.
+//! normals on a sphere in eye space; and glref's fill8 scene (its eight
+//! lights of all kinds, grey material, shininess 20) on the visible cap of
+//! its sphere, as the Phong shader lights it.
 
 use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use lumen_light::{Attenuation, Light, LightModel, Material, PreparedLights, Viewer, shade};
+use lumen_light::{Attenuation, Light, LightModel, Material, PreparedLights, Spot, Viewer, shade};
 use lumen_math::{Color, Vec3};
 
 /// Surface points per iteration.
@@ -107,5 +109,122 @@ fn bench_shade(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, bench_shade);
+/// glref's `scenes/fill8.scene`: 4 directional lights, 2 attenuated point
+/// lights and 2 attenuated spot lights (exponents 4 and 8), world space.
+fn fill8_lights() -> Vec<Light> {
+    let rgb = Color::new;
+    let grey = Color::splat;
+    let positional = |p: Vec3, d: Color, s: Color, att: Attenuation| {
+        Light::point(p, d).with_specular(s).with_attenuation(att)
+    };
+    let near = Attenuation::new(0.5, 0.3, 0.2);
+    let far = Attenuation::new(1.0, 0.1, 0.05);
+    let spot = |light: Light, direction: Vec3, cutoff_deg: f32, exponent: f32| {
+        light.with_spot(Spot::Cutoff {
+            direction,
+            cutoff_deg,
+            exponent,
+        })
+    };
+    [
+        (Vec3::new(-1.0, 1.0, 1.0), grey(0.15), grey(0.15)),
+        (Vec3::new(1.0, 1.0, 1.0), rgb(0.1, 0.05, 0.05), grey(0.1)),
+        (Vec3::new(0.0, -1.0, 1.0), rgb(0.05, 0.1, 0.05), grey(0.1)),
+        (Vec3::new(0.3, 0.2, 1.0), rgb(0.05, 0.05, 0.1), grey(0.1)),
+    ]
+    .into_iter()
+    .map(|(p, d, s)| Light::directional(p, d).with_specular(s))
+    .chain([
+        positional(
+            Vec3::new(-0.5, -0.5, 2.0),
+            rgb(0.15, 0.15, 0.1),
+            grey(0.15),
+            near,
+        ),
+        positional(
+            Vec3::new(0.7, 0.4, 1.8),
+            rgb(0.1, 0.15, 0.15),
+            grey(0.15),
+            near,
+        ),
+        spot(
+            positional(
+                Vec3::new(0.0, 1.5, 1.5),
+                rgb(0.25, 0.2, 0.15),
+                grey(0.25),
+                far,
+            ),
+            Vec3::new(0.0, -1.0, -1.0),
+            30.0,
+            4.0,
+        ),
+        spot(
+            positional(
+                Vec3::new(1.5, -0.5, 1.5),
+                rgb(0.2, 0.15, 0.25),
+                grey(0.25),
+                far,
+            ),
+            Vec3::new(-1.0, 0.3, -1.0),
+            25.0,
+            8.0,
+        ),
+    ])
+    .collect()
+}
+
+/// `shade_soa` on fill8's lights, material and viewer (at `(0, 0, 1.3)`,
+/// infinite), over the cap of the unit sphere that viewer sees, in blocks
+/// of 64 points.
+fn bench_fill8(c: &mut Criterion) {
+    let model = LightModel::OPENGL.with_ambient(Color::splat(0.05));
+    let material = Material {
+        ambient: Color::splat(0.2),
+        diffuse: Color::splat(0.7),
+        specular: Color::splat(0.5),
+        shininess: 20.0,
+        ..Material::GL_DEFAULT
+    };
+    let viewer = Viewer::new(Vec3::new(0.0, 0.0, 1.3), Vec3::Z);
+    let prepared = PreparedLights::new(&model, &fill8_lights(), &material);
+    // A spiral over the cap z >= 1 / 1.3; p = n on the unit sphere.
+    let normals: Vec<Vec3> = (0..POINTS)
+        .map(|i| {
+            let t = (i as f32 + 0.5) / POINTS as f32;
+            let z = 1.0 / 1.3 + t * (1.0 - 1.0 / 1.3);
+            let r = (1.0 - z * z).sqrt();
+            let a = i as f32 * 2.399_963;
+            Vec3::new(r * a.cos(), r * a.sin(), z)
+        })
+        .collect();
+    let col = |k: usize| normals.iter().map(|n| n[k]).collect::<Vec<f32>>();
+    let (x, y, z) = (col(0), col(1), col(2));
+    let mut group = c.benchmark_group("shade/fill8");
+    group.throughput(Throughput::Elements(POINTS as u64));
+    group.bench_function("soa", |b| {
+        let (mut r, mut g, mut bl) = (vec![0.0f32; 64], vec![0.0f32; 64], vec![0.0f32; 64]);
+        b.iter(|| {
+            let mut acc = 0.0f32;
+            for s in (0..POINTS).step_by(64) {
+                let e = s + 64;
+                let xyz = [&x[s..e], &y[s..e], &z[s..e]];
+                black_box(&prepared).shade_soa(&viewer, 64, xyz, xyz, [&mut r, &mut g, &mut bl]);
+                acc += r[7] + g[21] + bl[63];
+            }
+            black_box(acc)
+        });
+    });
+    group.bench_function("prepared", |b| {
+        b.iter(|| {
+            let mut acc = Color::BLACK;
+            for n in &normals {
+                acc += black_box(&prepared).shade(*n, *n, &viewer);
+            }
+            black_box(acc)
+        });
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench_shade, bench_fill8);
 criterion_main!(benches);
