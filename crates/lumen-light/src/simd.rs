@@ -302,7 +302,7 @@ fn groups_plain(
     out: &mut [&mut [f32]; 3],
 ) {
     for g in 0..groups {
-        shade_group::<F8>(prep, kernels, viewer, soa, g, out);
+        shade_group::<F8>(prep, kernels, viewer, soa, g * LANES, out);
     }
 }
 
@@ -316,8 +316,15 @@ fn groups_avx2(
     groups: usize,
     out: &mut [&mut [f32]; 3],
 ) {
-    for g in 0..groups {
-        shade_group::<avx2::Y8>(prep, kernels, viewer, soa, g, out);
+    // Two groups at a time: two independent chains of operations per
+    // light keep the core busy while each one waits on its divisions and
+    // square roots.
+    let pairs = groups / 2;
+    for k in 0..pairs {
+        shade_group::<X2<avx2::Y8>>(prep, kernels, viewer, soa, k * 2 * LANES, out);
+    }
+    if groups % 2 == 1 {
+        shade_group::<avx2::Y8>(prep, kernels, viewer, soa, pairs * 2 * LANES, out);
     }
 }
 
@@ -332,16 +339,16 @@ trait Lanes:
     + core::ops::Mul<Output = Self>
     + core::ops::Div<Output = Self>
 {
-    /// Eight lane conditions.
+    /// The lane conditions.
     type Mask: Copy;
+    /// The number of lanes (at most [`MAX_WIDTH`]).
+    const WIDTH: usize;
     /// `x` on every lane.
     fn splat(x: f32) -> Self;
-    /// Entries `8 g .. 8 g + 8` of `s`.
-    fn load(s: &[f32], g: usize) -> Self;
-    /// The lanes as an array.
-    fn to_array(self) -> [f32; LANES];
-    /// Lanes from an array.
-    fn from_array(a: [f32; LANES]) -> Self;
+    /// Entries `start .. start + WIDTH` of `s`.
+    fn load(s: &[f32], start: usize) -> Self;
+    /// Writes the lanes to `out[..WIDTH]`.
+    fn write(self, out: &mut [f32]);
     /// `-x` (the sign bit flipped).
     fn neg(self) -> Self;
     /// `sqrt(x)`.
@@ -377,6 +384,9 @@ trait Lanes:
         self.pow(y)
     }
 }
+
+/// The most lanes a [`Lanes`] type has.
+const MAX_WIDTH: usize = 2 * LANES;
 
 /// The portable lanes: every operation is one short loop over the lanes
 /// with no branch inside, which LLVM vectorises.
@@ -428,23 +438,20 @@ impl F8 {
 
 impl Lanes for F8 {
     type Mask = M8;
+    const WIDTH: usize = LANES;
     #[inline(always)]
     fn splat(x: f32) -> Self {
         Self([x; LANES])
     }
     #[inline(always)]
-    fn load(s: &[f32], g: usize) -> Self {
+    fn load(s: &[f32], start: usize) -> Self {
         let mut o = [0.0; LANES];
-        o.copy_from_slice(&s[g * LANES..g * LANES + LANES]);
+        o.copy_from_slice(&s[start..start + LANES]);
         Self(o)
     }
     #[inline(always)]
-    fn to_array(self) -> [f32; LANES] {
-        self.0
-    }
-    #[inline(always)]
-    fn from_array(a: [f32; LANES]) -> Self {
-        Self(a)
+    fn write(self, out: &mut [f32]) {
+        out[..LANES].copy_from_slice(&self.0);
     }
     #[inline(always)]
     fn neg(self) -> Self {
@@ -626,28 +633,25 @@ mod avx2 {
 
     impl Lanes for Y8 {
         type Mask = __m256;
+        const WIDTH: usize = LANES;
         #[inline(always)]
         fn splat(x: f32) -> Self {
             // SAFETY: AVX is present (see `Y8`).
             Self(unsafe { _mm256_set1_ps(x) })
         }
         #[inline(always)]
-        fn load(s: &[f32], g: usize) -> Self {
-            let a: &[f32] = &s[g * LANES..g * LANES + LANES];
+        fn load(s: &[f32], start: usize) -> Self {
+            let a: &[f32] = &s[start..start + LANES];
             // SAFETY: AVX is present (see `Y8`); `a` holds exactly eight
             // `f32`, read unaligned.
             Self(unsafe { _mm256_loadu_ps(a.as_ptr()) })
         }
         #[inline(always)]
-        fn to_array(self) -> [f32; LANES] {
-            // SAFETY: `__m256` and `[f32; 8]` have the same size and every
-            // bit pattern is valid for both.
-            unsafe { core::mem::transmute::<__m256, [f32; LANES]>(self.0) }
-        }
-        #[inline(always)]
-        fn from_array(a: [f32; LANES]) -> Self {
-            // SAFETY: as `to_array`.
-            Self(unsafe { core::mem::transmute::<[f32; LANES], __m256>(a) })
+        fn write(self, out: &mut [f32]) {
+            let a: &mut [f32] = &mut out[..LANES];
+            // SAFETY: AVX is present (see `Y8`); `a` holds exactly eight
+            // `f32`, written unaligned.
+            unsafe { _mm256_storeu_ps(a.as_mut_ptr(), self.0) }
         }
         #[inline(always)]
         fn neg(self) -> Self {
@@ -746,7 +750,105 @@ mod avx2 {
     }
 }
 
-/// Three coordinates of eight points.
+/// Two sets of lanes side by side: every operation on both (the lanes
+/// `0 .. S::WIDTH` in the first, the next `S::WIDTH` in the second).
+#[derive(Clone, Copy, Debug)]
+struct X2<S>(S, S);
+
+macro_rules! pairwise {
+    ($tr:ident, $f:ident) => {
+        impl<S: Lanes> core::ops::$tr for X2<S> {
+            type Output = X2<S>;
+            #[inline(always)]
+            fn $f(self, o: X2<S>) -> X2<S> {
+                X2(
+                    core::ops::$tr::$f(self.0, o.0),
+                    core::ops::$tr::$f(self.1, o.1),
+                )
+            }
+        }
+    };
+}
+pairwise!(Add, add);
+pairwise!(Sub, sub);
+pairwise!(Mul, mul);
+pairwise!(Div, div);
+
+impl<S: Lanes> Lanes for X2<S> {
+    type Mask = (S::Mask, S::Mask);
+    const WIDTH: usize = 2 * S::WIDTH;
+    #[inline(always)]
+    fn splat(x: f32) -> Self {
+        X2(S::splat(x), S::splat(x))
+    }
+    #[inline(always)]
+    fn load(s: &[f32], start: usize) -> Self {
+        X2(S::load(s, start), S::load(s, start + S::WIDTH))
+    }
+    #[inline(always)]
+    fn write(self, out: &mut [f32]) {
+        self.0.write(out);
+        self.1.write(&mut out[S::WIDTH..]);
+    }
+    #[inline(always)]
+    fn neg(self) -> Self {
+        X2(self.0.neg(), self.1.neg())
+    }
+    #[inline(always)]
+    fn sqrt(self) -> Self {
+        X2(self.0.sqrt(), self.1.sqrt())
+    }
+    #[inline(always)]
+    fn max0(self) -> Self {
+        X2(self.0.max0(), self.1.max0())
+    }
+    #[inline(always)]
+    fn clamp01(self) -> Self {
+        X2(self.0.clamp01(), self.1.clamp01())
+    }
+    #[inline(always)]
+    fn gt(self, t: f32) -> Self::Mask {
+        (self.0.gt(t), self.1.gt(t))
+    }
+    #[inline(always)]
+    fn within(self, lo: f32, hi: f32) -> Self::Mask {
+        (self.0.within(lo, hi), self.1.within(lo, hi))
+    }
+    #[inline(always)]
+    fn positive_finite(self) -> Self::Mask {
+        (self.0.positive_finite(), self.1.positive_finite())
+    }
+    #[inline(always)]
+    fn select(m: Self::Mask, a: Self, b: Self) -> Self {
+        X2(S::select(m.0, a.0, b.0), S::select(m.1, a.1, b.1))
+    }
+    #[inline(always)]
+    fn any(m: Self::Mask) -> bool {
+        S::any(m.0) | S::any(m.1)
+    }
+    #[inline(always)]
+    fn all(m: Self::Mask) -> bool {
+        S::all(m.0) & S::all(m.1)
+    }
+    #[inline(always)]
+    fn any_nonzero(self) -> bool {
+        self.0.any_nonzero() | self.1.any_nonzero()
+    }
+    #[inline(always)]
+    fn all_le(self, t: f32) -> bool {
+        self.0.all_le(t) & self.1.all_le(t)
+    }
+    #[inline(always)]
+    fn pow(self, y: f32) -> Self {
+        X2(self.0.pow(y), self.1.pow(y))
+    }
+    #[inline(always)]
+    fn pow_nonneg(self, y: f32) -> Self {
+        X2(self.0.pow_nonneg(y), self.1.pow_nonneg(y))
+    }
+}
+
+/// Three coordinates of one set of lanes of points.
 #[derive(Clone, Copy, Debug)]
 struct V8<S> {
     x: S,
@@ -821,9 +923,12 @@ impl<S: Lanes> V8<S> {
     fn dot(self, o: Self) -> S {
         self.x * o.x + self.y * o.y + self.z * o.z
     }
-    #[inline(always)]
-    fn lanes(&self) -> [Vec3; LANES] {
-        let (x, y, z) = (self.x.to_array(), self.y.to_array(), self.z.to_array());
+    /// The points, in the first `S::WIDTH` entries.
+    fn lanes(&self) -> [Vec3; MAX_WIDTH] {
+        let (mut x, mut y, mut z) = ([0.0; MAX_WIDTH], [0.0; MAX_WIDTH], [0.0; MAX_WIDTH]);
+        self.x.write(&mut x);
+        self.y.write(&mut y);
+        self.z.write(&mut z);
         core::array::from_fn(|i| Vec3::new(x[i], y[i], z[i]))
     }
 }
@@ -975,25 +1080,25 @@ fn spot8<S: Lanes>(spot: &PreparedSpot, l: V8<S>) -> S {
     }
 }
 
-/// Shades group `g` (points `8 g .. 8 g + 8`).
+/// Shades the points `start .. start + S::WIDTH`.
 #[inline(always)]
 fn shade_group<S: Lanes>(
     prep: &PreparedLights,
     kernels: &[Kernel],
     viewer: &Viewer,
     soa: &Soa<'_>,
-    g: usize,
+    start: usize,
     out: &mut [&mut [f32]; 3],
 ) {
     let p = V8 {
-        x: S::load(soa.p[0], g),
-        y: S::load(soa.p[1], g),
-        z: S::load(soa.p[2], g),
+        x: S::load(soa.p[0], start),
+        y: S::load(soa.p[1], start),
+        z: S::load(soa.p[2], start),
     };
     let n = V8 {
-        x: S::load(soa.n[0], g),
-        y: S::load(soa.n[1], g),
-        z: S::load(soa.n[2], g),
+        x: S::load(soa.n[0], start),
+        y: S::load(soa.n[1], start),
+        z: S::load(soa.n[2], start),
     };
     let model = &prep.model;
     // The view vector (constant for an infinite viewer), as
@@ -1059,7 +1164,7 @@ fn shade_group<S: Lanes>(
         acc = [acc[0].clamp01(), acc[1].clamp01(), acc[2].clamp01()];
     }
     for (o, a) in out.iter_mut().zip(acc) {
-        o[g * LANES..g * LANES + LANES].copy_from_slice(&a.to_array());
+        a.write(&mut o[start..]);
     }
 }
 
@@ -1076,18 +1181,26 @@ fn fix_lanes<S: Lanes>(
     ok: S::Mask,
     c: [S; 3],
 ) -> [S; 3] {
-    let good = S::select(ok, S::splat(1.0), S::splat(0.0)).to_array();
+    let mut good = [0.0; MAX_WIDTH];
+    S::select(ok, S::splat(1.0), S::splat(0.0)).write(&mut good);
     let (p, n, v) = (p.lanes(), n.lanes(), v.lanes());
-    let mut c = c.map(S::to_array);
-    for i in 0..LANES {
+    let mut out = [[0.0; MAX_WIDTH]; 3];
+    for (o, ch) in out.iter_mut().zip(c) {
+        ch.write(o);
+    }
+    for i in 0..S::WIDTH {
         if good[i] == 0.0 {
             let (ci, _) = light_contribution(&prep.model, pl, prep.shininess, p[i], n[i], v[i]);
-            c[0][i] = ci.r;
-            c[1][i] = ci.g;
-            c[2][i] = ci.b;
+            out[0][i] = ci.r;
+            out[1][i] = ci.g;
+            out[2][i] = ci.b;
         }
     }
-    c.map(S::from_array)
+    [
+        S::load(&out[0], 0),
+        S::load(&out[1], 0),
+        S::load(&out[2], 0),
+    ]
 }
 
 #[cfg(test)]
