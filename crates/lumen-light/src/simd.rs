@@ -1455,6 +1455,37 @@ mod tests {
         assert_paths_match_scalar(&prep, &Viewer::EYE, &p, &n);
     }
 
+    /// The AVX2 path shades pairs of groups and a last odd group: degenerate
+    /// points in either half of a pair and in the odd group take the scalar
+    /// code there too.
+    #[test]
+    fn degenerate_points_in_pairs_of_groups_take_the_scalar_code() {
+        let lights = [
+            Light::point(Vec3::ZERO, Color::WHITE),
+            Light::directional(Vec3::NEG_Z, Color::WHITE),
+            Light::spot(
+                Vec3::new(0.0, 0.0, 2.0),
+                Vec3::NEG_Z,
+                40.0,
+                3.0,
+                Color::WHITE,
+            ),
+        ];
+        let m = Material::shiny(Color::splat(0.5), Color::WHITE, 10.0);
+        let (mut p, n) = sphere_points(40, 2.0);
+        for i in [2, 11, 19, 37] {
+            p[i] = [0.0; 3];
+        }
+        p[13] = [f32::NAN, 0.0, 0.0];
+        for model in [
+            LightModel::OPENGL,
+            LightModel::OPENGL.with_local_viewer(true),
+        ] {
+            let prep = PreparedLights::new(&model, &lights, &m);
+            assert_paths_match_scalar(&prep, &Viewer::EYE, &p, &n);
+        }
+    }
+
     #[test]
     fn short_slices_are_not_overrun() {
         let prep = PreparedLights::new(&LightModel::OPENGL, &fill8(), &Material::default());
