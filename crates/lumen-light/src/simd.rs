@@ -2,15 +2,17 @@
 //! structure-of-arrays form of [`PreparedLights::shade`] for per-pixel
 //! lighting.
 //!
-//! The kernels are generic over the lane type (the trait `Lanes`) and specialised
-//! per light kind (distant light with a constant halfway vector, distant
-//! light with a local viewer, positional light with or without
-//! attenuation, range and spot). They are instantiated twice: with plain
-//! Rust `[f32; 8]` lanes (loops LLVM vectorises, for any CPU) and with
-//! AVX2 registers written with `core::arch` intrinsics, chosen at run time
-//! when the CPU has AVX2. Both run the same IEEE operations in the same
-//! order (no fused multiply-add), so they give the same bits, and both give
-//! exactly [`PreparedLights::shade`]'s bits.
+//! The kernels are generic over the lane type (the trait `Lanes`) and
+//! specialised per light kind (distant light with a constant halfway
+//! vector, distant light with a local viewer, positional light with or
+//! without attenuation, range and spot). They are instantiated with plain
+//! Rust `[f32; 8]` lanes (loops LLVM vectorises, for any CPU) and with AVX2
+//! registers written with `core::arch` intrinsics, chosen at run time when
+//! the CPU has AVX2; the AVX2 path shades two groups of 8 at a time (a pair
+//! of registers per value, `X2`) so that the two groups' dependency chains
+//! overlap. All run the same IEEE operations in the same order per lane (no
+//! fused multiply-add), so they give the same bits, and all give exactly
+//! [`PreparedLights::shade`]'s bits.
 
 // The lane loops index several structure-of-arrays at the same `i`; that is
 // the shape LLVM vectorises.
