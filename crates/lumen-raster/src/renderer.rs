@@ -3,7 +3,10 @@
 
 use crate::fragment::{FragmentShader, Vertex};
 use crate::raster::Band;
-use crate::setup::{Edge, Outcome, Piece, PreVertex, Setup, Viewport, setup_triangle};
+use crate::setup::{
+    Edge, Fast, Outcome, Piece, PreVertex, Setup, Viewport, fma_detected, prepare_vertices,
+    setup_fast, setup_triangle,
+};
 use crate::state::{DrawStats, RasterState};
 use crate::target::Target;
 use rayon::prelude::*;
@@ -283,10 +286,9 @@ impl Renderer {
         // Each vertex's outcode and snapped position, once.
         self.pre.clear();
         self.pre.resize(vertices.len(), PreVertex::default());
+        let simd = self.simd;
         let prepare = |(pre, vs): (&mut [PreVertex], &[Vertex<N>])| {
-            for (p, v) in pre.iter_mut().zip(vs) {
-                *p = PreVertex::new(&vp, v.clip);
-            }
+            prepare_vertices(&vp, pre, vs, simd);
         };
         const VCHUNK: usize = 16384;
         if parallel {
@@ -300,7 +302,6 @@ impl Renderer {
         let pre = &self.pre;
 
         // Setup and binning.
-        let simd = self.simd;
         let setup_chunk = |(ci, chunk): (usize, &mut Chunk)| {
             chunk.records.clear();
             chunk.bins.resize_with(ntiles, Vec::new);
@@ -317,6 +318,7 @@ impl Renderer {
                 tiles_x,
                 &mut chunk.records,
                 &mut chunk.bins,
+                simd,
             );
         };
         if parallel {
@@ -451,8 +453,64 @@ fn avx2_detected() -> bool {
 }
 
 /// Sets up triangles `range` and bins their records; returns the counts.
+/// With `simd` (AVX2 detected) and FMA, the AVX2 + FMA build runs (the same
+/// bits: no operation is fused that the portable build rounds twice).
 #[allow(clippy::too_many_arguments)]
+#[allow(unsafe_code)]
 fn setup_range<const N: usize>(
+    vp: &Viewport,
+    state: &RasterState,
+    vertices: &[Vertex<N>],
+    pre: &[PreVertex],
+    tris: Tris<'_>,
+    range: std::ops::Range<usize>,
+    tiles_x: usize,
+    records: &mut Vec<Setup>,
+    bins: &mut [Vec<u32>],
+    simd: bool,
+) -> DrawStats {
+    #[cfg(target_arch = "x86_64")]
+    if simd && fma_detected() {
+        // SAFETY: `simd` is only true when AVX2 was detected (see
+        // `Renderer::with_simd`) and `fma_detected` checked FMA, so the CPU
+        // supports every instruction of the build.
+        return unsafe {
+            setup_range_avx2(
+                vp, state, vertices, pre, tris, range, tiles_x, records, bins,
+            )
+        };
+    }
+    let _ = simd;
+    setup_range_body::<N, false>(
+        vp, state, vertices, pre, tris, range, tiles_x, records, bins,
+    )
+}
+
+/// [`setup_range_body`] compiled with AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[allow(clippy::too_many_arguments)]
+fn setup_range_avx2<const N: usize>(
+    vp: &Viewport,
+    state: &RasterState,
+    vertices: &[Vertex<N>],
+    pre: &[PreVertex],
+    tris: Tris<'_>,
+    range: std::ops::Range<usize>,
+    tiles_x: usize,
+    records: &mut Vec<Setup>,
+    bins: &mut [Vec<u32>],
+) -> DrawStats {
+    setup_range_body::<N, true>(
+        vp, state, vertices, pre, tris, range, tiles_x, records, bins,
+    )
+}
+
+/// The body of [`setup_range`]: the common case through [`setup_fast`],
+/// the rest through [`setup_triangle`]. `SIMD`: the AVX2 build.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn setup_range_body<const N: usize, const SIMD: bool>(
     vp: &Viewport,
     state: &RasterState,
     vertices: &[Vertex<N>],
@@ -464,36 +522,48 @@ fn setup_range<const N: usize>(
     bins: &mut [Vec<u32>],
 ) -> DrawStats {
     let mut stats = DrawStats::default();
+    let n = vertices.len().min(pre.len());
+    let count = |stats: &mut DrawStats, outcome| match outcome {
+        Outcome::Invalid => stats.skipped_invalid += 1,
+        Outcome::Outside => stats.outside += 1,
+        Outcome::Culled => stats.culled += 1,
+        Outcome::Empty => stats.empty += 1,
+        Outcome::Drawn => stats.drawn += 1,
+    };
     for t in range {
         let idx = tris.get(t);
-        let (Some(a), Some(b), Some(c)) = (
-            vertices.get(idx[0] as usize),
-            vertices.get(idx[1] as usize),
-            vertices.get(idx[2] as usize),
-        ) else {
+        // One range check for both slices (`pre` has one entry per vertex).
+        let [i0, i1, i2] = idx.map(|i| i as usize);
+        if i0 >= n || i1 >= n || i2 >= n {
             stats.skipped_invalid += 1;
             continue;
-        };
+        }
+        let (a, b, c) = (&vertices[i0], &vertices[i1], &vertices[i2]);
+        let p = [pre[i0], pre[i1], pre[i2]];
+        let clip = || [a.clip, b.clip, c.clip];
+        match setup_fast::<SIMD>(vp, state.cull, t as u32, idx, clip, p) {
+            Fast::Record(s) => {
+                stats.drawn += 1;
+                let ri = records.len() as u32;
+                bin(&s, ri, tiles_x, bins);
+                records.push(s);
+                continue;
+            }
+            Fast::Done(outcome) => {
+                count(&mut stats, outcome);
+                continue;
+            }
+            Fast::General => {}
+        }
         let mut emit = |s: &Setup, _: &Piece| {
             let ri = records.len() as u32;
             records.push(*s);
             bin(s, ri, tiles_x, bins);
         };
-        let p = [
-            pre[idx[0] as usize],
-            pre[idx[1] as usize],
-            pre[idx[2] as usize],
-        ];
-        let clip = [a.clip, b.clip, c.clip];
-        let (outcome, clipped) = setup_triangle(vp, state.cull, t as u32, idx, clip, p, &mut emit);
+        let (outcome, clipped) =
+            setup_triangle(vp, state.cull, t as u32, idx, clip(), p, &mut emit);
         stats.clipped += clipped as u64;
-        match outcome {
-            Outcome::Invalid => stats.skipped_invalid += 1,
-            Outcome::Outside => stats.outside += 1,
-            Outcome::Culled => stats.culled += 1,
-            Outcome::Empty => stats.empty += 1,
-            Outcome::Drawn => stats.drawn += 1,
-        }
+        count(&mut stats, outcome);
     }
     stats
 }

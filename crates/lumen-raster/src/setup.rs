@@ -2,6 +2,7 @@
 //! clipping, projection, 1/256-pixel snapping, bounding boxes, integer edge
 //! functions and the interpolation planes.
 
+use crate::fragment::Vertex;
 use crate::state::CullMode;
 use glam::Vec4;
 
@@ -39,11 +40,27 @@ pub(crate) struct Viewport {
     /// Guard band in NDC: `|x / w| <= gx` keeps `x_w` in the guard band.
     gx: f32,
     gy: f32,
+    /// Bound `D` on the snapping error of a near vertex, and the margin `M`
+    /// of the facing fast path (see [`facing_from_area`]); `D = 0` disables
+    /// the fast path.
+    snap_err: i64,
+    det_margin: i64,
 }
 
 impl Viewport {
     pub fn new(width: u32, height: u32) -> Self {
         let g = 2.0 * GUARD_BAND as f64;
+        let (hw, hh) = (width as f64 * 0.5, height as f64 * 0.5);
+        // See `facing_from_area` for both bounds (slightly enlarged
+        // constants cover the f64 rounding of these expressions).
+        let s = hw.max(hh);
+        let (snap_err, det_margin) = if s <= 65536.0 {
+            let d = 0.5 + 256.0 * 13.02 * s * 2f64.powi(-24);
+            let m = 65536.0 * hw * hh * 384.02 * 2f64.powi(-53);
+            (d.ceil() as i64, (m.ceil() as i64).max(1))
+        } else {
+            (0, 0)
+        };
         Self {
             width,
             height,
@@ -51,6 +68,8 @@ impl Viewport {
             half_h: height as f32 * 0.5,
             gx: (g / width as f64 - 1.0) as f32,
             gy: (g / height as f64 - 1.0) as f32,
+            snap_err,
+            det_margin,
         }
     }
 
@@ -77,11 +96,36 @@ impl Viewport {
     /// rounds differently too.)
     #[inline]
     fn snap(&self, c: [f32; 4]) -> [i32; 2] {
+        self.snap_with::<false>(c)
+    }
+
+    /// [`Viewport::snap`]; with `FMA` the fused multiply-add and the rounding
+    /// are the hardware instructions (`f32::mul_add`, `round_ties_even`; for
+    /// code compiled with the `fma` target feature), which give the same
+    /// bits as [`fused_viewport`] and [`round_even`].
+    #[inline(always)]
+    fn snap_with<const FMA: bool>(&self, c: [f32; 4]) -> [i32; 2] {
         let iw = 1.0 / c[3];
-        let x = fused_viewport(c[0] * iw, self.half_w);
-        let y = fused_viewport(c[1] * iw, -self.half_h);
-        let fx = (round_even(x * ONE as f32) as i32).clamp(-FIXED_LIMIT, FIXED_LIMIT);
-        let fy = (round_even(y * ONE as f32) as i32).clamp(-FIXED_LIMIT, FIXED_LIMIT);
+        let (x, y) = if FMA {
+            (
+                (c[0] * iw).mul_add(self.half_w, self.half_w),
+                (c[1] * iw).mul_add(-self.half_h, self.half_h),
+            )
+        } else {
+            (
+                fused_viewport(c[0] * iw, self.half_w),
+                fused_viewport(c[1] * iw, -self.half_h),
+            )
+        };
+        let round = |v: f32| {
+            if FMA {
+                v.round_ties_even()
+            } else {
+                round_even(v)
+            }
+        };
+        let fx = (round(x * ONE as f32) as i32).clamp(-FIXED_LIMIT, FIXED_LIMIT);
+        let fy = (round(y * ONE as f32) as i32).clamp(-FIXED_LIMIT, FIXED_LIMIT);
         [fx, fy]
     }
 }
@@ -276,6 +320,11 @@ const NEEDS_CLIP: u32 = NEAR | FAR | W_LOW | GUARD_X_LO | GUARD_X_HI | GUARD_Y_L
 /// A non-finite clip coordinate.
 const NON_FINITE: u32 = 1 << 15;
 
+/// A finite vertex that is not near the screen: `|x| > 4 w`, `|y| > 4 w` or
+/// `w > 2^64` (needs no clipping, but is left to the exact facing test; see
+/// [`facing_from_area`]).
+const NOT_NEAR: u32 = 1 << 14;
+
 /// What setup needs of one vertex, computed once per vertex per draw (a
 /// post-transform cache): its outcode and, when it needs no clipping, its
 /// snapped fixed-point PNG position.
@@ -288,6 +337,12 @@ pub(crate) struct PreVertex {
 impl PreVertex {
     #[inline]
     pub fn new(vp: &Viewport, c: Vec4) -> Self {
+        Self::with::<false>(vp, c)
+    }
+
+    /// [`PreVertex::new`]; `FMA` as in [`Viewport::snap_with`].
+    #[inline(always)]
+    fn with<const FMA: bool>(vp: &Viewport, c: Vec4) -> Self {
         if !c.is_finite() {
             return Self {
                 code: NON_FINITE,
@@ -296,7 +351,7 @@ impl PreVertex {
         }
         let code = outcode(vp, c);
         let fixed = if code & NEEDS_CLIP == 0 {
-            vp.snap(c.to_array())
+            vp.snap_with::<FMA>(c.to_array())
         } else {
             [0; 2]
         };
@@ -304,18 +359,71 @@ impl PreVertex {
     }
 }
 
+/// `pre[i] = PreVertex::new(vp, clip[i])` for every vertex of `vs` (`pre`
+/// and `vs` of the same length; extra entries of either are left alone),
+/// with the AVX2 + FMA build when `simd` is set and the CPU has FMA (the
+/// same bits).
+pub(crate) fn prepare_vertices<const N: usize>(
+    vp: &Viewport,
+    pre: &mut [PreVertex],
+    vs: &[Vertex<N>],
+    simd: bool,
+) {
+    #[cfg(target_arch = "x86_64")]
+    if simd && fma_detected() {
+        #[allow(unsafe_code)]
+        // SAFETY: `simd` is only set when AVX2 was detected and
+        // `fma_detected` checked FMA, so the CPU has every instruction of
+        // the build.
+        unsafe {
+            prepare_vertices_fma(vp, pre, vs)
+        };
+        return;
+    }
+    let _ = simd;
+    for (p, v) in pre.iter_mut().zip(vs) {
+        *p = PreVertex::with::<false>(vp, v.clip);
+    }
+}
+
+/// [`prepare_vertices`] compiled with AVX2 and FMA.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn prepare_vertices_fma<const N: usize>(vp: &Viewport, pre: &mut [PreVertex], vs: &[Vertex<N>]) {
+    for (p, v) in pre.iter_mut().zip(vs) {
+        *p = PreVertex::with::<true>(vp, v.clip);
+    }
+}
+
+/// Whether the CPU has FMA (the AVX2 build of setup also needs it).
+pub(crate) fn fma_detected() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("fma")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
 /// The outcode of a finite clip position: the view-volume tests
-/// `x, y, z < -w` and `> w`, `w <= 1e-30`, and the guard-band tests
-/// `x < -g_x w`, `x > g_x w` (and for y), each as four lanes at once.
-#[inline]
+/// `x, y, z < -w` and `> w`, `w <= 1e-30`, the guard-band tests
+/// `x < -g_x w`, `x > g_x w` (and for y), each as four lanes at once, and
+/// [`NOT_NEAR`].
+#[inline(always)]
 fn outcode(vp: &Viewport, c: Vec4) -> u32 {
     let w = Vec4::splat(c.w);
     let view = c.cmplt(-w).bitmask() & 0b111 | (c.cmpgt(w).bitmask() & 0b111) << 4;
     let g = Vec4::new(vp.gx, vp.gy, 0.0, 0.0) * w;
     let guard = (c.cmplt(-g).bitmask() & 0b11) << 9 | (c.cmpgt(g).bitmask() & 0b11) << 12;
     let w_low = ((c.w as f64 <= W_EPSILON) as u32) << 8;
-    view | guard | w_low
+    let far = c.abs().cmpgt(w * 4.0).bitmask() & 0b11 != 0 || c.w > NEAR_W_MAX;
+    view | guard | w_low | (far as u32) << 14
 }
+
+/// Largest `w` of a near vertex (its `1 / w` is a normal f32).
+const NEAR_W_MAX: f32 = 18_446_744_073_709_551_616.0; // 2^64
 
 /// The signed distance of a homogeneous point to a clip plane, given the
 /// guard band `(gx, gy)` in NDC.
@@ -369,6 +477,177 @@ fn clip_poly(
     n
 }
 
+/// What a piece with a nonzero snapped area covers.
+enum Cover {
+    /// No pixel centre in its bounding box (or the box is off the target).
+    Empty,
+    /// A small piece covering no pixel centre (drawn, nothing emitted).
+    Nothing,
+    /// The record without its planes: vertices in positive order, the
+    /// bounding box and the small-triangle mask, and the vertex order.
+    Pixels {
+        v: [[i32; 2]; 3],
+        bbox: [i64; 4],
+        mask: u64,
+        order: [usize; 3],
+    },
+}
+
+/// The bounding box and, for a small piece, the coverage of the snapped
+/// piece `s` with signed area `area != 0` (`(s1 - s0) x (s2 - s0)`).
+#[inline(always)]
+fn piece_cover<const SIMD: bool>(vp: &Viewport, area: i64, s: [[i32; 2]; 3]) -> Cover {
+    let order = if area > 0 { [0, 1, 2] } else { [0, 2, 1] };
+    let v = [s[order[0]], s[order[1]], s[order[2]]];
+    let xmin = v[0][0].min(v[1][0]).min(v[2][0]) as i64;
+    let xmax = v[0][0].max(v[1][0]).max(v[2][0]) as i64;
+    let ymin = v[0][1].min(v[1][1]).min(v[2][1]) as i64;
+    let ymax = v[0][1].max(v[1][1]).max(v[2][1]) as i64;
+    // Pixel x's centre 256 x + 128 lies in [min, max]:
+    // x >= ceil((min - 128) / 256), x <= floor((max - 128) / 256).
+    let x0 = ((xmin - HALF + ONE - 1) >> SUBPIXEL_BITS).max(0);
+    let x1 = ((xmax - HALF) >> SUBPIXEL_BITS).min(vp.width as i64 - 1);
+    let y0 = ((ymin - HALF + ONE - 1) >> SUBPIXEL_BITS).max(0);
+    let y1 = ((ymax - HALF) >> SUBPIXEL_BITS).min(vp.height as i64 - 1);
+    if x0 > x1 || y0 > y1 {
+        return Cover::Empty;
+    }
+    // Small triangles: coverage now, and no planes when nothing is covered
+    // (still counted as drawn: handed to the rasterizer, covering nothing).
+    let (w, h) = (x1 - x0 + 1, y1 - y0 + 1);
+    let mask = if w <= 8 && h <= 8 && w * h <= SMALL_AREA {
+        let m = small_mask::<SIMD>(&v, x0, y0, w, h);
+        if m == 0 {
+            return Cover::Nothing;
+        }
+        m
+    } else {
+        0
+    };
+    Cover::Pixels {
+        v,
+        bbox: [x0, y0, x1, y1],
+        mask,
+        order,
+    }
+}
+
+/// The coverage mask (bit `8 dy + dx`) of the `w x h` pixels from `(x0, y0)`
+/// (`w, h <= 8`) of the positively ordered snapped triangle `v`: pixel
+/// `(x, y)` is covered iff every edge function `a x + b y + c` of
+/// [`Edge::triangle`] is positive.
+///
+/// When the vertices span less than `2^13` fixed-point units (32 pixels)
+/// each way, every value involved fits in an i32: `|a|, |b| < 2^13`, and at
+/// a pixel centre inside the vertices' bounding box (the pixel box lies in
+/// it) `|a x + b y + c| <= 2 * 2^13 * 2^13 / 256 + 1 = 2^19 + 1`. Then one
+/// row of 8 pixels is evaluated lane-parallel: pixel `dx` is covered iff
+/// `(e_0 - 1) | (e_1 - 1) | (e_2 - 1) >= 0` (all `e_k > 0`), its sign bit
+/// giving the bit (which the AVX2 build computes 8 lanes at a time).
+/// Larger vertex spans use the i64 edge functions pixel by pixel.
+#[inline(always)]
+fn small_mask<const SIMD: bool>(v: &[[i32; 2]; 3], x0: i64, y0: i64, w: i64, h: i64) -> u64 {
+    let e = Edge::triangle(v);
+    let span = |k: usize| {
+        let lo = v[0][k].min(v[1][k]).min(v[2][k]) as i64;
+        let hi = v[0][k].max(v[1][k]).max(v[2][k]) as i64;
+        hi - lo
+    };
+    let mut m = 0u64;
+    if span(0) < 1 << 13 && span(1) < 1 << 13 {
+        let a = e.map(|e| e.a as i32);
+        let b = e.map(|e| e.b as i32);
+        let row = e.map(|e| (e.eval(x0, y0) - 1) as i32);
+        #[cfg(target_arch = "x86_64")]
+        if SIMD {
+            #[allow(unsafe_code)]
+            // SAFETY: `SIMD` is only set in the AVX2 build of setup, which
+            // runs only when AVX2 was detected.
+            return unsafe { small_rows_avx2(a, b, row, w, h) };
+        }
+        let mut row = row;
+        let keep = (1u64 << w) - 1;
+        for dy in 0..h {
+            let mut out = 0u32;
+            for l in 0..8i32 {
+                let s = (row[0] + a[0] * l) | (row[1] + a[1] * l) | (row[2] + a[2] * l);
+                out |= ((s as u32) >> 31) << l;
+            }
+            m |= (!out as u64 & keep) << (8 * dy);
+            row = [row[0] + b[0], row[1] + b[1], row[2] + b[2]];
+        }
+        return m;
+    }
+    let mut row = [e[0].eval(x0, y0), e[1].eval(x0, y0), e[2].eval(x0, y0)];
+    for dy in 0..h {
+        let mut c = row;
+        for dx in 0..w {
+            let inside = c[0] > 0 && c[1] > 0 && c[2] > 0;
+            m |= (inside as u64) << (8 * dy + dx);
+            c = [c[0] + e[0].a, c[1] + e[1].a, c[2] + e[2].a];
+        }
+        row = [row[0] + e[0].b, row[1] + e[1].b, row[2] + e[2].b];
+    }
+    m
+}
+
+/// The i32 rows of [`small_mask`] with AVX2: the 8 lanes of a row at once
+/// (`row` holds `e_k(x0, y0) - 1`; the same bits as the portable loop).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+fn small_rows_avx2(a: [i32; 3], b: [i32; 3], row: [i32; 3], w: i64, h: i64) -> u64 {
+    use std::arch::x86_64::*;
+    let lanes = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+    let start = |k: usize| {
+        _mm256_add_epi32(
+            _mm256_set1_epi32(row[k]),
+            _mm256_mullo_epi32(_mm256_set1_epi32(a[k]), lanes),
+        )
+    };
+    let (mut e0, mut e1, mut e2) = (start(0), start(1), start(2));
+    let (b0, b1, b2) = (
+        _mm256_set1_epi32(b[0]),
+        _mm256_set1_epi32(b[1]),
+        _mm256_set1_epi32(b[2]),
+    );
+    let keep = (1u64 << w) - 1;
+    let mut m = 0u64;
+    for dy in 0..h {
+        let s = _mm256_or_si256(_mm256_or_si256(e0, e1), e2);
+        let out = _mm256_movemask_ps(_mm256_castsi256_ps(s)) as u32;
+        m |= (!out as u64 & keep) << (8 * dy);
+        e0 = _mm256_add_epi32(e0, b0);
+        e1 = _mm256_add_epi32(e1, b1);
+        e2 = _mm256_add_epi32(e2, b2);
+    }
+    m
+}
+
+/// The record of a piece covering pixels, with the planes of its triangle.
+#[inline(always)]
+fn record(
+    p: &Planes,
+    prim: u32,
+    vidx: [u32; 3],
+    front: bool,
+    v: [[i32; 2]; 3],
+    bbox: [i64; 4],
+    mask: u64,
+) -> Setup {
+    let (f, z) = p.at(bbox[0] as f64 + 0.5, bbox[1] as f64 + 0.5);
+    Setup {
+        v,
+        bbox: bbox.map(|b| b as u16),
+        f,
+        z,
+        vidx,
+        prim,
+        front,
+        mask,
+    }
+}
+
 /// Checks one piece (three clip positions with `w > 0` and their snapped
 /// positions `s`): its snapped
 /// area against the facing, computes its bounding box and planes, and calls
@@ -392,64 +671,126 @@ fn emit_piece(
     if area == 0 || (area < 0) != front {
         return false;
     }
-    let order = if area > 0 { [0, 1, 2] } else { [0, 2, 1] };
-    let v = [s[order[0]], s[order[1]], s[order[2]]];
-    let xmin = v[0][0].min(v[1][0]).min(v[2][0]) as i64;
-    let xmax = v[0][0].max(v[1][0]).max(v[2][0]) as i64;
-    let ymin = v[0][1].min(v[1][1]).min(v[2][1]) as i64;
-    let ymax = v[0][1].max(v[1][1]).max(v[2][1]) as i64;
-    // Pixel x's centre 256 x + 128 lies in [min, max]:
-    // x >= ceil((min - 128) / 256), x <= floor((max - 128) / 256).
-    let x0 = ((xmin - HALF + ONE - 1) >> SUBPIXEL_BITS).max(0);
-    let x1 = ((xmax - HALF) >> SUBPIXEL_BITS).min(vp.width as i64 - 1);
-    let y0 = ((ymin - HALF + ONE - 1) >> SUBPIXEL_BITS).max(0);
-    let y1 = ((ymax - HALF) >> SUBPIXEL_BITS).min(vp.height as i64 - 1);
-    if x0 > x1 || y0 > y1 {
-        return false;
-    }
-    // Small triangles: coverage now, and no planes when nothing is covered
-    // (still counted as drawn: handed to the rasterizer, covering nothing).
-    let (w, h) = (x1 - x0 + 1, y1 - y0 + 1);
-    let mask = if w <= 8 && h <= 8 && w * h <= SMALL_AREA {
-        let e = Edge::triangle(&v);
-        let mut m = 0u64;
-        let mut row = [e[0].eval(x0, y0), e[1].eval(x0, y0), e[2].eval(x0, y0)];
-        for dy in 0..h {
-            let mut c = row;
-            for dx in 0..w {
-                let inside = c[0] > 0 && c[1] > 0 && c[2] > 0;
-                m |= (inside as u64) << (8 * dy + dx);
-                c = [c[0] + e[0].a, c[1] + e[1].a, c[2] + e[2].a];
-            }
-            row = [row[0] + e[0].b, row[1] + e[1].b, row[2] + e[2].b];
-        }
-        if m == 0 {
-            return true;
-        }
-        m
-    } else {
-        0
+    let (v, bbox, mask, order) = match piece_cover::<false>(vp, area, s) {
+        Cover::Empty => return false,
+        Cover::Nothing => return true,
+        Cover::Pixels {
+            v,
+            bbox,
+            mask,
+            order,
+        } => (v, bbox, mask, order),
     };
     let Some(p) = planes.get(vp) else {
         return false;
     };
-    let (f, z) = p.at(x0 as f64 + 0.5, y0 as f64 + 0.5);
-    let setup = Setup {
-        v,
-        bbox: [x0 as u16, y0 as u16, x1 as u16, y1 as u16],
-        f,
-        z,
-        vidx,
-        prim,
-        front,
-        mask,
-    };
+    let setup = record(p, prim, vidx, front, v, bbox, mask);
     let piece = Piece {
         clip: [clip[order[0]], clip[order[1]], clip[order[2]]],
         bary: [bary[order[0]], bary[order[1]], bary[order[2]]],
     };
     emit(&setup, &piece);
     true
+}
+
+/// The facing of a triangle from its snapped area, when that decides it.
+///
+/// For three vertices needing no clipping and near the screen (no
+/// [`NOT_NEAR`]: `0 < w <= 2^64`, `|x|, |y| <= 4 w`), with snapped positions
+/// `S_i` and (twice the) snapped PNG area `A = (S_1 - S_0) x (S_2 - S_0)`,
+/// returns `Some(A < 0)` (front) exactly when `|A| > E + M`; then the exact
+/// test of [`setup_triangle`] (the f64 `det[x y w]`) has the same nonzero
+/// sign, so its facing, culling, zero-area and sliver decisions are the
+/// same. `None`: use the exact test.
+///
+/// *Snapping error* `D`. With `s = W/2` (or `H/2`), `a = x / w` and
+/// `u = 2^-24`, snapping computes `fl(fma(fl(x fl(1/w)), s, s))` (each
+/// rounding a relative error `<= u`; `1/w` is normal for `w <= 2^64`, and
+/// underflow elsewhere adds at most `2^-149 s`), then rounds `256` times it
+/// to an integer. Against the exact `P = 256 (a + 1) s` that is off by at
+/// most `0.5 + 256 (4 s (3u + 3u^2 + u^3) + s u) <= 0.5 + 256 * 13.01 s u`
+/// fixed-point units per coordinate (`|a| <= 4`); `D` is the ceiling of
+/// that for the larger half side, computed in [`Viewport::new`] (for half
+/// sides up to 65536; the coordinates then never reach the clamp at
+/// `2^28`).
+///
+/// *Area error* `E`. With `u = S_1 - S_0`, `v = S_2 - S_0` and the exact
+/// positions off by `du`, `dv` (each component `<= 2D`), the exact area is
+/// `(u + du) x (v + dv)`, which differs from `A` by at most
+/// `E = 2D (|u_x| + |u_y| + |v_x| + |v_y|) + 8 D^2`. So `|A| > E + M`
+/// gives the exact projected area `A_P` the sign of `A` and
+/// `|A_P| > M`.
+///
+/// *Determinant*. With `w_i > 0`, `det[x y w] = w_0 w_1 w_2 det[a b 1]`
+/// (NDC `a = x / w`, `b = y / w`) and `A_P = -256^2 s_x s_y det[a b 1]`
+/// (the PNG y axis points down): the signs are opposite, as front faces
+/// have negative PNG area. Its f64 evaluation (exact products of two
+/// f32, then 4 roundings) is off by at most `4.0001 * 2^-53 T`, `T` the sum
+/// of the six `|x_i y_j w_k|`, `T <= 96 w_0 w_1 w_2` near the screen. So it
+/// has the exact sign (and is not 0) when
+/// `|A_P| > 256^2 s_x s_y 384.01 * 2^-53`, and `M >= 1` is the ceiling of
+/// that ([`Viewport::new`]).
+#[inline(always)]
+fn facing_from_area(vp: &Viewport, s: &[[i32; 2]; 3]) -> Option<(bool, i64)> {
+    let ux = s[1][0] as i64 - s[0][0] as i64;
+    let uy = s[1][1] as i64 - s[0][1] as i64;
+    let vx = s[2][0] as i64 - s[0][0] as i64;
+    let vy = s[2][1] as i64 - s[0][1] as i64;
+    let area = ux * vy - uy * vx;
+    let d = vp.snap_err;
+    let e = 2 * d * (ux.abs() + uy.abs() + vx.abs() + vy.abs()) + 8 * d * d + vp.det_margin;
+    (d > 0 && area.abs() > e).then_some((area < 0, area))
+}
+
+/// What [`setup_fast`] decided.
+pub(crate) enum Fast {
+    /// The triangle's outcome; nothing to rasterize.
+    Done(Outcome),
+    /// Drawn: one record to rasterize.
+    Record(Setup),
+    /// Not decided here: use [`setup_triangle`].
+    General,
+}
+
+/// [`setup_triangle`] for the common case, with the same results: three
+/// vertices needing no clipping, near the screen, whose facing the snapped
+/// area decides ([`facing_from_area`]); anything else is
+/// [`Fast::General`]. `clip` gives the clip positions, only read when the
+/// triangle covers a pixel (for its planes). `SIMD`: for the AVX2 build
+/// only (the same results).
+#[inline(always)]
+pub(crate) fn setup_fast<const SIMD: bool>(
+    vp: &Viewport,
+    cull: CullMode,
+    prim: u32,
+    vidx: [u32; 3],
+    clip: impl FnOnce() -> [Vec4; 3],
+    pre: [PreVertex; 3],
+) -> Fast {
+    let (o0, o1, o2) = (pre[0].code, pre[1].code, pre[2].code);
+    if (o0 | o1 | o2) & (NON_FINITE | NEEDS_CLIP | NOT_NEAR) != 0 {
+        return Fast::General;
+    }
+    if o0 & o1 & o2 & OUT_VIEW != 0 {
+        return Fast::Done(Outcome::Outside);
+    }
+    let s = [pre[0].fixed, pre[1].fixed, pre[2].fixed];
+    let Some((front, area)) = facing_from_area(vp, &s) else {
+        return Fast::General;
+    };
+    match cull {
+        CullMode::Back if !front => return Fast::Done(Outcome::Culled),
+        CullMode::Front if front => return Fast::Done(Outcome::Culled),
+        _ => {}
+    }
+    match piece_cover::<SIMD>(vp, area, s) {
+        Cover::Empty => Fast::Done(Outcome::Empty),
+        Cover::Nothing => Fast::Done(Outcome::Drawn),
+        Cover::Pixels { v, bbox, mask, .. } => match Planes::new(vp, &clip()) {
+            None => Fast::Done(Outcome::Empty),
+            Some(p) => Fast::Record(record(&p, prim, vidx, front, v, bbox, mask)),
+        },
+    }
 }
 
 /// The planes of a triangle, computed when its first piece turns out to cover
@@ -488,6 +829,7 @@ struct Planes {
 impl Planes {
     /// `None` when `det M` is zero or not finite (the triangle's plane passes
     /// through the eye, or the coordinates overflow f64).
+    #[inline(always)]
     fn new(vp: &Viewport, c: &[Vec4; 3]) -> Option<Self> {
         let hw = vp.width as f64 * 0.5;
         let hh = vp.height as f64 * 0.5;
@@ -516,6 +858,7 @@ impl Planes {
     }
 
     /// The planes relative to the pixel centre `(rx, ry)`, in f32.
+    #[inline(always)]
     fn at(&self, rx: f64, ry: f64) -> ([[f32; 3]; 3], [f32; 3]) {
         let rel = |r: &[f64; 3]| {
             [
