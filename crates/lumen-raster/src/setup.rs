@@ -1148,6 +1148,329 @@ mod tests {
         }
     }
 
+    /// A small deterministic generator (xorshift64*).
+    struct Rng(u64);
+
+    impl Rng {
+        fn next(&mut self) -> u64 {
+            self.0 ^= self.0 >> 12;
+            self.0 ^= self.0 << 25;
+            self.0 ^= self.0 >> 27;
+            self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
+        }
+        /// Uniform in `[lo, hi)`.
+        fn f(&mut self, lo: f64, hi: f64) -> f64 {
+            lo + (hi - lo) * (self.next() >> 11) as f64 * 2f64.powi(-53)
+        }
+    }
+
+    fn avx2() -> bool {
+        std::arch::is_x86_feature_detected!("avx2") && fma_detected()
+    }
+
+    /// A clip position at window position `(px, py)` (PNG pixels) of `vp`,
+    /// depth `z` (NDC) and `w`.
+    fn at_pixel(vp: &Viewport, px: f64, py: f64, z: f64, w: f64) -> Vec4 {
+        let nx = px / vp.half_w as f64 - 1.0;
+        let ny = 1.0 - py / vp.half_h as f64;
+        Vec4::new((nx * w) as f32, (ny * w) as f32, (z * w) as f32, w as f32)
+    }
+
+    /// A triangle of one of several kinds: small on-screen ones, slivers
+    /// (a vertex within a tiny distance of the opposite edge's line),
+    /// large ones, and ones off screen, crossing the near plane or behind
+    /// the eye.
+    fn triangle(rng: &mut Rng, vp: &Viewport) -> [Vec4; 3] {
+        let (wf, hf) = (vp.width as f64, vp.height as f64);
+        let kind = rng.next() % 8;
+        let size = match kind {
+            0..=3 => rng.f(0.05, 4.0),
+            4 => rng.f(4.0, 40.0),
+            _ => rng.f(0.5, 3000.0),
+        };
+        let (cx, cy) = match kind {
+            6 => (rng.f(-3.0 * wf, 4.0 * wf), rng.f(-3.0 * hf, 4.0 * hf)),
+            _ => (rng.f(-0.1 * wf, 1.1 * wf), rng.f(-0.1 * hf, 1.1 * hf)),
+        };
+        let mut p: [[f64; 2]; 3] =
+            std::array::from_fn(|_| [cx + rng.f(-size, size), cy + rng.f(-size, size)]);
+        if kind == 3 || kind == 5 {
+            // A sliver: the third vertex near the line through the others.
+            let t = rng.f(-0.5, 1.5);
+            let off = rng.f(-1.0, 1.0) * 2f64.powi(-((rng.next() % 30) as i32));
+            let (dx, dy) = (p[1][0] - p[0][0], p[1][1] - p[0][1]);
+            let len = (dx * dx + dy * dy).sqrt().max(1e-9);
+            p[2] = [
+                p[0][0] + t * dx - off * dy / len,
+                p[0][1] + t * dy + off * dx / len,
+            ];
+        }
+        std::array::from_fn(|i| {
+            let w = if kind == 7 && i == 0 {
+                rng.f(-2.0, 0.2)
+            } else {
+                rng.f(0.1, 20.0)
+            };
+            let z = rng.f(-1.2, 1.0);
+            at_pixel(vp, p[i][0], p[i][1], z, w)
+        })
+    }
+
+    /// What the exact setup gives: the outcome and the emitted records.
+    fn exact(vp: &Viewport, cull: CullMode, c: [Vec4; 3]) -> (Outcome, Vec<Setup>) {
+        let pre = c.map(|c| PreVertex::new(vp, c));
+        let mut out = vec![];
+        let (o, _) = setup_triangle(vp, cull, 7, [3, 4, 5], c, pre, &mut |s, _| out.push(*s));
+        (o, out)
+    }
+
+    #[test]
+    fn fast_path_agrees_with_the_exact_setup() {
+        let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+        let mut fast = 0;
+        let mut records = 0;
+        for (w, h) in [(1920, 1080), (64, 48), (16384, 16384), (3, 1)] {
+            let vp = Viewport::new(w, h);
+            for n in 0..60_000 {
+                let c = triangle(&mut rng, &vp);
+                let cull = [CullMode::None, CullMode::Back, CullMode::Front][n % 3];
+                let (o, want) = exact(&vp, cull, c);
+                let pre = c.map(|c| PreVertex::new(&vp, c));
+                for simd in [false, true] {
+                    let got = if simd {
+                        if !avx2() {
+                            continue;
+                        }
+                        setup_fast::<true>(&vp, cull, 7, [3, 4, 5], || c, pre)
+                    } else {
+                        setup_fast::<false>(&vp, cull, 7, [3, 4, 5], || c, pre)
+                    };
+                    match got {
+                        Fast::General => {}
+                        Fast::Done(g) => {
+                            fast += 1;
+                            assert_eq!((g, 0), (o, want.len()), "{c:?}");
+                        }
+                        Fast::Record(s) => {
+                            fast += 1;
+                            records += 1;
+                            assert_eq!(o, Outcome::Drawn, "{c:?}");
+                            assert_eq!(want, vec![s], "{c:?}");
+                        }
+                    }
+                }
+            }
+        }
+        // Most triangles take the fast path, many of them with pixels.
+        assert!(fast > 100_000 && records > 20_000, "{fast} {records}");
+    }
+
+    #[test]
+    fn fast_path_falls_back_only_near_zero_area() {
+        // Slivers whose snapped area is within the error bound go to the
+        // exact test; a clear triangle never does.
+        let vp = Viewport::new(1920, 1080);
+        assert_eq!((vp.snap_err, vp.det_margin), (1, 1));
+        let c = [
+            at_pixel(&vp, 10.0, 10.0, 0.0, 1.0),
+            at_pixel(&vp, 20.0, 10.0, 0.0, 2.0),
+            at_pixel(&vp, 10.0, 20.0, 0.0, 3.0),
+        ];
+        let pre = c.map(|c| PreVertex::new(&vp, c));
+        assert!(matches!(
+            setup_fast::<false>(&vp, CullMode::None, 0, [0, 1, 2], || c, pre),
+            Fast::Record(_)
+        ));
+        let sliver = [
+            c[0],
+            c[1],
+            at_pixel(&vp, 30.0, 10.0 + 1.0 / 1024.0, 0.0, 1.0),
+        ];
+        let pre = sliver.map(|c| PreVertex::new(&vp, c));
+        assert!(matches!(
+            setup_fast::<false>(&vp, CullMode::None, 0, [0, 1, 2], || sliver, pre),
+            Fast::General
+        ));
+        // Far from the screen (|x| > 4 w) is left to the exact test too.
+        let far = [c[0], c[1], Vec4::new(4.5, 0.0, 0.0, 1.0)];
+        let pre = far.map(|c| PreVertex::new(&vp, c));
+        assert_ne!(pre[2].code & NOT_NEAR, 0);
+        assert!(matches!(
+            setup_fast::<false>(&vp, CullMode::None, 0, [0, 1, 2], || far, pre),
+            Fast::General
+        ));
+    }
+
+    /// Clip positions of every kind: random bits (NaN, infinities,
+    /// subnormals), near the screen, on the guard band and the `w` limits.
+    fn clip_positions() -> Vec<Vec4> {
+        let mut rng = Rng(0x1234_5678_9abc_def1);
+        let vp = Viewport::new(1920, 1080);
+        let mut v = vec![];
+        for _ in 0..100_000 {
+            let b = |rng: &mut Rng| f32::from_bits(rng.next() as u32);
+            v.push(Vec4::new(
+                b(&mut rng),
+                b(&mut rng),
+                b(&mut rng),
+                b(&mut rng),
+            ));
+            let w = rng.f(1e-3, 1e3);
+            v.push(at_pixel(
+                &vp,
+                rng.f(-50.0, 2000.0),
+                rng.f(-50.0, 1100.0),
+                rng.f(-1.0, 1.0),
+                w,
+            ));
+            // Exactly representable window positions: ties of the rounding.
+            let t = (rng.next() % (1 << 20)) as f64 / 512.0;
+            v.push(at_pixel(&vp, t, 1080.0 - t / 2.0, 0.0, 1.0));
+        }
+        let g = GUARD_BAND;
+        for w in [
+            1e-30f32,
+            1.0000001e-30,
+            1e-20,
+            1.0,
+            1e20,
+            1.8446743e19,
+            1.8446744e19,
+            1.8446746e19,
+            3e38,
+            f32::MAX,
+        ] {
+            for x in [
+                0.0, -0.0, 1.0, -1.0, 4.0, -4.0, 4.0000005, 546.0, 1092.0, g, -g, 1e-40, -1e-45,
+            ] {
+                v.push(Vec4::new(x * w, x * w * 0.5, 0.0, w));
+                v.push(Vec4::new(x * w, -x * w, w, w));
+            }
+        }
+        v
+    }
+
+    #[test]
+    fn vertex_pass_builds_agree() {
+        let clips = clip_positions();
+        let verts: Vec<Vertex<0>> = clips.iter().map(|&c| Vertex::new(c, [])).collect();
+        for (w, h) in [(1920, 1080), (1, 1), (16384, 9), (333, 16384)] {
+            let vp = Viewport::new(w, h);
+            let mut a = vec![PreVertex::default(); verts.len()];
+            let mut b = a.clone();
+            prepare_vertices(&vp, &mut a, &verts, false);
+            prepare_vertices(&vp, &mut b, &verts, true);
+            for (i, c) in clips.iter().enumerate() {
+                assert_eq!(a[i], PreVertex::new(&vp, *c), "{c:?}");
+                assert_eq!(a[i], b[i], "{c:?}");
+            }
+        }
+    }
+
+    /// `fma(a, s, |s|)` with the hardware instruction.
+    #[target_feature(enable = "fma")]
+    fn hardware_fma(a: f32, s: f32) -> f32 {
+        a.mul_add(s, s.abs())
+    }
+
+    #[test]
+    fn hardware_fma_is_the_emulation() {
+        if !fma_detected() {
+            return;
+        }
+        let mut rng = Rng(42);
+        let edge = [
+            0.0f32,
+            -0.0,
+            1.0,
+            -1.0,
+            2f32.powi(-24),
+            -2f32.powi(-24),
+            2f32.powi(-149),
+            f32::MAX,
+            f32::MIN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+            1.0 - 2f32.powi(-24),
+            0.99999994,
+        ];
+        let mut cases: Vec<f32> = edge.to_vec();
+        for _ in 0..400_000 {
+            let bits = rng.next();
+            cases.push(f32::from_bits(bits as u32));
+            // Near the viewport centre and near ties of the sum.
+            cases.push(
+                (bits as i32 >> 8) as f32
+                    * 2f32.powi(-24)
+                    * (1.0 + (bits >> 40 & 0xff) as f32 * 2f32.powi(-23)),
+            );
+            cases.push(f32::from_bits(
+                0x3f00_0000 + (bits >> 40) as u32 % 0x0100_0000,
+            ));
+        }
+        for s in [0.5f32, 960.0, -540.0, 8192.0, -8192.0, 0.5 * 16383.0, -1.5] {
+            for &a in &cases {
+                #[allow(unsafe_code)]
+                // SAFETY: FMA was detected above.
+                let hw = unsafe { hardware_fma(a, s) };
+                let em = fused_viewport(a, s);
+                assert!(
+                    hw.to_bits() == em.to_bits() || (hw.is_nan() && em.is_nan()),
+                    "{a:e} {s}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn small_masks_agree_with_the_edge_functions() {
+        let mut rng = Rng(7);
+        let vp = Viewport::new(40, 30);
+        let mut covered = 0;
+        for _ in 0..200_000 {
+            let big = rng.next().is_multiple_of(4);
+            let r = if big { 40.0 * 256.0 } else { 6.0 * 256.0 };
+            let (cx, cy) = (rng.f(-256.0, 41.0 * 256.0), rng.f(-256.0, 31.0 * 256.0));
+            let s: [[i32; 2]; 3] =
+                std::array::from_fn(|_| [(cx + rng.f(-r, r)) as i32, (cy + rng.f(-r, r)) as i32]);
+            let area = (s[1][0] as i64 - s[0][0] as i64) * (s[2][1] as i64 - s[0][1] as i64)
+                - (s[1][1] as i64 - s[0][1] as i64) * (s[2][0] as i64 - s[0][0] as i64);
+            if area == 0 {
+                continue;
+            }
+            let mask = |c: Cover| match c {
+                Cover::Empty => None,
+                Cover::Nothing => Some((0, [0; 4], [[0; 2]; 3])),
+                Cover::Pixels { v, bbox, mask, .. } => Some((mask, bbox, v)),
+            };
+            let a = mask(piece_cover::<false>(&vp, area, s));
+            if avx2() {
+                assert_eq!(a, mask(piece_cover::<true>(&vp, area, s)), "{s:?}");
+            }
+            let Some((m, [x0, y0, x1, y1], v)) = a else {
+                continue;
+            };
+            if m == 0 {
+                continue;
+            }
+            covered += 1;
+            let e = Edge::triangle(&v);
+            for y in y0..=y1 {
+                for x in x0..=x1 {
+                    let bit = m >> (8 * (y - y0) + (x - x0)) & 1 == 1;
+                    assert_eq!(bit, e.iter().all(|e| e.eval(x, y) > 0), "{s:?} {x} {y}");
+                }
+            }
+            // No bits outside the box.
+            assert_eq!(m.checked_shr(8 * (y1 - y0 + 1) as u32).unwrap_or(0), 0);
+            for dy in 0..=y1 - y0 {
+                assert_eq!((m >> (8 * dy) & 0xff) >> (x1 - x0 + 1), 0);
+            }
+        }
+        assert!(covered > 20_000, "{covered}");
+    }
+
     #[test]
     fn clipping_never_divides_by_non_positive_w() {
         let vp = Viewport::new(64, 64);
