@@ -531,6 +531,19 @@ fn setup_range_body<const N: usize, const SIMD: bool>(
         Outcome::Drawn => stats.drawn += 1,
     };
     for t in range {
+        #[cfg(target_arch = "x86_64")]
+        if let Tris::Indexed(i) = tris {
+            // The index stream, some 40 triangles ahead (a prefetch never
+            // faults, whatever the address).
+            use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+            let ahead = i.as_ptr().wrapping_add(3 * t + 128) as *const i8;
+            #[allow(unsafe_code)]
+            // SAFETY: SSE is part of the x86-64 baseline, and a prefetch
+            // reads nothing (any address is fine).
+            unsafe {
+                _mm_prefetch::<_MM_HINT_T0>(ahead)
+            };
+        }
         let idx = tris.get(t);
         // One range check for both slices (`pre` has one entry per vertex).
         let [i0, i1, i2] = idx.map(|i| i as usize);
@@ -544,9 +557,11 @@ fn setup_range_body<const N: usize, const SIMD: bool>(
         match setup_fast::<SIMD>(vp, state.cull, t as u32, idx, clip, p) {
             Fast::Record(s) => {
                 stats.drawn += 1;
-                let ri = records.len() as u32;
-                bin(&s, ri, tiles_x, bins);
+                // Pushed first and binned from its place in `records`, so
+                // the record goes from registers to the vector directly.
+                let ri = records.len();
                 records.push(s);
+                bin(&records[ri], ri as u32, tiles_x, bins);
                 continue;
             }
             Fast::Done(outcome) => {

@@ -390,7 +390,12 @@ pub(crate) fn prepare_vertices<const N: usize>(
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 fn prepare_vertices_fma<const N: usize>(vp: &Viewport, pre: &mut [PreVertex], vs: &[Vertex<N>]) {
-    for (p, v) in pre.iter_mut().zip(vs) {
+    use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+    const AHEAD: usize = 1024;
+    for (i, (p, v)) in pre.iter_mut().zip(vs).enumerate() {
+        if i % 2 == 0 {
+            _mm_prefetch::<_MM_HINT_T0>(vs.as_ptr().wrapping_add(i + AHEAD) as *const i8);
+        }
         *p = PreVertex::with::<true>(vp, v.clip);
     }
 }
