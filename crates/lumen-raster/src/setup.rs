@@ -386,16 +386,16 @@ pub(crate) fn prepare_vertices<const N: usize>(
     }
 }
 
-/// [`prepare_vertices`] compiled with AVX2 and FMA.
+/// [`prepare_vertices`] compiled with AVX2 and FMA, prefetching the vertex
+/// stream `AHEAD` vertices ahead (the pass is otherwise bound by the
+/// vertices' arrival from memory; a prefetch never faults).
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 fn prepare_vertices_fma<const N: usize>(vp: &Viewport, pre: &mut [PreVertex], vs: &[Vertex<N>]) {
     use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
     const AHEAD: usize = 1024;
     for (i, (p, v)) in pre.iter_mut().zip(vs).enumerate() {
-        if i % 2 == 0 {
-            _mm_prefetch::<_MM_HINT_T0>(vs.as_ptr().wrapping_add(i + AHEAD) as *const i8);
-        }
+        _mm_prefetch::<_MM_HINT_T0>(vs.as_ptr().wrapping_add(i + AHEAD) as *const i8);
         *p = PreVertex::with::<true>(vp, v.clip);
     }
 }
@@ -791,10 +791,32 @@ pub(crate) fn setup_fast<const SIMD: bool>(
     match piece_cover::<SIMD>(vp, area, s) {
         Cover::Empty => Fast::Done(Outcome::Empty),
         Cover::Nothing => Fast::Done(Outcome::Drawn),
-        Cover::Pixels { v, bbox, mask, .. } => match Planes::new(vp, &clip()) {
-            None => Fast::Done(Outcome::Empty),
-            Some(p) => Fast::Record(record(&p, prim, vidx, front, v, bbox, mask)),
-        },
+        Cover::Pixels { v, bbox, mask, .. } => {
+            #[cfg(target_arch = "x86_64")]
+            if SIMD {
+                let (x, y) = (bbox[0] as f64 + 0.5, bbox[1] as f64 + 0.5);
+                #[allow(unsafe_code)]
+                // SAFETY: `SIMD` is only set in the AVX2 build of setup,
+                // which runs only when AVX2 was detected.
+                return match unsafe { planes_at_avx2(vp, clip(), x, y) } {
+                    None => Fast::Done(Outcome::Empty),
+                    Some((f, z)) => Fast::Record(Setup {
+                        v,
+                        bbox: bbox.map(|b| b as u16),
+                        f,
+                        z,
+                        vidx,
+                        prim,
+                        front,
+                        mask,
+                    }),
+                };
+            }
+            match Planes::new(vp, &clip()) {
+                None => Fast::Done(Outcome::Empty),
+                Some(p) => Fast::Record(record(&p, prim, vidx, front, v, bbox, mask)),
+            }
+        }
     }
 }
 
@@ -877,6 +899,128 @@ impl Planes {
             rel(&self.z),
         )
     }
+}
+
+/// `Planes::new(vp, c)?.at(rx, ry)` with AVX2, four f64 lanes at a time:
+/// the same operations on the same values in the same order (products and
+/// sums are commutative in IEEE arithmetic, and lanes that keep a value are
+/// blended rather than given `+ 0`), so the same bits.
+///
+/// Lanes hold the components `(X, Y, w)` of `M`'s columns; the cofactor rows
+/// are `c_a.yzx c_b.zxy - c_a.zxy c_b.yzx`, and the four planes (three
+/// `f_i` and `z`) are transposed to lanes for the evaluation at `(rx, ry)`.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+fn planes_at_avx2(
+    vp: &Viewport,
+    c: [Vec4; 3],
+    rx: f64,
+    ry: f64,
+) -> Option<([[f32; 3]; 3], [f32; 3])> {
+    use std::arch::x86_64::*;
+    let hw = vp.width as f64 * 0.5;
+    let hh = vp.height as f64 * 0.5;
+    let scale = _mm256_setr_pd(hw, hh, 1.0, 1.0);
+    let sign = _mm256_setr_pd(1.0, -1.0, 1.0, 1.0);
+    // (x + w) hw, (w - y) hh, w (and w in the unused lane).
+    let column = |v: Vec4| {
+        let p = _mm256_cvtps_pd(_mm_setr_ps(v.x, v.y, v.w, v.w));
+        let w = _mm256_set1_pd(v.w as f64);
+        let sum = _mm256_add_pd(_mm256_mul_pd(p, sign), w);
+        _mm256_mul_pd(_mm256_blend_pd::<0b1100>(sum, p), scale)
+    };
+    let m = [column(c[0]), column(c[1]), column(c[2])];
+    let yzx = |a: __m256d| _mm256_permute4x64_pd::<0b11_00_10_01>(a);
+    let zxy = |a: __m256d| _mm256_permute4x64_pd::<0b11_01_00_10>(a);
+    let cross = |a: __m256d, b: __m256d| {
+        _mm256_sub_pd(_mm256_mul_pd(yzx(a), zxy(b)), _mm256_mul_pd(zxy(a), yzx(b)))
+    };
+    let r = [cross(m[1], m[2]), cross(m[2], m[0]), cross(m[0], m[1])];
+    let p = _mm256_mul_pd(m[0], r[0]);
+    let det = lane(p, 0) + lane(p, 1) + lane(p, 2);
+    if det == 0.0 || !det.is_finite() {
+        return None;
+    }
+    let inv = _mm256_set1_pd(1.0 / det);
+    let rows = [
+        _mm256_mul_pd(r[0], inv),
+        _mm256_mul_pd(r[1], inv),
+        _mm256_mul_pd(r[2], inv),
+    ];
+    let inf = _mm256_set1_pd(f64::INFINITY);
+    let abs = _mm256_castsi256_pd(_mm256_set1_epi64x(i64::MAX));
+    let mut finite = 0b111;
+    for row in rows {
+        let ok = _mm256_cmp_pd::<_CMP_LT_OQ>(_mm256_and_pd(row, abs), inf);
+        finite &= _mm256_movemask_pd(ok);
+    }
+    if finite != 0b111 {
+        return None;
+    }
+    let zc = |i: usize| _mm256_set1_pd(c[i].z as f64);
+    let zs = _mm256_mul_pd(
+        _mm256_set1_pd(0.5),
+        _mm256_add_pd(
+            _mm256_add_pd(_mm256_mul_pd(zc(0), rows[0]), _mm256_mul_pd(zc(1), rows[1])),
+            _mm256_mul_pd(zc(2), rows[2]),
+        ),
+    );
+    let z = _mm256_blend_pd::<0b0100>(zs, _mm256_add_pd(zs, _mm256_set1_pd(0.5)));
+    // Transpose rows (r0, r1, r2, z) x components into components x planes.
+    let t0 = _mm256_unpacklo_pd(rows[0], rows[1]); // r0.0 r1.0 r0.2 r1.2
+    let t1 = _mm256_unpackhi_pd(rows[0], rows[1]); // r0.1 r1.1 r0.3 r1.3
+    let t2 = _mm256_unpacklo_pd(rows[2], z); // r2.0 z.0 r2.2 z.2
+    let t3 = _mm256_unpackhi_pd(rows[2], z); // r2.1 z.1 ...
+    let c0 = _mm256_permute2f128_pd::<0x20>(t0, t2);
+    let c1 = _mm256_permute2f128_pd::<0x20>(t1, t3);
+    let c2 = _mm256_permute2f128_pd::<0x31>(t0, t2);
+    let at = _mm256_add_pd(
+        _mm256_add_pd(
+            _mm256_mul_pd(c0, _mm256_set1_pd(rx)),
+            _mm256_mul_pd(c1, _mm256_set1_pd(ry)),
+        ),
+        c2,
+    );
+    let (a, dx, dy) = (
+        to_array_f32(_mm256_cvtpd_ps(at)),
+        to_array_f32(_mm256_cvtpd_ps(c0)),
+        to_array_f32(_mm256_cvtpd_ps(c1)),
+    );
+    let plane = |i: usize| [a[i], dx[i], dy[i]];
+    Some(([plane(0), plane(1), plane(2)], plane(3)))
+}
+
+/// Lane `i` of an f64 vector.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+#[inline]
+fn lane(v: std::arch::x86_64::__m256d, i: usize) -> f64 {
+    use std::arch::x86_64::*;
+    let half = if i < 2 {
+        _mm256_castpd256_pd128(v)
+    } else {
+        _mm256_extractf128_pd::<1>(v)
+    };
+    if i.is_multiple_of(2) {
+        _mm_cvtsd_f64(half)
+    } else {
+        _mm_cvtsd_f64(_mm_unpackhi_pd(half, half))
+    }
+}
+
+/// The four lanes of an f32 vector.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+#[inline]
+fn to_array_f32(v: std::arch::x86_64::__m128) -> [f32; 4] {
+    use std::arch::x86_64::*;
+    [
+        _mm_cvtss_f32(v),
+        _mm_cvtss_f32(_mm_shuffle_ps::<0b01_01_01_01>(v, v)),
+        _mm_cvtss_f32(_mm_shuffle_ps::<0b10_10_10_10>(v, v)),
+        _mm_cvtss_f32(_mm_shuffle_ps::<0b11_11_11_11>(v, v)),
+    ]
 }
 
 /// Sets up submitted triangle `prim` with vertex indices `vidx` and clip
@@ -1260,7 +1404,8 @@ mod tests {
                             fast += 1;
                             records += 1;
                             assert_eq!(o, Outcome::Drawn, "{c:?}");
-                            assert_eq!(want, vec![s], "{c:?}");
+                            // Bit for bit (Debug tells -0.0 from 0.0).
+                            assert_eq!(format!("{want:?}"), format!("{:?}", [s]), "{c:?}");
                         }
                     }
                 }
@@ -1474,6 +1619,38 @@ mod tests {
             }
         }
         assert!(covered > 20_000, "{covered}");
+    }
+
+    #[test]
+    fn avx2_planes_are_the_scalar_planes() {
+        if !avx2() {
+            return;
+        }
+        let mut rng = Rng(99);
+        let clips = clip_positions();
+        let vp = Viewport::new(1920, 1080);
+        let mut some = 0;
+        for n in 0..300_000 {
+            let c: [Vec4; 3] = if n % 2 == 0 {
+                triangle(&mut rng, &vp)
+            } else {
+                std::array::from_fn(|_| clips[(rng.next() % clips.len() as u64) as usize])
+            };
+            let (x, y) = (
+                rng.f(0.0, 1920.0).floor() + 0.5,
+                rng.f(0.0, 1080.0).floor() + 0.5,
+            );
+            let want = Planes::new(&vp, &c).map(|p| p.at(x, y));
+            #[allow(unsafe_code)]
+            // SAFETY: AVX2 was detected above.
+            let got = unsafe { planes_at_avx2(&vp, c, x, y) };
+            some += want.is_some() as u32;
+            let bits = |p: Option<([[f32; 3]; 3], [f32; 3])>| {
+                p.map(|(f, z)| (f.map(|r| r.map(f32::to_bits)), z.map(f32::to_bits)))
+            };
+            assert_eq!(bits(got), bits(want), "{c:?}");
+        }
+        assert!(some > 100_000, "{some}");
     }
 
     #[test]
