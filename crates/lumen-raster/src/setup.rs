@@ -1517,6 +1517,42 @@ mod tests {
         }
     }
 
+    #[test]
+    fn snapping_error_is_within_the_fast_path_bound() {
+        // Near vertices snap within 0.5 + 256 * 13.01 s 2^-24 units of the
+        // exact position (the bound `D` of `facing_from_area` rounds it up).
+        let mut rng = Rng(5);
+        let mut clips = clip_positions();
+        for _ in 0..200_000 {
+            let w = 2f64.powf(rng.f(-60.0, 63.0));
+            let (a, b) = (rng.f(-4.0, 4.0), rng.f(-4.0, 4.0));
+            clips.push(Vec4::new((a * w) as f32, (b * w) as f32, 0.0, w as f32));
+        }
+        let mut near = 0;
+        for (w, h) in [(1920, 1080), (16384, 16384), (1, 7)] {
+            let vp = Viewport::new(w, h);
+            for c in &clips {
+                let pre = PreVertex::new(&vp, *c);
+                if pre.code & (NON_FINITE | NEEDS_CLIP | NOT_NEAR) != 0 {
+                    continue;
+                }
+                near += 1;
+                let (x, y, cw) = (c.x as f64, c.y as f64, c.w as f64);
+                let (hw, hh) = (vp.half_w as f64, vp.half_h as f64);
+                let exact = [256.0 * (x / cw + 1.0) * hw, 256.0 * (1.0 - y / cw) * hh];
+                for (k, s) in [hw, hh].into_iter().enumerate() {
+                    let err = (pre.fixed[k] as f64 - exact[k]).abs();
+                    let bound = 0.5 + 256.0 * 13.01 * s * 2f64.powi(-24);
+                    assert!(
+                        err <= bound && bound <= vp.snap_err as f64,
+                        "{c:?} {k} {err}"
+                    );
+                }
+            }
+        }
+        assert!(near > 300_000, "{near}");
+    }
+
     /// `fma(a, s, |s|)` with the hardware instruction.
     #[target_feature(enable = "fma")]
     fn hardware_fma(a: f32, s: f32) -> f32 {
