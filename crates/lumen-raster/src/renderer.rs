@@ -4,8 +4,8 @@
 use crate::fragment::{FragmentShader, Vertex};
 use crate::raster::Band;
 use crate::setup::{
-    Edge, Fast, Outcome, Piece, PreVertex, Setup, Viewport, fma_detected, prepare_vertices,
-    setup_fast, setup_triangle,
+    Edge, Fast, Outcome, Piece, PreVertex, Setup, Viewport, prepare_vertices, setup_fast,
+    setup_triangle,
 };
 use crate::state::{DrawStats, RasterState};
 use crate::target::Target;
@@ -470,7 +470,7 @@ fn setup_range<const N: usize>(
     simd: bool,
 ) -> DrawStats {
     #[cfg(target_arch = "x86_64")]
-    if simd && fma_detected() {
+    if simd && crate::setup::fma_detected() {
         // SAFETY: `simd` is only true when AVX2 was detected (see
         // `Renderer::with_simd`) and `fma_detected` checked FMA, so the CPU
         // supports every instruction of the build.

@@ -401,6 +401,7 @@ fn prepare_vertices_fma<const N: usize>(vp: &Viewport, pre: &mut [PreVertex], vs
 }
 
 /// Whether the CPU has FMA (the AVX2 build of setup also needs it).
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
 pub(crate) fn fma_detected() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
@@ -1313,8 +1314,16 @@ mod tests {
         }
     }
 
+    /// Whether the AVX2 + FMA builds can run here.
     fn avx2() -> bool {
-        std::arch::is_x86_feature_detected!("avx2") && fma_detected()
+        #[cfg(target_arch = "x86_64")]
+        {
+            std::arch::is_x86_feature_detected!("avx2") && fma_detected()
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            false
+        }
     }
 
     /// A clip position at window position `(px, py)` (PNG pixels) of `vp`,
@@ -1553,12 +1562,14 @@ mod tests {
         assert!(near > 300_000, "{near}");
     }
 
+    #[cfg(target_arch = "x86_64")]
     /// `fma(a, s, |s|)` with the hardware instruction.
     #[target_feature(enable = "fma")]
     fn hardware_fma(a: f32, s: f32) -> f32 {
         a.mul_add(s, s.abs())
     }
 
+    #[cfg(target_arch = "x86_64")]
     #[test]
     fn hardware_fma_is_the_emulation() {
         if !fma_detected() {
@@ -1657,6 +1668,7 @@ mod tests {
         assert!(covered > 20_000, "{covered}");
     }
 
+    #[cfg(target_arch = "x86_64")]
     #[test]
     fn avx2_planes_are_the_scalar_planes() {
         if !avx2() {
