@@ -116,6 +116,8 @@
 
 #[cfg(target_arch = "x86_64")]
 mod avx2;
+#[cfg(target_arch = "x86_64")]
+mod avx512;
 mod fragment;
 mod raster;
 mod renderer;

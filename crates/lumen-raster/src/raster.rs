@@ -242,6 +242,8 @@ pub(crate) struct Band<'a, const N: usize, S> {
     depth_written: bool,
     /// Use the AVX2 kernels (only set when the CPU has AVX2).
     pub simd: bool,
+    /// Use the AVX-512 kernels (only set when the CPU has AVX-512F).
+    pub avx512: bool,
     /// The colour and depth [`Band::clear_rect`] writes, if any.
     pub clear: Option<([u8; 4], f32)>,
 }
@@ -274,6 +276,7 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             batch: shader.batches_triangles() && state.blend == BlendMode::Replace,
             depth_written: false,
             simd: false,
+            avx512: false,
             clear: None,
         }
     }
@@ -847,10 +850,16 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             depth_write: self.state.depth_write,
             colour,
         };
-        // SAFETY: `simd` is only set when the CPU has AVX2 (see
-        // `Renderer::with_simd`).
+        // SAFETY: `simd` is only set when the CPU has AVX2 and `avx512`
+        // only when it has AVX-512F (see `Renderer::with_simd` and
+        // `Renderer::with_avx512`).
         #[allow(unsafe_code)]
-        match unsafe { crate::avx2::triangle(t) } {
+        let done = if self.avx512 {
+            unsafe { crate::avx512::triangle(t) }
+        } else {
+            unsafe { crate::avx2::triangle(t) }
+        };
+        match done {
             Some(n) => {
                 self.shaded += u64::from(n);
                 true

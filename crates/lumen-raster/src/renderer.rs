@@ -73,6 +73,8 @@ pub struct Renderer {
     pre: Vec<PreVertex>,
     /// Use the AVX2 build of the traversal (only set when detected).
     simd: bool,
+    /// Also use the AVX-512 kernels (only set when detected, with `simd`).
+    avx512: bool,
     /// A clear the current draw does first, band by band.
     clear: Option<Clear>,
 }
@@ -112,6 +114,7 @@ impl Renderer {
             chunks: Vec::new(),
             pre: Vec::new(),
             simd: avx2_detected(),
+            avx512: avx2_detected() && avx512_detected(),
             clear: None,
         }
     }
@@ -140,6 +143,7 @@ impl Renderer {
             chunks: Vec::new(),
             pre: Vec::new(),
             simd: avx2_detected(),
+            avx512: avx2_detected() && avx512_detected(),
             clear: None,
         }
     }
@@ -152,7 +156,24 @@ impl Renderer {
     #[must_use]
     pub fn with_simd(mut self, simd: bool) -> Self {
         self.simd = simd && avx2_detected();
+        self.avx512 = self.simd && avx512_detected();
         self
+    }
+
+    /// This renderer with the AVX-512 kernels allowed (`true`, the default:
+    /// used where the CPU has AVX-512F and the SIMD build is on) or not
+    /// (`false`: AVX2 only). The pixels are the same bits either way; this
+    /// is for testing that and for measuring.
+    #[must_use]
+    pub fn with_avx512(mut self, avx512: bool) -> Self {
+        self.avx512 = avx512 && self.simd && avx512_detected();
+        self
+    }
+
+    /// Whether draws use the AVX-512 kernels.
+    #[must_use]
+    pub fn avx512(&self) -> bool {
+        self.avx512
     }
 
     /// Whether draws use the AVX2 build of the traversal.
@@ -308,6 +329,7 @@ impl Renderer {
         self.pre.clear();
         self.pre.resize(vertices.len(), PreVertex::default());
         let simd = self.simd;
+        let avx512 = self.avx512;
         let prepare = |(pre, vs): (&mut [PreVertex], &[Vertex<N>])| {
             prepare_vertices(&vp, pre, vs, simd);
         };
@@ -362,6 +384,7 @@ impl Renderer {
             let y1 = y0 + (color.len() / width) as u32 - 1;
             let mut band = Band::new(state, vertices, shader, width, y0, color, depth);
             band.simd = simd;
+            band.avx512 = avx512;
             // Each tile is cleared just before it is drawn (in cache).
             band.clear = clear;
             let job = BandJob {
@@ -460,6 +483,18 @@ fn raster_band<const N: usize, S: FragmentShader<N>>(
     }
     let _ = simd;
     raster_band_body(band, job);
+}
+
+/// Whether this CPU has AVX-512F (for the AVX-512 kernels).
+fn avx512_detected() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx512f")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
 }
 
 /// Whether this CPU runs the AVX2 build of the traversal.

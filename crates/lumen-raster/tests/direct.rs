@@ -2,8 +2,9 @@
 //! they stand for, bit for bit: `BlockColor::Varyings` (Gouraud: the colour
 //! is the interpolated varyings), `BlockColor::Constant` (flat: one colour
 //! per triangle) and `batches_triangles` (fragments of several small
-//! triangles shaded in one block), on 1 and 2 threads, with and without the
-//! AVX2 build, for several depth functions, with and without depth writes.
+//! triangles shaded in one block), on 1 and 2 threads, with the portable,
+//! AVX2 and AVX-512 builds, for several depth functions, with and without
+//! depth writes.
 
 mod common;
 
@@ -152,9 +153,11 @@ fn scene(seed: u64, n: usize, w: u32, h: u32) -> (Vec<Vertex<4>>, Vec<u32>) {
     (v, (0..3 * n as u32).collect())
 }
 
+/// Draws with `threads` threads and SIMD level `simd`: 0 the portable
+/// build, 1 AVX2 only, 2 AVX2 and AVX-512 (each where the CPU has it).
 fn draw<S: FragmentShader<4>>(
     threads: usize,
-    simd: bool,
+    simd: u8,
     state: &RasterState,
     v: &[Vertex<4>],
     idx: &[u32],
@@ -162,7 +165,9 @@ fn draw<S: FragmentShader<4>>(
     (w, h): (u32, u32),
 ) -> (Target, DrawStats) {
     let mut t = target(w, h);
-    let mut r = Renderer::with_threads(threads).with_simd(simd);
+    let mut r = Renderer::with_threads(threads)
+        .with_simd(simd > 0)
+        .with_avx512(simd > 1);
     let s = r.draw_indexed(&mut t, state, v, idx, shader);
     (t, s)
 }
@@ -185,7 +190,7 @@ proptest! {
     #[test]
     fn direct_colour_is_the_shader(seed in any::<u64>(), n in 1usize..300, func in funcs(),
                                    depth_write in any::<bool>(), blend in any::<bool>(),
-                                   threads in 1usize..3, simd in any::<bool>()) {
+                                   threads in 1usize..3) {
         let size = (83, 61);
         let (v, idx) = scene(seed, n, size.0, size.1);
         let state = RasterState {
@@ -194,19 +199,21 @@ proptest! {
             blend: if blend { BlendMode::SrcAlphaOver } else { BlendMode::Replace },
             ..RasterState::default()
         };
-        let (a, sa) = draw(1, false, &state, &v, &idx, &Interp { direct: false }, size);
-        let (b, sb) = draw(threads, simd, &state, &v, &idx, &Interp { direct: true }, size);
-        prop_assert_eq!(sa, sb);
-        prop_assert!(a == b, "Varyings differs");
-        let (c, sc) = draw(threads, simd, &state, &v, &idx, &Misfit, size);
+        let (a, sa) = draw(1, 0, &state, &v, &idx, &Interp { direct: false }, size);
         let misfit = |f: &Fragment<4>| Misfit.shade(f);
-        let (d, sd) = draw(1, false, &state, &v, &idx, &misfit, size);
-        prop_assert_eq!(sc, sd);
-        prop_assert!(c == d, "Misfit differs");
-        let (e, se) = draw(1, false, &state, &v, &idx, &Flat { direct: false }, size);
-        let (f, sf) = draw(threads, simd, &state, &v, &idx, &Flat { direct: true }, size);
-        prop_assert_eq!(se, sf);
-        prop_assert!(e == f, "Constant differs");
+        let (d, sd) = draw(1, 0, &state, &v, &idx, &misfit, size);
+        let (e, se) = draw(1, 0, &state, &v, &idx, &Flat { direct: false }, size);
+        for simd in 0..3 {
+            let (b, sb) = draw(threads, simd, &state, &v, &idx, &Interp { direct: true }, size);
+            prop_assert_eq!(sa, sb);
+            prop_assert!(a == b, "Varyings differs at SIMD level {}", simd);
+            let (c, sc) = draw(threads, simd, &state, &v, &idx, &Misfit, size);
+            prop_assert_eq!(sc, sd);
+            prop_assert!(c == d, "Misfit differs at SIMD level {}", simd);
+            let (f, sf) = draw(threads, simd, &state, &v, &idx, &Flat { direct: true }, size);
+            prop_assert_eq!(se, sf);
+            prop_assert!(e == f, "Constant differs at SIMD level {}", simd);
+        }
     }
 
     /// Gathering small triangles into shared blocks gives the pixels,
@@ -215,7 +222,7 @@ proptest! {
     #[test]
     fn batching_triangles_is_invisible(seed in any::<u64>(), n in 1usize..400, func in funcs(),
                                        depth_write in any::<bool>(), blend in any::<bool>(),
-                                       threads in 1usize..3, simd in any::<bool>()) {
+                                       threads in 1usize..3, simd in 0u8..3) {
         let size = (71, 53);
         let (v, idx) = scene(seed, n, size.0, size.1);
         let state = RasterState {
@@ -224,7 +231,7 @@ proptest! {
             blend: if blend { BlendMode::SrcAlphaOver } else { BlendMode::Replace },
             ..RasterState::default()
         };
-        let (a, sa) = draw(1, false, &state, &v, &idx, &Lit { batch: false }, size);
+        let (a, sa) = draw(1, 0, &state, &v, &idx, &Lit { batch: false }, size);
         let (b, sb) = draw(threads, simd, &state, &v, &idx, &Lit { batch: true }, size);
         prop_assert_eq!(sa, sb);
         prop_assert!(a == b);
@@ -235,6 +242,15 @@ proptest! {
 /// overlap, so that a gathered block holds a pixel twice.
 #[test]
 fn scenes_have_overlapping_small_triangles() {
+    // (And the SIMD levels are what they say where the CPU has them.)
+    #[cfg(target_arch = "x86_64")]
+    {
+        let avx2 = std::arch::is_x86_feature_detected!("avx2");
+        let avx512 = avx2 && std::arch::is_x86_feature_detected!("avx512f");
+        assert_eq!(Renderer::new().avx512(), avx512);
+        assert!(!Renderer::new().with_avx512(false).avx512());
+        assert!(!Renderer::new().with_simd(false).avx512());
+    }
     let size = (71, 53);
     let (v, idx) = scene(7, 400, size.0, size.1);
     let counter = Counter::new(size.0, size.1);
@@ -274,9 +290,11 @@ proptest! {
             .collect();
         let idx: Vec<u32> = (0..3 * n as u32).collect();
         let state = RasterState { depth_func: func, ..RasterState::default() };
-        let (a, sa) = draw(1, false, &state, &v, &idx, &Interp { direct: false }, size);
-        let (b, sb) = draw(threads, true, &state, &v, &idx, &Interp { direct: true }, size);
-        prop_assert_eq!(sa, sb);
-        prop_assert!(a == b);
+        let (a, sa) = draw(1, 0, &state, &v, &idx, &Interp { direct: false }, size);
+        for simd in 1..3 {
+            let (b, sb) = draw(threads, simd, &state, &v, &idx, &Interp { direct: true }, size);
+            prop_assert_eq!(sa, sb);
+            prop_assert!(a == b, "SIMD level {}", simd);
+        }
     }
 }
