@@ -214,6 +214,54 @@ fn pack_rgb(r: &[f32; L], g: &[f32; L], b: &[f32; L]) -> [u32; L] {
     })
 }
 
+/// Fills `dst` with `v`. On x86-64 with a fast-string `rep stosd`: for a
+/// band of tens of kilobytes upwards the CPU writes whole cache lines
+/// without reading them first, which measured about a tenth faster on
+/// glref's fill8 frame than vector stores (the clear is memory-bound).
+#[inline]
+fn fill_color(dst: &mut [[u8; 4]], v: [u8; 4]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        // SAFETY: `dst` is `dst.len()` elements of 4 bytes each, writable
+        // and exclusively borrowed; `rep stosd` stores exactly that many
+        // 4-byte words from its start (the direction flag is clear, as the
+        // ABI guarantees); no alignment is required.
+        #[allow(unsafe_code)]
+        unsafe {
+            std::arch::asm!(
+                "rep stosd",
+                inout("rcx") dst.len() => _,
+                inout("rdi") dst.as_mut_ptr() => _,
+                in("eax") u32::from_le_bytes(v),
+                options(nostack, preserves_flags)
+            );
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    dst.fill(v);
+}
+
+/// [`fill_color`] for the depth buffer.
+#[inline]
+fn fill_depth(dst: &mut [f32], v: f32) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        // SAFETY: as in `fill_color`: `dst.len()` writable 4-byte words.
+        #[allow(unsafe_code)]
+        unsafe {
+            std::arch::asm!(
+                "rep stosd",
+                inout("rcx") dst.len() => _,
+                inout("rdi") dst.as_mut_ptr() => _,
+                in("eax") v.to_bits(),
+                options(nostack, preserves_flags)
+            );
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    dst.fill(v);
+}
+
 /// A horizontal band of the target owned by one task: rows
 /// `y0 .. y0 + color.len() / width`.
 pub(crate) struct Band<'a, const N: usize, S> {
@@ -281,18 +329,13 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
         }
     }
 
-    /// Clears the inclusive pixel rectangle `r` (`[x0, y0, x1, y1]`, inside
-    /// this band) to [`Band::clear`], if set.
+    /// Clears the whole band to [`Band::clear`], if set; called before its
+    /// first tile is drawn.
     #[inline(always)]
-    pub fn clear_rect(&mut self, r: [u32; 4]) {
-        let Some((rgba, d)) = self.clear else {
-            return;
-        };
-        for y in r[1]..=r[3] {
-            let row = (y - self.y0) as usize * self.width;
-            let span = row + r[0] as usize..row + r[2] as usize + 1;
-            self.color[span.clone()].fill(rgba);
-            self.depth[span].fill(d);
+    pub fn clear_band(&mut self) {
+        if let Some((rgba, d)) = self.clear {
+            fill_color(self.color, rgba);
+            fill_depth(self.depth, d);
         }
     }
 

@@ -370,28 +370,39 @@ impl Renderer {
             self.chunks.iter_mut().enumerate().for_each(setup_chunk);
         }
 
-        // Rasterization: one task per tile row.
+        // Rasterization: one task per tile row, or per half tile row when
+        // the tiles hold few records (large triangles: little is repeated
+        // by the two halves, and twice as many tasks balance the threads
+        // better).
         let chunks = &self.chunks;
         let width = w as usize;
-        let band_len = width * TILE as usize;
+        let records: usize = chunks.iter().map(|c| c.records.len()).sum();
+        let band_rows = if parallel && records < HALF_BAND_RECORDS * ntiles {
+            TILE / 2
+        } else {
+            TILE
+        };
+        let band_len = width * band_rows as usize;
         let (color, depth) = target.buffers_mut();
         let clear = self
             .clear
             .take()
             .map(|c| (c.rgba, Target::clear_depth_value(c.depth)));
-        let band_task = |(ty, (color, depth)): (usize, (&mut [[u8; 4]], &mut [f32]))| -> u64 {
-            let y0 = ty as u32 * TILE;
+        let band_task = |(bi, (color, depth)): (usize, (&mut [[u8; 4]], &mut [f32]))| -> u64 {
+            let y0 = bi as u32 * band_rows;
             let y1 = y0 + (color.len() / width) as u32 - 1;
+            let ty = (y0 / TILE) as usize;
             let mut band = Band::new(state, vertices, shader, width, y0, color, depth);
             band.simd = simd;
             band.avx512 = avx512;
-            // Each tile is cleared just before it is drawn (in cache).
+            // The band is cleared just before it is drawn (still in cache).
             band.clear = clear;
             let job = BandJob {
                 chunks,
                 ty,
                 tiles_x,
                 width: w,
+                y0,
                 y1,
             };
             raster_band(&mut band, &job, simd);
@@ -423,14 +434,19 @@ impl Renderer {
     }
 }
 
-/// What one band task rasterizes: tile row `ty` (pixel rows up to `y1`).
+/// What one band task rasterizes: pixel rows `y0..=y1` of tile row `ty`.
 struct BandJob<'a> {
     chunks: &'a [Chunk],
     ty: usize,
     tiles_x: usize,
     width: u32,
+    y0: u32,
     y1: u32,
 }
+
+/// Below this many records per tile on average (and with several threads)
+/// the bands are half a tile row high.
+const HALF_BAND_RECORDS: usize = 64;
 
 /// The band's tiles left to right; per tile, the records of chunk 0, 1, ...
 /// in submission order.
@@ -439,11 +455,11 @@ fn raster_band_body<const N: usize, S: FragmentShader<N>>(
     band: &mut Band<'_, N, S>,
     job: &BandJob<'_>,
 ) {
-    let y0 = job.ty as u32 * TILE;
+    let y0 = job.y0;
+    band.clear_band();
     for tx in 0..job.tiles_x {
         let x0 = tx as u32 * TILE;
         let rect = [x0, y0, (x0 + TILE - 1).min(job.width - 1), job.y1];
-        band.clear_rect(rect);
         let tile = job.ty * job.tiles_x + tx;
         for chunk in job.chunks {
             for &ri in &chunk.bins[tile] {
