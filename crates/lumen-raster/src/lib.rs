@@ -105,10 +105,29 @@
 //! [`Renderer`] (and the one-shot [`draw_indexed`] / [`draw`]) is the fast
 //! path: each vertex's outcode and snapped position computed once per draw,
 //! setup once per triangle into a compact record, binning into 64x64 tiles,
-//! tiles rendered in parallel bands, each triangle walked in 8x8 blocks with
-//! whole-block reject and accept (a triangle smaller than a block is one
-//! batch), fragments handed to [`FragmentShader::shade_block`] a block at a
-//! time, no allocation per triangle or pixel.
+//! tiles rendered in parallel bands (each band cleared just before it is
+//! drawn), each triangle walked in 8x8 blocks with whole-block reject and
+//! accept (a triangle smaller than a block is one batch), fragments handed
+//! to [`FragmentShader::shade_block`] a block at a time, no allocation per
+//! triangle or pixel. Two specialisations, each declared by the shader and
+//! giving the same pixels:
+//!
+//! - **Direct colour** ([`FragmentShader::block_color`], [`BlockColor`]):
+//!   a shader whose colour is three interpolated varyings (Gouraud) or one
+//!   colour per triangle (flat) lets the rasterizer write the colour
+//!   itself. With AVX2 (or AVX-512) each row of the triangle is walked in
+//!   8- (or 16-) lane chunks from its first covered pixel: edge functions,
+//!   depth test, perspective weights, colour, quantisation and masked
+//!   stores in registers, no fragment block at all.
+//! - **Batching** ([`FragmentShader::batches_triangles`]): a shader that
+//!   never discards lets the rasterizer gather the fragments of several
+//!   small triangles into one block, so a SIMD shader (per-pixel Phong)
+//!   works on full lanes; depth is then written at the depth test.
+//!
+//! The per-vertex pass, setup and traversal are compiled a second time with
+//! AVX2 (and FMA where only the correctly rounded fused result is wanted),
+//! chosen at run time ([`Renderer::with_simd`], [`Renderer::with_avx512`]);
+//! every build gives the same bits (tested).
 //! [`draw_indexed_scanline`] is the lecture's scanline algorithm (values
 //! interpolated along the edges, then along each span), kept as a readable
 //! reference: it covers exactly the same pixels and gives the same values up

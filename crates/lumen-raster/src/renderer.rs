@@ -148,11 +148,14 @@ impl Renderer {
         }
     }
 
-    /// This renderer with the SIMD build of the traversal allowed (`true`,
-    /// the default: used when the CPU has AVX2, detected at run time) or
-    /// not (`false`: the portable build). Both give the same pixels bit for
-    /// bit (the same operations in the same order); this is for testing
-    /// that and for measuring.
+    /// This renderer with the SIMD builds allowed (`true`, the default:
+    /// used when the CPU has AVX2, detected at run time) or not (`false`:
+    /// the portable build). They cover the per-vertex pass and triangle
+    /// setup (AVX2 with FMA where the CPU has it, used only where the fused
+    /// result is the exactly rounded one the portable code computes), the
+    /// traversal and the direct-colour kernels (see
+    /// [`Renderer::with_avx512`]). All give the same pixels bit for bit;
+    /// this is for testing that and for measuring.
     #[must_use]
     pub fn with_simd(mut self, simd: bool) -> Self {
         self.simd = simd && avx2_detected();
