@@ -1,6 +1,46 @@
-//! lumen: a software renderer for the classic lighting-and-shading pipeline.
+//! lumen: a software renderer for the classic lighting-and-shading pipeline,
+//! the thin facade over lumen's crates.
 //!
-//! (Work in progress: `render` is being connected.)
+//! A [`Scene`] holds [`Object`]s (a mesh, a model transform, front and back
+//! materials) and lights; a [`Camera`] looks at it; [`RenderOptions`] choose
+//! the size, the shading strategy (flat, Gouraud, Phong), the lighting model
+//! (OpenGL's or the lecture's textbook form), culling, supersampling and
+//! threads; [`render`] returns an RGBA image, and a [`FrameRenderer`] keeps
+//! its buffers and threads across frames. Everything runs on the CPU,
+//! deterministically: the same scene gives the same pixels on any number of
+//! threads. Scenes can also come from a TOML file ([`scene_file`]).
+//!
+//! The layers are re-exported for direct use: [`math`] (vectors, colours,
+//! normals, meshes), [`light`] (lights, materials, the illumination
+//! model), [`raster`] (the triangle rasterizer) and [`shade`] (the shading
+//! strategies).
+//!
+//! ```
+//! use lumen::light::{Light, Material, Materials};
+//! use lumen::math::{Color, Vec3, uv_sphere};
+//! use lumen::shade::Shading;
+//! use lumen::{Camera, Object, RenderOptions, Scene, render};
+//!
+//! let mut scene = Scene::new();
+//! scene.add(Object::new(
+//!     "ball",
+//!     uv_sphere(32, 16),
+//!     Materials::same(Material::matte(Color::new(0.8, 0.4, 0.1))),
+//! ));
+//! scene.add_light(Light::directional(Vec3::new(0.0, 0.0, 1.0), Color::WHITE));
+//! let camera = Camera::look_at(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO, Vec3::Y, 40.0);
+//! let options = RenderOptions::default()
+//!     .with_size(64, 48)
+//!     .with_shading(Shading::Phong);
+//! let image = render(&scene, &camera, &options)?;
+//! assert_eq!(image.dimensions(), (64, 48));
+//! // The ball faces the light at the centre: lit orange, red above blue.
+//! let centre = image.get_pixel(32, 24).0;
+//! assert!(centre[0] > 150 && centre[0] > centre[2]);
+//! // The corner shows the background (black by default).
+//! assert_eq!(image.get_pixel(0, 0).0, [0, 0, 0, 255]);
+//! # Ok::<(), lumen::Error>(())
+//! ```
 
 mod camera;
 mod options;
