@@ -214,52 +214,38 @@ fn pack_rgb(r: &[f32; L], g: &[f32; L], b: &[f32; L]) -> [u32; L] {
     })
 }
 
-/// Fills `dst` with `v`. On x86-64 with a fast-string `rep stosd`: for a
-/// band of tens of kilobytes upwards the CPU writes whole cache lines
-/// without reading them first, which measured about a tenth faster on
-/// glref's fill8 frame than vector stores (the clear is memory-bound).
+/// Fills `dst`, a slice of 4-byte values, with `value`, whose bit pattern
+/// `bits` is (the callers pass both). On x86-64 with a fast-string `rep stosd`: for a band of tens of
+/// kilobytes upwards the CPU writes whole cache lines without reading them
+/// first, which measured about a tenth faster on glref's fill8 frame than
+/// vector stores (the clear is memory-bound).
 #[inline]
-fn fill_color(dst: &mut [[u8; 4]], v: [u8; 4]) {
+fn fill_words<T: Copy>(dst: &mut [T], value: T, bits: u32) {
+    const { assert!(std::mem::size_of::<T>() == 4) };
     #[cfg(target_arch = "x86_64")]
     {
-        // SAFETY: `dst` is `dst.len()` elements of 4 bytes each, writable
-        // and exclusively borrowed; `rep stosd` stores exactly that many
-        // 4-byte words from its start (the direction flag is clear, as the
-        // ABI guarantees); no alignment is required.
+        let _ = value;
+        // SAFETY: `dst` is `dst.len()` exclusively borrowed, writable
+        // elements of 4 bytes each (asserted above), and `bits` is a valid
+        // value of `T` (`value`'s own bits); `rep stosd` stores exactly that
+        // many 4-byte words from its start (the direction flag is clear, as
+        // the ABI guarantees); no alignment is required.
         #[allow(unsafe_code)]
         unsafe {
             std::arch::asm!(
                 "rep stosd",
                 inout("rcx") dst.len() => _,
                 inout("rdi") dst.as_mut_ptr() => _,
-                in("eax") u32::from_le_bytes(v),
+                in("eax") bits,
                 options(nostack, preserves_flags)
             );
         }
     }
     #[cfg(not(target_arch = "x86_64"))]
-    dst.fill(v);
-}
-
-/// [`fill_color`] for the depth buffer.
-#[inline]
-fn fill_depth(dst: &mut [f32], v: f32) {
-    #[cfg(target_arch = "x86_64")]
     {
-        // SAFETY: as in `fill_color`: `dst.len()` writable 4-byte words.
-        #[allow(unsafe_code)]
-        unsafe {
-            std::arch::asm!(
-                "rep stosd",
-                inout("rcx") dst.len() => _,
-                inout("rdi") dst.as_mut_ptr() => _,
-                in("eax") v.to_bits(),
-                options(nostack, preserves_flags)
-            );
-        }
+        let _ = bits;
+        dst.fill(value);
     }
-    #[cfg(not(target_arch = "x86_64"))]
-    dst.fill(v);
 }
 
 /// A horizontal band of the target owned by one task: rows
@@ -334,8 +320,8 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
     #[inline(always)]
     pub fn clear_band(&mut self) {
         if let Some((rgba, d)) = self.clear {
-            fill_color(self.color, rgba);
-            fill_depth(self.depth, d);
+            fill_words(self.color, rgba, u32::from_le_bytes(rgba));
+            fill_words(self.depth, d, d.to_bits());
         }
     }
 

@@ -140,11 +140,7 @@ impl Renderer {
         Self {
             threads,
             pool,
-            chunks: Vec::new(),
-            pre: Vec::new(),
-            simd: avx2_detected(),
-            avx512: avx2_detected() && avx512_detected(),
-            clear: None,
+            ..Self::new()
         }
     }
 
