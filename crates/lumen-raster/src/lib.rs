@@ -133,11 +133,9 @@
 //! reference: it covers exactly the same pixels and gives the same values up
 //! to f32 rounding.
 
-#[cfg(target_arch = "x86_64")]
-mod avx2;
-#[cfg(target_arch = "x86_64")]
-mod avx512;
 mod fragment;
+#[cfg(target_arch = "x86_64")]
+mod kernels;
 mod raster;
 mod renderer;
 mod scanline;

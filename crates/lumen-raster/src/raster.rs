@@ -670,8 +670,8 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             && contiguous
         {
             let colour = match d {
-                Direct::Constant(c) => crate::avx2::Color::Constant(c),
-                Direct::Varyings(k) => crate::avx2::Color::Varyings {
+                Direct::Constant(c) => crate::kernels::Color::Constant(c),
+                Direct::Varyings(k) => crate::kernels::Color::Varyings {
                     base: std::array::from_fn(|j| lanes.base[k + j]),
                     d1: std::array::from_fn(|j| lanes.d1[k + j]),
                     d2: std::array::from_fn(|j| lanes.d2[k + j]),
@@ -679,7 +679,7 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             };
             let (ox, oy) = (s.bbox[0] as u32, s.bbox[1] as u32);
             let at = (r[1] - self.y0) as usize * self.width + r[0] as usize;
-            let blk = crate::avx2::DirectBlock {
+            let blk = crate::kernels::DirectBlock {
                 color: &mut self.color[at..],
                 depth: &mut self.depth[at..],
                 width: self.width,
@@ -699,7 +699,7 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             // SAFETY: `simd` is only set when the CPU has AVX2 (see
             // `Renderer::with_simd`).
             #[allow(unsafe_code)]
-            if let Some(n) = unsafe { crate::avx2::block(blk) } {
+            if let Some(n) = unsafe { crate::kernels::block_avx2(blk) } {
                 self.shaded += u64::from(n);
                 return;
             }
@@ -833,7 +833,7 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
     }
 
     /// A direct-colour triangle within the rectangle `r` by the AVX2 row
-    /// walker ([`crate::avx2::triangle`]); `false` (nothing done) where its
+    /// walker ([`crate::kernels::triangle_avx2`]); `false` (nothing done) where its
     /// edge functions over `r` do not fit i32 lanes or the band is too
     /// narrow, for [`Band::block`] to take over.
     #[cfg(target_arch = "x86_64")]
@@ -855,14 +855,14 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             start[k] = (v - 1) as i32;
         }
         let colour = match d {
-            Direct::Constant(c) => crate::avx2::Color::Constant(c),
-            Direct::Varyings(k) => crate::avx2::Color::Varyings {
+            Direct::Constant(c) => crate::kernels::Color::Constant(c),
+            Direct::Varyings(k) => crate::kernels::Color::Varyings {
                 base: std::array::from_fn(|j| lanes.base[k + j]),
                 d1: std::array::from_fn(|j| lanes.d1[k + j]),
                 d2: std::array::from_fn(|j| lanes.d2[k + j]),
             },
         };
-        let t = crate::avx2::DirectTri {
+        let t = crate::kernels::DirectTri {
             color: &mut *self.color,
             depth: &mut *self.depth,
             width: self.width,
@@ -884,9 +884,9 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
         // `Renderer::with_avx512`).
         #[allow(unsafe_code)]
         let done = if self.avx512 {
-            unsafe { crate::avx512::triangle(t) }
+            unsafe { crate::kernels::triangle_avx512(t) }
         } else {
-            unsafe { crate::avx2::triangle(t) }
+            unsafe { crate::kernels::triangle_avx2(t) }
         };
         match done {
             Some(n) => {
