@@ -248,6 +248,47 @@ fn fill_words<T: Copy>(dst: &mut [T], value: T, bits: u32) {
     }
 }
 
+/// One pixel of a small triangle's coverage mask ([`Setup::mask`], bit
+/// `8 dy + dx`): its position, buffer index within the band and clamped
+/// window depth, evaluated at the offsets `(dx, dy)` from the bounding box
+/// corner as [`Band::block`] evaluates them.
+struct SmallPixel {
+    x: u32,
+    y: u32,
+    p: usize,
+    fx: f32,
+    fy: f32,
+    z: f32,
+}
+
+impl SmallPixel {
+    #[inline(always)]
+    fn new(s: &Setup, bit: u32, band_y0: u32, width: usize) -> Self {
+        let (dx, dy) = (bit & 7, bit >> 3);
+        let (x, y) = (s.bbox[0] as u32 + dx, s.bbox[1] as u32 + dy);
+        let (fx, fy) = (dx as f32, dy as f32);
+        Self {
+            x,
+            y,
+            p: (y - band_y0) as usize * width + x as usize,
+            fx,
+            fy,
+            z: clamp_depth((s.z[0] + s.z[2] * fy) + s.z[1] * fx),
+        }
+    }
+
+    /// The perspective-correct barycentrics here.
+    #[inline(always)]
+    fn weights(&self, s: &Setup) -> [f32; 3] {
+        let (fx, fy) = (self.fx, self.fy);
+        perspective_weights(
+            (s.f[0][0] + s.f[0][2] * fy) + s.f[0][1] * fx,
+            (s.f[1][0] + s.f[1][2] * fy) + s.f[1][1] * fx,
+            (s.f[2][0] + s.f[2][2] * fy) + s.f[2][1] * fx,
+        )
+    }
+}
+
 /// A horizontal band of the target owned by one task: rows
 /// `y0 .. y0 + color.len() / width`.
 pub(crate) struct Band<'a, const N: usize, S> {
@@ -537,29 +578,21 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
         // Gathering across triangles: the depth is written at the test, so
         // that the next triangle's test sees it.
         let early = self.batch && self.state.depth_write;
-        let (ox, oy) = (s.bbox[0] as u32, s.bbox[1] as u32);
         let func = self.state.depth_func;
         let blk = &mut *self.block;
         let mut n = blk.len;
         while m != 0 {
             let bit = m.trailing_zeros();
             m &= m - 1;
-            let (dx, dy) = (bit & 7, bit >> 3);
-            let (x, y) = (ox + dx, oy + dy);
-            let (fx, fy) = (dx as f32, dy as f32);
-            let z = clamp_depth((s.z[0] + s.z[2] * fy) + s.z[1] * fx);
-            let p = (y - self.y0) as usize * self.width + x as usize;
+            let px = SmallPixel::new(s, bit, self.y0, self.width);
+            let (x, y, p, z) = (px.x, px.y, px.p, px.z);
             if !func.test(z, self.depth[p]) {
                 continue;
             }
             if early {
                 self.depth[p] = z;
             }
-            let b = perspective_weights(
-                (s.f[0][0] + s.f[0][2] * fy) + s.f[0][1] * fx,
-                (s.f[1][0] + s.f[1][2] * fy) + s.f[1][1] * fx,
-                (s.f[2][0] + s.f[2][2] * fy) + s.f[2][1] * fx,
-            );
+            let b = px.weights(s);
             blk.x[n] = x;
             blk.y[n] = y;
             blk.depth[n] = z;
@@ -584,17 +617,13 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
     /// same depth, weights and varyings, no block.
     #[inline(always)]
     fn small_direct(&mut self, s: &Setup, lanes: &Lanes<N>, mut m: u64, direct: Direct) {
-        let (ox, oy) = (s.bbox[0] as u32, s.bbox[1] as u32);
         let func = self.state.depth_func;
         let dw = self.state.depth_write;
         while m != 0 {
             let bit = m.trailing_zeros();
             m &= m - 1;
-            let (dx, dy) = (bit & 7, bit >> 3);
-            let (x, y) = (ox + dx, oy + dy);
-            let (fx, fy) = (dx as f32, dy as f32);
-            let z = clamp_depth((s.z[0] + s.z[2] * fy) + s.z[1] * fx);
-            let p = (y - self.y0) as usize * self.width + x as usize;
+            let px = SmallPixel::new(s, bit, self.y0, self.width);
+            let (p, z) = (px.p, px.z);
             if !func.test(z, self.depth[p]) {
                 continue;
             }
@@ -602,11 +631,7 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             let c = match direct {
                 Direct::Constant(c) => c,
                 Direct::Varyings(k) => {
-                    let b = perspective_weights(
-                        (s.f[0][0] + s.f[0][2] * fy) + s.f[0][1] * fx,
-                        (s.f[1][0] + s.f[1][2] * fy) + s.f[1][1] * fx,
-                        (s.f[2][0] + s.f[2][2] * fy) + s.f[2][1] * fx,
-                    );
+                    let b = px.weights(s);
                     let v = |j: usize| {
                         quantize_lane(
                             lanes.base[k + j] + b[1] * lanes.d1[k + j] + b[2] * lanes.d2[k + j],
