@@ -165,6 +165,7 @@ done
 echo >&2
 echo >> "$TABLE"
 echo "Load average after the run: $(cut -d ' ' -f 1-3 /proc/loadavg)." >> "$TABLE"
+echo "lumen's kernels on this CPU: $(field simd "$l") (run-time dispatch: avx512, avx2 or portable)." >> "$TABLE"
 cat "$TABLE"
 echo
 echo "(images and RESULT lines: $OUT/*.png, $LOG)"

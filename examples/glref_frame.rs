@@ -24,7 +24,8 @@
 //!
 //! The output ends with a machine-readable line shaped like glref's:
 //! `RESULT renderer="lumen" w= h= tris= shade= lights= cull= threads=
-//! frames= median_ms= min_ms= mean_ms= max_ms= tri_per_s=`. The PNG of the
+//! frames= median_ms= min_ms= mean_ms= max_ms= tri_per_s= simd=` (`simd`:
+//! the kernels this CPU runs, `avx512`, `avx2` or `portable`). The PNG of the
 //! last frame is written as 8-bit RGB, row 0 at the top, like glref's; `-`
 //! or no OUT skips it.
 
@@ -236,10 +237,17 @@ fn run(args: &Args) -> Result<(), String> {
             );
         }
     }
+    // The kernels a default renderer picks on this CPU (as the timed one).
+    let probe = lumen::raster::Renderer::with_threads(1);
+    let simd = match (probe.simd(), probe.avx512()) {
+        (true, true) => "avx512",
+        (true, false) => "avx2",
+        _ => "portable",
+    };
     println!(
         "RESULT renderer=\"lumen\" w={w} h={h} tris={tris} shade={shade} lights={lights} \
          cull={cull} threads={threads} frames={frames} median_ms={median:.3} min_ms={min:.3} \
-         mean_ms={mean:.3} max_ms={max:.3} tri_per_s={tri_per_s:.4e}"
+         mean_ms={mean:.3} max_ms={max:.3} tri_per_s={tri_per_s:.4e} simd={simd}"
     );
     if let (Some(out), Some(image)) = (&args.out, image) {
         let rgb = image::DynamicImage::ImageRgba8(image).into_rgb8();
