@@ -93,7 +93,7 @@ pub struct RenderArgs {
     #[arg(long, conflicts_with = "linear")]
     pub srgb: bool,
     /// Write linear values, as OpenGL does (default for scene files unless
-    /// their [render] section says otherwise).
+    /// their `[render]` section says otherwise).
     #[arg(long)]
     pub linear: bool,
 }
