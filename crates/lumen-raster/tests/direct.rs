@@ -298,3 +298,23 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+
+    /// Targets narrower than a chunk (the 16- and 8-lane walkers decline
+    /// them, the block kernel or the portable path take over) give the
+    /// shader's pixels at every SIMD level.
+    #[test]
+    fn narrow_targets_direct_is_the_shader(seed in any::<u64>(), n in 1usize..120, func in funcs(),
+                                           size in prop::sample::select(vec![(5u32, 9u32), (13, 37), (15, 4), (1, 20)])) {
+        let (v, idx) = scene(seed, n, size.0, size.1);
+        let state = RasterState { depth_func: func, ..RasterState::default() };
+        let (a, sa) = draw(1, 0, &state, &v, &idx, &Interp { direct: false }, size);
+        for simd in 0..3 {
+            let (b, sb) = draw(2, simd, &state, &v, &idx, &Interp { direct: true }, size);
+            prop_assert_eq!(sa, sb);
+            prop_assert!(a == b, "SIMD level {}", simd);
+        }
+    }
+}
