@@ -183,6 +183,21 @@ impl Direct {
             }
         }
     }
+
+    /// The SIMD kernels' form: the constant, or the three colour lanes'
+    /// setup from the triangle's `lanes`.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    fn kernel_colour<const N: usize>(self, lanes: &Lanes<N>) -> crate::kernels::Color {
+        match self {
+            Direct::Constant(c) => crate::kernels::Color::Constant(c),
+            Direct::Varyings(k) => crate::kernels::Color::Varyings {
+                base: std::array::from_fn(|j| lanes.base[k + j]),
+                d1: std::array::from_fn(|j| lanes.d1[k + j]),
+                d2: std::array::from_fn(|j| lanes.d2[k + j]),
+            },
+        }
+    }
 }
 
 /// A small triangle's coverage mask ([`Setup::mask`]) restricted to the
@@ -694,14 +709,7 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             && self.simd
             && contiguous
         {
-            let colour = match d {
-                Direct::Constant(c) => crate::kernels::Color::Constant(c),
-                Direct::Varyings(k) => crate::kernels::Color::Varyings {
-                    base: std::array::from_fn(|j| lanes.base[k + j]),
-                    d1: std::array::from_fn(|j| lanes.d1[k + j]),
-                    d2: std::array::from_fn(|j| lanes.d2[k + j]),
-                },
-            };
+            let colour = d.kernel_colour(lanes);
             let (ox, oy) = (s.bbox[0] as u32, s.bbox[1] as u32);
             let at = (r[1] - self.y0) as usize * self.width + r[0] as usize;
             let blk = crate::kernels::DirectBlock {
@@ -879,14 +887,7 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             }
             start[k] = (v - 1) as i32;
         }
-        let colour = match d {
-            Direct::Constant(c) => crate::kernels::Color::Constant(c),
-            Direct::Varyings(k) => crate::kernels::Color::Varyings {
-                base: std::array::from_fn(|j| lanes.base[k + j]),
-                d1: std::array::from_fn(|j| lanes.d1[k + j]),
-                d2: std::array::from_fn(|j| lanes.d2[k + j]),
-            },
-        };
+        let colour = d.kernel_colour(lanes);
         let t = crate::kernels::DirectTri {
             color: &mut *self.color,
             depth: &mut *self.depth,

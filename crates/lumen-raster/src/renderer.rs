@@ -350,18 +350,15 @@ impl Renderer {
             chunk.bins.iter_mut().for_each(Vec::clear);
             let start = (ci * per).min(count);
             let end = ((ci + 1) * per).min(count);
-            chunk.stats = setup_range(
-                &vp,
+            let input = SetupInput {
+                vp: &vp,
                 state,
                 vertices,
                 pre,
                 tris,
-                start..end,
                 tiles_x,
-                &mut chunk.records,
-                &mut chunk.bins,
-                simd,
-            );
+            };
+            chunk.stats = setup_range(&input, start..end, chunk, simd);
         };
         if parallel {
             self.chunks.par_iter_mut().enumerate().for_each(setup_chunk);
@@ -524,21 +521,27 @@ fn avx2_detected() -> bool {
     }
 }
 
-/// Sets up triangles `range` and bins their records; returns the counts.
-/// With `simd` (AVX2 detected) and FMA, the AVX2 + FMA build runs (the same
-/// bits: no operation is fused that the portable build rounds twice).
-#[allow(clippy::too_many_arguments)]
+/// What setup reads: the viewport, the draw's state, its vertices (and
+/// their outcodes and snapped positions) and triangles, and the tile grid's
+/// width.
+struct SetupInput<'a, const N: usize> {
+    vp: &'a Viewport,
+    state: &'a RasterState,
+    vertices: &'a [Vertex<N>],
+    pre: &'a [PreVertex],
+    tris: Tris<'a>,
+    tiles_x: usize,
+}
+
+/// Sets up triangles `range` into `chunk`'s records and bins; returns the
+/// counts. With `simd` (AVX2 detected) and FMA, the AVX2 + FMA build runs
+/// (the same bits: no operation is fused that the portable build rounds
+/// twice).
 #[allow(unsafe_code)]
 fn setup_range<const N: usize>(
-    vp: &Viewport,
-    state: &RasterState,
-    vertices: &[Vertex<N>],
-    pre: &[PreVertex],
-    tris: Tris<'_>,
+    input: &SetupInput<'_, N>,
     range: std::ops::Range<usize>,
-    tiles_x: usize,
-    records: &mut Vec<Setup>,
-    bins: &mut [Vec<u32>],
+    chunk: &mut Chunk,
     simd: bool,
 ) -> DrawStats {
     #[cfg(target_arch = "x86_64")]
@@ -546,53 +549,40 @@ fn setup_range<const N: usize>(
         // SAFETY: `simd` is only true when AVX2 was detected (see
         // `Renderer::with_simd`) and `fma_detected` checked FMA, so the CPU
         // supports every instruction of the build.
-        return unsafe {
-            setup_range_avx2(
-                vp, state, vertices, pre, tris, range, tiles_x, records, bins,
-            )
-        };
+        return unsafe { setup_range_avx2(input, range, chunk) };
     }
     let _ = simd;
-    setup_range_body::<N, false>(
-        vp, state, vertices, pre, tris, range, tiles_x, records, bins,
-    )
+    setup_range_body::<N, false>(input, range, chunk)
 }
 
 /// [`setup_range_body`] compiled with AVX2 and FMA.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-#[allow(clippy::too_many_arguments)]
 fn setup_range_avx2<const N: usize>(
-    vp: &Viewport,
-    state: &RasterState,
-    vertices: &[Vertex<N>],
-    pre: &[PreVertex],
-    tris: Tris<'_>,
+    input: &SetupInput<'_, N>,
     range: std::ops::Range<usize>,
-    tiles_x: usize,
-    records: &mut Vec<Setup>,
-    bins: &mut [Vec<u32>],
+    chunk: &mut Chunk,
 ) -> DrawStats {
-    setup_range_body::<N, true>(
-        vp, state, vertices, pre, tris, range, tiles_x, records, bins,
-    )
+    setup_range_body::<N, true>(input, range, chunk)
 }
 
 /// The body of [`setup_range`]: the common case through [`setup_fast`],
 /// the rest through [`setup_triangle`]. `SIMD`: the AVX2 build.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
 fn setup_range_body<const N: usize, const SIMD: bool>(
-    vp: &Viewport,
-    state: &RasterState,
-    vertices: &[Vertex<N>],
-    pre: &[PreVertex],
-    tris: Tris<'_>,
+    input: &SetupInput<'_, N>,
     range: std::ops::Range<usize>,
-    tiles_x: usize,
-    records: &mut Vec<Setup>,
-    bins: &mut [Vec<u32>],
+    chunk: &mut Chunk,
 ) -> DrawStats {
+    let SetupInput {
+        vp,
+        state,
+        vertices,
+        pre,
+        tris,
+        tiles_x,
+    } = *input;
+    let Chunk { records, bins, .. } = chunk;
     let mut stats = DrawStats::default();
     let n = vertices.len().min(pre.len());
     let count = |stats: &mut DrawStats, outcome| match outcome {
