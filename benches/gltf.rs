@@ -1,5 +1,5 @@
 //! Real glTF scenes (issue 5): loading with [`lumen_gltf::load`] and
-//! rendering with [`lumen::render`] at 1920x1080 (Phong shading, the
+//! rendering with [`lumen_render::render`] at 1920x1080 (Phong shading, the
 //! default options, the file's first camera or the framing one, the file's
 //! lights or the default rig), for two untextured models of
 //! `shared/assets/gltf`:
@@ -8,7 +8,7 @@
 //! - `MetalRoughSpheresNoTextures` (1,040,409 triangles, 119 nodes).
 //!
 //! Group `gltf_load` times reading and converting the `.glb` file, group
-//! `gltf_render` one [`lumen::render`] call (allocation of the buffers, clear,
+//! `gltf_render` one [`lumen_render::render`] call (allocation of the buffers, clear,
 //! transform, lighting, rasterization and the copy to an image; no PNG
 //! encoding), and group `gltf_load_render` both, from the file to the
 //! image. When `../shared` is absent the bench says so and does nothing.
@@ -17,8 +17,8 @@ use std::path::Path;
 use std::time::Duration;
 
 use criterion::{Criterion, SamplingMode, Throughput, criterion_group, criterion_main};
-use lumen::RenderOptions;
 use lumen_gltf::{LoadOptions, Loaded, load};
+use lumen_render::RenderOptions;
 use lumen_suite::shared_dir;
 
 /// The models, by folder and file name under `shared/assets/gltf`.
@@ -71,14 +71,14 @@ fn bench_gltf(c: &mut Criterion) {
         .measurement_time(Duration::from_secs(5));
     let opts = options();
     for (name, _, loaded) in &models {
-        if let Err(e) = lumen::render(&loaded.scene, &loaded.default_camera, &opts) {
+        if let Err(e) = lumen_render::render(&loaded.scene, &loaded.default_camera, &opts) {
             eprintln!("gltf bench: {name}: {e}; skipping");
             continue;
         }
         group.throughput(Throughput::Elements(loaded.scene.triangle_count() as u64));
         group.bench_function(*name, |b| {
             b.iter(|| {
-                let image = lumen::render(&loaded.scene, &loaded.default_camera, &opts);
+                let image = lumen_render::render(&loaded.scene, &loaded.default_camera, &opts);
                 std::hint::black_box(image.map(|i| i.as_raw()[0]).ok())
             });
         });
@@ -97,7 +97,7 @@ fn bench_gltf(c: &mut Criterion) {
         group.bench_function(*name, |b| {
             b.iter(|| {
                 let pixel = load(path, &LoadOptions::default()).ok().and_then(|l| {
-                    let image = lumen::render(&l.scene, &l.default_camera, &opts).ok()?;
+                    let image = lumen_render::render(&l.scene, &l.default_camera, &opts).ok()?;
                     Some(image.as_raw()[0])
                 });
                 std::hint::black_box(pixel)

@@ -21,8 +21,8 @@
 use std::time::Duration;
 
 use criterion::{Criterion, SamplingMode, Throughput, criterion_group, criterion_main};
-use lumen::FrameRenderer;
-use lumen::math::{Mesh, uv_sphere};
+use lumen_render::FrameRenderer;
+use lumen_render::math::{Mesh, uv_sphere};
 use lumen_suite::glscene::GlScene;
 use lumen_suite::shared_dir;
 

@@ -13,7 +13,7 @@
 //! sets lumen's rasterizer threads (default: all cores).
 //!
 //! Timing works like glref's: one warm-up frame, then N frames, each timed
-//! with a monotonic clock around one [`lumen::FrameRenderer::render`] call,
+//! with a monotonic clock around one [`lumen_render::FrameRenderer::render`] call,
 //! which clears colour and depth, transforms and lights the vertices (or
 //! prepares the per-pixel lighting) and rasterizes, reusing the buffers and
 //! the thread pool of the previous frame. Not timed: reading the files,
@@ -33,7 +33,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
-use lumen::{FrameRenderer, Scene};
+use lumen_render::{FrameRenderer, Scene};
 use lumen_suite::glscene::{GlScene, load_mesh};
 
 /// The command line, parsed.
@@ -140,7 +140,7 @@ fn run(args: &Args) -> Result<(), String> {
     drop(mesh);
     if !setup.depth_test {
         return Err(
-            "depth_test 0 is not supported here (lumen::FrameRenderer always depth-tests)"
+            "depth_test 0 is not supported here (lumen_render::FrameRenderer always depth-tests)"
                 .to_owned(),
         );
     }
@@ -181,7 +181,7 @@ fn run(args: &Args) -> Result<(), String> {
         .map_err(|e| e.to_string())?;
     let warm_ms = ms_since(t);
     if want_png && frames == 0 {
-        image = Some(lumen::resolve(
+        image = Some(lumen_render::resolve(
             target,
             setup.options.ssaa,
             setup.options.encoding,
@@ -196,7 +196,7 @@ fn run(args: &Args) -> Result<(), String> {
         let target = std::hint::black_box(target);
         times.push(ms_since(t));
         if want_png && i + 1 == frames {
-            image = Some(lumen::resolve(
+            image = Some(lumen_render::resolve(
                 target,
                 setup.options.ssaa,
                 setup.options.encoding,
@@ -238,7 +238,7 @@ fn run(args: &Args) -> Result<(), String> {
         }
     }
     // The kernels a default renderer picks on this CPU (as the timed one).
-    let probe = lumen::raster::Renderer::with_threads(1);
+    let probe = lumen_render::raster::Renderer::with_threads(1);
     let simd = match (probe.simd(), probe.avx512()) {
         (true, true) => "avx512",
         (true, false) => "avx2",

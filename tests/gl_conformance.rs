@@ -38,7 +38,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::Mutex;
 
-use lumen::math::{Mesh, Vec3};
+use lumen_render::math::{Mesh, Vec3};
 use lumen_suite::glscene::{
     Comparison, GlCull, GlLight, GlMaterial, GlProjection, GlScene, GlShade, GlView, Glref,
     LumenSetup, MAX_LIGHTS, coverage, heatmap, load_mesh, mesh_comment, parse_mesh, rgb_of_rgb,
@@ -270,7 +270,7 @@ fn compare_files_with(
         Ok(c) => c,
         Err(e) => return fail(gl.shade, e),
     };
-    let q = |c: [f32; 4]| [c[0], c[1], c[2]].map(lumen::math::quantize);
+    let q = |c: [f32; 4]| [c[0], c[1], c[2]].map(lumen_render::math::quantize);
     let cov_gl = coverage(
         &rgb_of_rgb(&g1),
         q(gl.clear),
@@ -873,8 +873,8 @@ fn gl_gltf_models_match_mesa() {
 /// rule changed misses the bar on the case that exercises it.
 #[test]
 fn the_bar_catches_each_deviation_from_opengl() {
-    use lumen::light::SpecularModel;
-    use lumen::shade::{FlatSource, Shading};
+    use lumen_render::light::SpecularModel;
+    use lumen_render::shade::{FlatSource, Shading};
     let test = "bar_negative";
     let Some(env) = env(test) else { return };
     type Tweak = fn(&mut LumenSetup);
@@ -1403,7 +1403,7 @@ fn mesh_comment_names_the_mesh() {
 
 #[test]
 fn conversion_maps_gl_state_to_lumen() {
-    use lumen::shade::{FlatSource, Shading};
+    use lumen_render::shade::{FlatSource, Shading};
     let text = format!(
         "{BASE}{MULTI}\nshade flat\nlightspace eye\ntwo_side 1\nlocal_viewer 1\ncull front\nfront_face cw\n{BACK_MATERIAL}\n"
     );
@@ -1413,7 +1413,7 @@ fn conversion_maps_gl_state_to_lumen() {
     assert_eq!(l.options.shading, Shading::Flat(FlatSource::LastVertex));
     assert_eq!(l.options.light_model.ambient.r, 0.1);
     assert!(l.options.light_model.two_sided && l.options.light_model.local_viewer);
-    assert_eq!(l.options.culling, lumen::Culling::Front);
+    assert_eq!(l.options.culling, lumen_render::Culling::Front);
     assert_eq!((l.options.width, l.options.height), (160, 120));
     assert!(l.scene.lights.is_empty());
     assert_eq!(l.scene.camera_lights.len(), 4);

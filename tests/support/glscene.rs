@@ -37,11 +37,11 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use image::{Rgb, RgbImage, RgbaImage};
-use lumen::light::{Attenuation, Light, LightModel, Material, Materials, Spot};
-use lumen::math::{Color, Mat4, Mesh, NormalWeighting, Vec3, Vec4};
-use lumen::raster::{CullMode, DepthFunc, RasterState, Renderer, Target};
-use lumen::shade::{AlphaMode, DrawCall, Encoding, FlatSource, LightingSpace, Shading};
-use lumen::{Camera, Culling, Object, Projection, RenderOptions, Scene, mat4_from_rows_f64};
+use lumen_render::light::{Attenuation, Light, LightModel, Material, Materials, Spot};
+use lumen_render::math::{Color, Mat4, Mesh, NormalWeighting, Vec3, Vec4};
+use lumen_render::raster::{CullMode, DepthFunc, RasterState, Renderer, Target};
+use lumen_render::shade::{AlphaMode, DrawCall, Encoding, FlatSource, LightingSpace, Shading};
+use lumen_render::{Camera, Culling, Object, Projection, RenderOptions, Scene, mat4_from_rows_f64};
 
 /// OpenGL's (and glref's) number of lights, `GL_MAX_LIGHTS`.
 pub const MAX_LIGHTS: usize = 8;
@@ -1013,7 +1013,7 @@ pub struct LumenSetup {
     pub camera: Camera,
     /// Size, shading, light model, encoding, culling.
     pub options: RenderOptions,
-    /// `depth_test 1`: draw with [`lumen::render`]; otherwise draw with the
+    /// `depth_test 1`: draw with [`lumen_render::render`]; otherwise draw with the
     /// depth test off (and no depth writes), as `glDisable(GL_DEPTH_TEST)`.
     pub depth_test: bool,
     /// `cull front_and_back`: only the clear colour is drawn.
@@ -1027,24 +1027,24 @@ impl LumenSetup {
     ///
     /// # Errors
     /// lumen's refusal of the options (size, supersampling).
-    pub fn render(&self) -> Result<RgbaImage, lumen::Error> {
+    pub fn render(&self) -> Result<RgbaImage, lumen_render::Error> {
         if self.draw_nothing {
             let empty = Scene {
                 objects: Vec::new(),
                 ..self.scene.clone()
             };
-            return lumen::render(&empty, &self.camera, &self.options);
+            return lumen_render::render(&empty, &self.camera, &self.options);
         }
         if self.depth_test {
-            return lumen::render(&self.scene, &self.camera, &self.options);
+            return lumen_render::render(&self.scene, &self.camera, &self.options);
         }
         // The facade always depth-tests; without the depth test every
         // fragment is drawn in submission order, so draw the one object
         // directly with lumen-shade.
         let o = &self.options;
         let (w, h) = (o.width, o.height);
-        if w == 0 || h == 0 || w > lumen::MAX_SIZE || h > lumen::MAX_SIZE {
-            return Err(lumen::Error::InvalidSize {
+        if w == 0 || h == 0 || w > lumen_render::MAX_SIZE || h > lumen_render::MAX_SIZE {
+            return Err(lumen_render::Error::InvalidSize {
                 width: w,
                 height: h,
             });
@@ -1084,16 +1084,16 @@ impl LumenSetup {
                     ..RasterState::default()
                 },
             };
-            lumen::shade::draw(&mut renderer, &mut target, &call);
+            lumen_render::shade::draw(&mut renderer, &mut target, &call);
         }
-        Ok(lumen::resolve(&target, 1, o.encoding))
+        Ok(lumen_render::resolve(&target, 1, o.encoding))
     }
 }
 
 /// Whether every transformed normal of `mesh` is unit length to within
 /// `1e-6` (then `normalize 0` changes nothing measurable).
 fn normals_stay_unit(mesh: &Mesh, mv: Mat4) -> bool {
-    let n = lumen::math::normal_matrix(&mv);
+    let n = lumen_render::math::normal_matrix(&mv);
     mesh.normals
         .as_deref()
         .unwrap_or(&[])

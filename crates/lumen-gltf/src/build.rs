@@ -8,10 +8,10 @@ use std::sync::Arc;
 use glam::Quat;
 use gltf::json;
 use json::validation::Checked;
-use lumen::shade::{AlphaMode, Texture};
-use lumen::{Camera, Object, Projection, Scene};
 use lumen_light::{Attenuation, Light, Materials, Spot};
 use lumen_math::{Color, Mat4, Mesh, Vec2, Vec3};
+use lumen_render::shade::{AlphaMode, Texture};
+use lumen_render::{Camera, Object, Projection, Scene};
 
 use crate::accessor::Reader;
 use crate::error::{ErrorKind, data};
@@ -115,7 +115,7 @@ pub fn framing_camera(bounds: Option<(Vec3, Vec3)>) -> Camera {
     let eye = c + dir * d;
     let near = ((d - r) * 0.5).max(d * 1e-3);
     Camera {
-        view: lumen::look_at(eye, c, Vec3::Y),
+        view: lumen_render::look_at(eye, c, Vec3::Y),
         projection: Projection::Perspective {
             fovy_deg: fov,
             aspect: None,

@@ -1,5 +1,5 @@
 //! glTF 2.0 loading for lumen: `.gltf` files (with external `.bin` and
-//! image files, or data URIs) and `.glb` files become a [`lumen::Scene`]
+//! image files, or data URIs) and `.glb` files become a [`lumen_render::Scene`]
 //! of objects and lights, the file's cameras and a default camera.
 //!
 //! ```
@@ -20,7 +20,7 @@
 //! assert_eq!(loaded.scene.triangle_count(), 1);
 //! // No NORMAL: flat normals, as the glTF specification requires.
 //! let mesh = &loaded.scene.objects[0].mesh;
-//! assert!(mesh.normals.as_ref().unwrap().iter().all(|n| *n == lumen::math::Vec3::Z));
+//! assert!(mesh.normals.as_ref().unwrap().iter().all(|n| *n == lumen_render::math::Vec3::Z));
 //! // No lights: the default rig, and the output says so.
 //! assert!(loaded.used_default_lights);
 //! assert!(loaded.warnings.iter().any(|w| w.contains("default rig")));
@@ -41,12 +41,12 @@
 //! [`LoadOptions::scene`]; a file without scenes draws every root node).
 //! Each node's world matrix is `parent_world * local`, the local matrix
 //! being the node's `matrix` or `T * R * S` ([`local_matrix`]). Every
-//! triangle primitive of every mesh node becomes one [`lumen::Object`]; a
+//! triangle primitive of every mesh node becomes one [`lumen_render::Object`]; a
 //! mesh instanced by several nodes shares one `Arc<Mesh>` per primitive.
 //!
 //! A node whose world matrix mirrors space (negative determinant) gets its
 //! own copy of the mesh, transformed to world space by
-//! [`Mesh::transform`](lumen::math::Mesh::transform) (positions, normals by
+//! [`Mesh::transform`](lumen_render::math::Mesh::transform) (positions, normals by
 //! the inverse transpose, and the winding of every triangle flipped) and
 //! the identity as its model matrix. glTF says that the determinant decides
 //! the winding of such a primitive; lumen's rasterizer decides facing from
@@ -66,7 +66,7 @@
 //! linear; alpha dropped), which the renderer multiplies with the material;
 //! the `TEXCOORD_n` set the base colour texture uses, with
 //! `KHR_texture_transform` applied to it. Meshes are checked with
-//! [`Mesh::validate`](lumen::math::Mesh::validate): an index out of range
+//! [`Mesh::validate`](lumen_render::math::Mesh::validate): an index out of range
 //! or a NaN position is an error. Morph targets and skins are ignored (with
 //! a warning): the base shape is drawn in its bind pose.
 //!
@@ -84,9 +84,9 @@
 //! object's texture (decoded from sRGB to linear, the sampler's wrap modes,
 //! nearest or bilinear from `magFilter`), which the renderer multiplies
 //! with the ambient and diffuse reflectances. `doubleSided` becomes
-//! [`Object::double_sided`](lumen::Object::double_sided) (single-sided
+//! [`Object::double_sided`](lumen_render::Object::double_sided) (single-sided
 //! objects have their back faces culled); `alphaMode` becomes
-//! [`AlphaMode`](lumen::shade::AlphaMode) `Mask(cutoff)` or `Blend` (the
+//! [`AlphaMode`](lumen_render::shade::AlphaMode) `Mask(cutoff)` or `Blend` (the
 //! renderer blends those after the opaque objects). Other textures
 //! (normal, occlusion, emissive, metallic-roughness) are not used, and the
 //! output says so. A primitive without a material is matte light grey
@@ -100,13 +100,13 @@
 //! `L = color * intensity * exposure` ([`LoadOptions::exposure`], default
 //! `1 / pi`), with the inverse-square law for point and spot lights
 //! (`Attenuation { 0, 0, 1 }`), glTF's `range` window and spot cones
-//! ([`Spot::Cone`](lumen::light::Spot::Cone)). The default `1 / pi` makes
+//! ([`Spot::Cone`](lumen_render::light::Spot::Cone)). The default `1 / pi` makes
 //! OpenGL's diffuse term `k_d L cos(theta)` equal the glTF reference
 //! renderer's `(k_d / pi) E cos(theta)` for the irradiance `E = intensity`
 //! (lux) or `intensity / d^2`, with its exposure 1 and no tone mapping.
 //!
 //! A scene without lights gets a default rig ([`default_lights`]: a
-//! headlight in [`Scene::camera_lights`](lumen::Scene::camera_lights) and a
+//! headlight in [`Scene::camera_lights`](lumen_render::Scene::camera_lights) and a
 //! key light from above left), [`Loaded::used_default_lights`] is set and a
 //! warning says so.
 //!
@@ -143,7 +143,7 @@ mod source;
 use std::path::Path;
 
 use gltf::json;
-use lumen::{Camera, Scene};
+use lumen_render::{Camera, Scene};
 
 pub use build::{
     HEADLIGHT, KEY_DIRECTION, KEY_LIGHT, SUPPORTED_EXTENSIONS, default_lights, framing_camera,

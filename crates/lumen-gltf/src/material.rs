@@ -1,9 +1,9 @@
 //! glTF's metallic-roughness materials mapped to lumen's Phong materials,
 //! and base colour textures.
 
-use lumen::shade::{AlphaMode, Filter, Sampler, Wrap};
 use lumen_light::{Material, Materials};
 use lumen_math::{Color, Mat3, Vec2};
+use lumen_render::shade::{AlphaMode, Filter, Sampler, Wrap};
 
 /// The parameters of a glTF material that lumen uses (the core
 /// metallic-roughness model plus `KHR_materials_specular`,

@@ -14,9 +14,9 @@ mod common;
 use std::path::Path;
 
 use common::local_assets;
-use lumen::shade::{Encoding, Shading};
-use lumen::{RenderOptions, render};
 use lumen_gltf::{LoadOptions, load};
+use lumen_render::shade::{Encoding, Shading};
+use lumen_render::{RenderOptions, render};
 
 fn golden(model: &str, name: &str) {
     let loaded = load(&local_assets().join(model), &LoadOptions::default()).unwrap();

@@ -7,11 +7,11 @@ mod common;
 use std::sync::Arc;
 
 use common::{Doc, TRIANGLE, f32s, local_assets, u16s};
-use lumen::light::Spot;
-use lumen::math::{Color, Vec3};
-use lumen::shade::{AlphaMode, Filter, Wrap};
-use lumen::{Projection, RenderOptions, render};
 use lumen_gltf::{LoadOptions, SceneSelector, load, load_slice};
+use lumen_render::light::Spot;
+use lumen_render::math::{Color, Vec3};
+use lumen_render::shade::{AlphaMode, Filter, Wrap};
+use lumen_render::{Projection, RenderOptions, render};
 
 fn opts() -> LoadOptions {
     LoadOptions::default()
@@ -168,19 +168,19 @@ fn mirrored_nodes_keep_their_front_faces() {
     let json = triangle_doc(r#"{"mesh": 0, "scale": [-1, 1, 1]}"#, "");
     let l = load_json(&json);
     let o = &l.scene.objects[0];
-    assert_eq!(o.transform, lumen::math::Mat4::IDENTITY);
+    assert_eq!(o.transform, lumen_render::math::Mat4::IDENTITY);
     assert!(!o.double_sided);
     // The baked mesh is counter-clockwise seen from +Z again.
     let f = o.mesh.face_normals();
     assert!((f[0] - Vec3::Z).length() < 1e-6, "{:?}", f[0]);
     assert!((o.mesh.normals.as_ref().unwrap()[0] - Vec3::Z).length() < 1e-6);
-    let cam = lumen::Camera::look_at(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO, Vec3::Y, 45.0);
+    let cam = lumen_render::Camera::look_at(Vec3::new(0.0, 0.0, 4.0), Vec3::ZERO, Vec3::Y, 45.0);
     let img = render(&l.scene, &cam, &RenderOptions::default().with_size(32, 32)).unwrap();
     let centre = img.get_pixel(16, 18).0;
     assert_ne!(&centre[..3], &[0, 0, 0], "the mirrored triangle was culled");
     // Unmirrored, the same view shows it too; from behind it is culled.
     let l = load_json(&triangle_doc(r#"{"mesh": 0}"#, ""));
-    let back = lumen::Camera::look_at(Vec3::new(0.0, 0.0, -4.0), Vec3::ZERO, Vec3::Y, 45.0);
+    let back = lumen_render::Camera::look_at(Vec3::new(0.0, 0.0, -4.0), Vec3::ZERO, Vec3::Y, 45.0);
     let img = render(&l.scene, &back, &RenderOptions::default().with_size(32, 32)).unwrap();
     assert!(img.pixels().all(|p| p.0[..3] == [0, 0, 0]));
 }
@@ -400,7 +400,10 @@ fn punctual_lights_are_placed_by_their_nodes() {
     assert_eq!(sun.diffuse, Color::new(1.0, 0.5, 0.0));
     assert_eq!(point.position.truncate(), Vec3::new(1.0, 2.0, 3.0));
     assert_eq!(point.diffuse, Color::splat(5.0));
-    assert_eq!(point.attenuation, lumen::light::Attenuation::INVERSE_SQUARE);
+    assert_eq!(
+        point.attenuation,
+        lumen_render::light::Attenuation::INVERSE_SQUARE
+    );
     assert_eq!(point.range, Some(5.0));
     match spot.spot {
         Spot::Cone {
@@ -482,8 +485,8 @@ fn samplers_map_to_wrap_and_filter() {
     assert_eq!(t.sampler.wrap_u, Wrap::ClampToEdge);
     assert_eq!(t.sampler.wrap_v, Wrap::MirroredRepeat);
     // sRGB decoded: 128 -> about 0.216.
-    let c = t.sample_color(lumen::math::Vec2::new(0.25, 0.5));
-    assert!((c.g - lumen::math::srgb_to_linear(128.0 / 255.0)).abs() < 1e-6);
+    let c = t.sample_color(lumen_render::math::Vec2::new(0.25, 0.5));
+    assert!((c.g - lumen_render::math::srgb_to_linear(128.0 / 255.0)).abs() < 1e-6);
     // KHR_texture_transform baked into the (flat-shaded) mesh's UVs:
     // u' = 2 u + 0.5.
     let uvs = o.mesh.uvs.as_ref().unwrap();

@@ -5,9 +5,9 @@
 
 use std::path::{Path, PathBuf};
 
-use lumen::shade::{Encoding, FlatSource, Shading};
-use lumen::{Projection, RenderOptions, render};
 use lumen_gltf::{LoadOptions, load};
+use lumen_render::shade::{Encoding, FlatSource, Shading};
+use lumen_render::{Projection, RenderOptions, render};
 
 fn assets() -> Option<PathBuf> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/assets/gltf");

@@ -1,10 +1,10 @@
 //! Renders a sphere lit from the upper left with each shading strategy and
 //! writes `spheres-{flat,gouraud,phong}.png` to the current directory.
 
-use lumen::light::{Light, Material, Materials};
-use lumen::math::{Color, Vec3, uv_sphere};
-use lumen::shade::{FlatSource, Shading};
-use lumen::{Camera, Object, RenderOptions, Scene, render};
+use lumen_render::light::{Light, Material, Materials};
+use lumen_render::math::{Color, Vec3, uv_sphere};
+use lumen_render::shade::{FlatSource, Shading};
+use lumen_render::{Camera, Object, RenderOptions, Scene, render};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut scene = Scene::new();

@@ -8,10 +8,10 @@ use std::time::Duration;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
-use lumen::light::LightModel;
-use lumen::scene_file::{self, SceneFile};
-use lumen::shade::{DebugView, Encoding, FlatSource, Shading, Term};
-use lumen::{Camera, MAX_SIZE, Projection, RenderOptions, Scene};
+use lumen_render::light::LightModel;
+use lumen_render::scene_file::{self, SceneFile};
+use lumen_render::shade::{DebugView, Encoding, FlatSource, Shading, Term};
+use lumen_render::{Camera, MAX_SIZE, Projection, RenderOptions, Scene};
 
 use crate::figures::{GALLERY, Look, demo};
 use crate::output::{OutputError, check_not_input, check_png_name, save_png, write_atomic};
@@ -248,7 +248,7 @@ pub enum CliError {
         /// The input being rendered.
         path: PathBuf,
         /// The renderer's error.
-        source: lumen::Error,
+        source: lumen_render::Error,
     },
 }
 
@@ -397,7 +397,7 @@ struct Input {
 fn load_scene_file(path: &Path) -> Result<Input, CliError> {
     let mut files = vec![path.to_path_buf()];
     let mut warnings = Vec::new();
-    let mut loader = |model: &Path| -> Result<Vec<lumen::Object>, String> {
+    let mut loader = |model: &Path| -> Result<Vec<lumen_render::Object>, String> {
         files.push(model.to_path_buf());
         match input_kind(model) {
             Ok(InputKind::Gltf) => {}
@@ -582,11 +582,12 @@ fn run_render(rep: &Reporter, args: &RenderArgs) -> Result<(), CliError> {
     } else {
         ProgressBar::hidden()
     };
-    let img =
-        lumen::render(&input.scene, &camera, &options).map_err(|source| CliError::Render {
+    let img = lumen_render::render(&input.scene, &camera, &options).map_err(|source| {
+        CliError::Render {
             path: args.scene.clone(),
             source,
-        })?;
+        }
+    })?;
     spinner.finish_and_clear();
     save_png(&img, &args.output)?;
     rep.info(format!(
@@ -759,12 +760,12 @@ mod tests {
     fn light_model_presets_keep_the_scene_state() {
         let base = LightModel::OPENGL
             .with_two_sided(true)
-            .with_ambient(lumen::math::Color::splat(0.5));
+            .with_ambient(lumen_render::math::Color::splat(0.5));
         let m = LightModelArg::Textbook.apply(base);
         assert_eq!(m.specular, LightModel::TEXTBOOK.specular);
         assert!(m.local_viewer);
         assert!(m.two_sided);
-        assert_eq!(m.ambient, lumen::math::Color::splat(0.5));
+        assert_eq!(m.ambient, lumen_render::math::Color::splat(0.5));
     }
 
     #[test]

@@ -3,10 +3,10 @@
 //! the previous frame drew, also when the frame draws nothing, and that a
 //! reused frame renderer gives the one-shot [`render`]'s pixels.
 
-use lumen::light::{Light, Material, Materials};
-use lumen::math::{Color, Mesh, Vec3, uv_sphere};
-use lumen::shade::Shading;
-use lumen::{Camera, FrameRenderer, Object, RenderOptions, Scene, render, resolve};
+use lumen_render::light::{Light, Material, Materials};
+use lumen_render::math::{Color, Mesh, Vec3, uv_sphere};
+use lumen_render::shade::Shading;
+use lumen_render::{Camera, FrameRenderer, Object, RenderOptions, Scene, render, resolve};
 
 fn ball_scene(background: Color) -> Scene {
     let mut scene = Scene::new();

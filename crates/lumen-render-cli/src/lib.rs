@@ -6,7 +6,7 @@
 //! golden-image tests can render the gallery at a small size:
 //!
 //! ```
-//! use lumen_cli::figures::{GALLERY, Look};
+//! use lumen_render_cli::figures::{GALLERY, Look};
 //!
 //! let fig = &GALLERY[0];
 //! assert_eq!(fig.file, "01-terms.png");

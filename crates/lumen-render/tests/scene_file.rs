@@ -6,11 +6,13 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use lumen::light::{Attenuation, LightModel, Material, SpecularModel, Spot};
-use lumen::math::{Color, Mat4, Mesh, Vec3, Vec4};
-use lumen::scene_file::{self, ErrorKind, SceneFile, SceneFileError, refuse_models};
-use lumen::shade::{AlphaMode, DebugView, Encoding, FlatSource, LightingSpace, Shading, Term};
-use lumen::{Culling, Object, Projection};
+use lumen_render::light::{Attenuation, LightModel, Material, SpecularModel, Spot};
+use lumen_render::math::{Color, Mat4, Mesh, Vec3, Vec4};
+use lumen_render::scene_file::{self, ErrorKind, SceneFile, SceneFileError, refuse_models};
+use lumen_render::shade::{
+    AlphaMode, DebugView, Encoding, FlatSource, LightingSpace, Shading, Term,
+};
+use lumen_render::{Culling, Object, Projection};
 use proptest::prelude::*;
 
 fn workspace() -> PathBuf {
@@ -92,7 +94,7 @@ fn camera_look_at_and_perspective() {
     );
     assert!(close_mat(
         f.camera.view,
-        lumen::look_at(Vec3::new(1.0, 2.0, 3.0), Vec3::new(1.0, 2.0, 0.0), Vec3::Y)
+        lumen_render::look_at(Vec3::new(1.0, 2.0, 3.0), Vec3::new(1.0, 2.0, 0.0), Vec3::Y)
     ));
     assert_eq!(
         f.camera.projection,
@@ -1173,7 +1175,7 @@ fn render_small(
     if let Some(s) = shading {
         o.shading = s;
     }
-    lumen::render(&f.scene, &f.camera, &o).unwrap()
+    lumen_render::render(&f.scene, &f.camera, &o).unwrap()
 }
 
 #[test]
@@ -1288,7 +1290,7 @@ fn check_no_panic(text: &str) {
     let mut loader = |_: &Path| -> Result<Vec<Object>, String> { Ok(vec![unit_triangle()]) };
     match scene_file::parse(text, Path::new("."), &mut loader) {
         Ok(f) => {
-            assert!(f.options.width >= 1 && f.options.width <= lumen::MAX_SIZE);
+            assert!(f.options.width >= 1 && f.options.width <= lumen_render::MAX_SIZE);
             assert!(f.scene.triangle_count() <= scene_file::MAX_TRIANGLES);
         }
         Err(e) => {

@@ -16,10 +16,10 @@
 //! strategies).
 //!
 //! ```
-//! use lumen::light::{Light, Material, Materials};
-//! use lumen::math::{Color, Vec3, uv_sphere};
-//! use lumen::shade::Shading;
-//! use lumen::{Camera, Object, RenderOptions, Scene, render};
+//! use lumen_render::light::{Light, Material, Materials};
+//! use lumen_render::math::{Color, Vec3, uv_sphere};
+//! use lumen_render::shade::Shading;
+//! use lumen_render::{Camera, Object, RenderOptions, Scene, render};
 //!
 //! let mut scene = Scene::new();
 //! scene.add(Object::new(
@@ -39,7 +39,7 @@
 //! assert!(centre[0] > 150 && centre[0] > centre[2]);
 //! // The corner shows the background (black by default).
 //! assert_eq!(image.get_pixel(0, 0).0, [0, 0, 0, 255]);
-//! # Ok::<(), lumen::Error>(())
+//! # Ok::<(), lumen_render::Error>(())
 //! ```
 
 mod camera;

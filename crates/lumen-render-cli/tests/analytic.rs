@@ -3,10 +3,10 @@
 //! flat, Gouraud and Phong shading that the gallery's figures show.
 
 use image::RgbaImage;
-use lumen::light::{Light, LightModel, Material, Materials};
-use lumen::math::{Color, Mat4, Mesh, Vec3, plane_grid, uv_sphere};
-use lumen::shade::{DebugView, FlatSource, Shading, Term};
-use lumen::{Camera, Culling, Object, Projection, RenderOptions, Scene, render};
+use lumen_render::light::{Light, LightModel, Material, Materials};
+use lumen_render::math::{Color, Mat4, Mesh, Vec3, plane_grid, uv_sphere};
+use lumen_render::shade::{DebugView, FlatSource, Shading, Term};
+use lumen_render::{Camera, Culling, Object, Projection, RenderOptions, Scene, render};
 
 fn options(w: u32, h: u32, shading: Shading) -> RenderOptions {
     RenderOptions {

@@ -7,7 +7,7 @@
 //!
 //! ```
 //! use std::path::Path;
-//! use lumen::scene_file::{self, refuse_models};
+//! use lumen_render::scene_file::{self, refuse_models};
 //!
 //! let text = r#"
 //! [camera]

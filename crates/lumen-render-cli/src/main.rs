@@ -1,4 +1,4 @@
-//! The `lumen` command: see the library's documentation (`lumen_cli`) and
+//! The `lumen` command: see the library's documentation (`lumen_render_cli`) and
 //! `lumen --help`.
 
 fn main() {
@@ -17,5 +17,5 @@ fn main() {
             .unwrap_or_default();
         eprintln!("lumen: internal error: {}{place}", msg.replace('\n', " "));
     }));
-    std::process::exit(lumen_cli::cli::main_with_args(std::env::args_os()));
+    std::process::exit(lumen_render_cli::cli::main_with_args(std::env::args_os()));
 }

@@ -9,12 +9,12 @@
 //! as the fixed-function pipeline writes it, unless a figure says otherwise.
 
 use image::{Rgba, RgbaImage};
-use lumen::light::{Attenuation, Light, LightModel, Material, Materials, SpecularModel};
-use lumen::math::{
+use lumen_render::light::{Attenuation, Light, LightModel, Material, Materials, SpecularModel};
+use lumen_render::math::{
     Color, Mat4, Mesh, NormalWeighting, Vec3, cylinder, icosphere, plane_grid, uv_sphere,
 };
-use lumen::shade::{DebugView, FlatSource, Shading, Term};
-use lumen::{Camera, Object, Projection, RenderOptions, Scene, render};
+use lumen_render::shade::{DebugView, FlatSource, Shading, Term};
+use lumen_render::{Camera, Object, Projection, RenderOptions, Scene, render};
 
 use crate::font::fill_rect;
 use crate::plot::LinePlot;
@@ -123,7 +123,7 @@ impl Shot {
         self
     }
 
-    fn render(&self, look: &Look, shading: Shading) -> Result<RgbaImage, lumen::Error> {
+    fn render(&self, look: &Look, shading: Shading) -> Result<RgbaImage, lumen_render::Error> {
         let options = look.options(shading).with_light_model(self.light_model);
         render(&self.scene, &self.camera, &options)
     }
@@ -162,7 +162,7 @@ fn sphere_shot(slices: u32, stacks: u32) -> Shot {
 }
 
 /// The four panels of the "ambient + diffuse + specular = result" figure.
-fn term_panels(look: &Look) -> Result<Vec<(RgbaImage, String)>, lumen::Error> {
+fn term_panels(look: &Look) -> Result<Vec<(RgbaImage, String)>, lumen_render::Error> {
     let shot = sphere_shot(48, 24);
     Ok(vec![
         (
@@ -198,7 +198,7 @@ fn spot_floor_shot(n: u32) -> Shot {
 }
 
 /// The low-poly sphere of the demo's second row.
-fn low_poly_panels(look: &Look) -> Result<Vec<(RgbaImage, String)>, lumen::Error> {
+fn low_poly_panels(look: &Look) -> Result<Vec<(RgbaImage, String)>, lumen_render::Error> {
     let shot = sphere_shot(12, 6);
     Ok(vec![
         (shot.render(look, FLAT)?, "flat".into()),
@@ -207,7 +207,7 @@ fn low_poly_panels(look: &Look) -> Result<Vec<(RgbaImage, String)>, lumen::Error
     ])
 }
 
-fn floor_panels(look: &Look) -> Result<Vec<(RgbaImage, String)>, lumen::Error> {
+fn floor_panels(look: &Look) -> Result<Vec<(RgbaImage, String)>, lumen_render::Error> {
     let shot = spot_floor_shot(4);
     Ok(vec![
         (shot.render(look, Shading::Gouraud)?, "Gouraud".into()),
@@ -233,7 +233,7 @@ fn titled_sheet(look: &Look, title: &str, panels: Vec<(RgbaImage, String)>) -> R
 ///
 /// # Errors
 /// Only if the renderer refuses the size, which [`Look::new`] rules out.
-pub fn demo(look: &Look) -> Result<RgbaImage, lumen::Error> {
+pub fn demo(look: &Look) -> Result<RgbaImage, lumen_render::Error> {
     let rows = [
         titled_sheet(
             look,
@@ -272,7 +272,7 @@ pub struct FigureSpec {
     /// The caption drawn under the figure: what it shows, in the lecture's
     /// terms.
     pub caption: &'static str,
-    draw: fn(&Look) -> Result<RgbaImage, lumen::Error>,
+    draw: fn(&Look) -> Result<RgbaImage, lumen_render::Error>,
 }
 
 impl FigureSpec {
@@ -281,7 +281,7 @@ impl FigureSpec {
     ///
     /// # Errors
     /// Only if the renderer refuses the size, which [`Look::new`] rules out.
-    pub fn draw(&self, look: &Look) -> Result<RgbaImage, lumen::Error> {
+    pub fn draw(&self, look: &Look) -> Result<RgbaImage, lumen_render::Error> {
         (self.draw)(look)
     }
 
@@ -289,7 +289,7 @@ impl FigureSpec {
     ///
     /// # Errors
     /// As [`FigureSpec::draw`].
-    pub fn render(&self, look: &Look) -> Result<RgbaImage, lumen::Error> {
+    pub fn render(&self, look: &Look) -> Result<RgbaImage, lumen_render::Error> {
         let img = self.draw(look)?;
         let style = CaptionStyle {
             scale: look.font_scale(),
@@ -429,11 +429,11 @@ fn sheet_of(look: &Look, columns: u32, panels: Vec<(RgbaImage, String)>) -> Rgba
     sheet.render()
 }
 
-fn fig_terms(look: &Look) -> Result<RgbaImage, lumen::Error> {
+fn fig_terms(look: &Look) -> Result<RgbaImage, lumen_render::Error> {
     Ok(sheet_of(look, 4, term_panels(look)?))
 }
 
-fn fig_tessellation(look: &Look) -> Result<RgbaImage, lumen::Error> {
+fn fig_tessellation(look: &Look) -> Result<RgbaImage, lumen_render::Error> {
     let mut panels = Vec::new();
     for (slices, stacks) in [(8, 4), (16, 8), (32, 16)] {
         let shot = sphere_shot(slices, stacks);
@@ -451,7 +451,7 @@ fn fig_tessellation(look: &Look) -> Result<RgbaImage, lumen::Error> {
     Ok(sheet_of(look, 3, panels))
 }
 
-fn fig_floor(look: &Look) -> Result<RgbaImage, lumen::Error> {
+fn fig_floor(look: &Look) -> Result<RgbaImage, lumen_render::Error> {
     let coarse = spot_floor_shot(4);
     let fine = spot_floor_shot(32);
     Ok(sheet_of(
@@ -494,7 +494,7 @@ fn floor_scene(with_sphere: bool, matte: bool) -> Shot {
     shot.model(LightModel::OPENGL.with_ambient(Color::splat(0.25)))
 }
 
-fn fig_light_types(look: &Look) -> Result<RgbaImage, lumen::Error> {
+fn fig_light_types(look: &Look) -> Result<RgbaImage, lumen_render::Error> {
     let lights = [
         (
             Light::directional(Vec3::new(-0.6, 1.0, 0.5), Color::WHITE),
@@ -534,7 +534,7 @@ fn overhead_spot(cutoff_deg: f32, exponent: f32) -> Light {
     )
 }
 
-fn fig_spot_cutoff(look: &Look) -> Result<RgbaImage, lumen::Error> {
+fn fig_spot_cutoff(look: &Look) -> Result<RgbaImage, lumen_render::Error> {
     let mut panels = Vec::new();
     for cutoff in [10.0, 20.0, 35.0, 180.0] {
         let shot = floor_scene(false, true).light(overhead_spot(cutoff, 0.0));
@@ -546,7 +546,7 @@ fn fig_spot_cutoff(look: &Look) -> Result<RgbaImage, lumen::Error> {
     Ok(sheet_of(look, 4, panels))
 }
 
-fn fig_spot_exponent(look: &Look) -> Result<RgbaImage, lumen::Error> {
+fn fig_spot_exponent(look: &Look) -> Result<RgbaImage, lumen_render::Error> {
     let mut panels = Vec::new();
     for exponent in [0.0, 4.0, 16.0, 64.0] {
         let shot = floor_scene(false, true).light(overhead_spot(40.0, exponent));
@@ -558,7 +558,7 @@ fn fig_spot_exponent(look: &Look) -> Result<RgbaImage, lumen::Error> {
     Ok(sheet_of(look, 4, panels))
 }
 
-fn fig_attenuation(look: &Look) -> Result<RgbaImage, lumen::Error> {
+fn fig_attenuation(look: &Look) -> Result<RgbaImage, lumen_render::Error> {
     let mut panels = Vec::new();
     for (att, name) in [
         (Attenuation::new(1.0, 0.0, 0.0), "constant"),
@@ -583,7 +583,7 @@ fn shiny_sphere(shininess: f32) -> Shot {
         .light(Light::directional(Vec3::new(-0.8, 0.8, 1.0), Color::WHITE))
 }
 
-fn fig_shininess(look: &Look) -> Result<RgbaImage, lumen::Error> {
+fn fig_shininess(look: &Look) -> Result<RgbaImage, lumen_render::Error> {
     let mut panels = Vec::new();
     for n in [3.0, 10.0, 30.0, 100.0] {
         panels.push((
@@ -594,7 +594,7 @@ fn fig_shininess(look: &Look) -> Result<RgbaImage, lumen::Error> {
     Ok(sheet_of(look, 4, panels))
 }
 
-fn fig_phong_blinn(look: &Look) -> Result<RgbaImage, lumen::Error> {
+fn fig_phong_blinn(look: &Look) -> Result<RgbaImage, lumen_render::Error> {
     let a = 16.0;
     let phong = LightModel::OPENGL.with_specular(SpecularModel::Phong);
     let blinn = LightModel::OPENGL.with_specular(SpecularModel::BlinnPhong);
@@ -645,7 +645,7 @@ fn white_sphere() -> Shot {
         .model(LightModel::OPENGL.with_ambient(Color::BLACK))
 }
 
-fn fig_coloured_lights(look: &Look) -> Result<RgbaImage, lumen::Error> {
+fn fig_coloured_lights(look: &Look) -> Result<RgbaImage, lumen_render::Error> {
     let mut panels = Vec::new();
     let mut all = white_sphere();
     for (light, name) in rgb_lights() {
@@ -692,7 +692,7 @@ pub fn hemisphere(slices: u32, stacks: u32) -> Mesh {
     }
 }
 
-fn fig_two_sided(look: &Look) -> Result<RgbaImage, lumen::Error> {
+fn fig_two_sided(look: &Look) -> Result<RgbaImage, lumen_render::Error> {
     let materials = Materials {
         front: Material::shiny(Color::new(0.9, 0.45, 0.15), Color::splat(0.4), 30.0),
         back: Material::shiny(Color::new(0.2, 0.45, 0.9), Color::splat(0.4), 30.0),
@@ -730,7 +730,7 @@ pub fn averaged_icosphere() -> Mesh {
     mesh
 }
 
-fn fig_normals(look: &Look) -> Result<RgbaImage, lumen::Error> {
+fn fig_normals(look: &Look) -> Result<RgbaImage, lumen_render::Error> {
     let smooth = averaged_icosphere();
     let faceted = smooth.flat_shaded();
     let material = Materials::same(orange());
@@ -811,7 +811,7 @@ pub fn scanline(img: &RgbaImage, y: u32) -> Vec<f32> {
 ///
 /// # Errors
 /// As [`FigureSpec::draw`].
-pub fn mach_renders(look: &Look) -> Result<[RgbaImage; 3], lumen::Error> {
+pub fn mach_renders(look: &Look) -> Result<[RgbaImage; 3], lumen_render::Error> {
     let shot = mach_shot();
     Ok([
         shot.render(look, FLAT)?,
@@ -820,7 +820,7 @@ pub fn mach_renders(look: &Look) -> Result<[RgbaImage; 3], lumen::Error> {
     ])
 }
 
-fn fig_mach_bands(look: &Look) -> Result<RgbaImage, lumen::Error> {
+fn fig_mach_bands(look: &Look) -> Result<RgbaImage, lumen_render::Error> {
     let renders = mach_renders(look)?;
     let row = mach_scanline_row(look.tile);
     let lines: Vec<Vec<f32>> = renders.iter().map(|img| scanline(img, row)).collect();

@@ -12,14 +12,14 @@
 //! far more than 2 levels.
 //!
 //! To regenerate after an intended change, run
-//! `LUMEN_BLESS=1 cargo test -p lumen-cli --test golden`, then look at every
+//! `LUMEN_BLESS=1 cargo test -p lumen-render-cli --test golden`, then look at every
 //! image before committing it. On a mismatch the rendered image and a diff
 //! are written to `target/golden-failures/`.
 
 use std::path::{Path, PathBuf};
 
 use image::RgbaImage;
-use lumen_cli::figures::{GALLERY, Look};
+use lumen_render_cli::figures::{GALLERY, Look};
 
 /// The panel size and supersampling of the golden images.
 const LOOK: Look = Look { tile: 96, ssaa: 2 };
