@@ -267,6 +267,7 @@ impl GlMaterial {
             emission: rgb(self.emission),
             shininess: self.shininess,
             alpha: self.diffuse[3],
+            ..Material::GL_DEFAULT
         }
     }
 }

@@ -149,6 +149,7 @@ impl PbrMaterial {
             ),
             shininess: s,
             alpha: unit(self.base_color[3], 1.0),
+            ..Material::GL_DEFAULT
         }
     }
 }

@@ -28,11 +28,30 @@ pub struct Material {
     /// Alpha of the shaded colour; OpenGL takes it from the diffuse
     /// material's alpha (default 1).
     pub alpha: f32,
+    /// Mirror reflectance `k_r` per channel, the weight of the mirror ray
+    /// `r = 2 (n . v) n - v` in the traced renderer (default 0: no mirror).
+    /// The rasterizer ignores it.
+    pub mirror: Color,
+    /// Transmission weight in `[0, 1]`: the share of the surface that is a
+    /// smooth dielectric (glass, water), split by the Fresnel equations into
+    /// a reflected and a refracted ray in the traced renderer (default 0).
+    /// The rasterizer ignores it.
+    pub transmission: f32,
+    /// Index of refraction `n` of the material's inside (default 1.5, glTF's
+    /// default; the outside is taken as vacuum, `n = 1`).
+    pub ior: f32,
+    /// Beer-Lambert absorption: the transmittance per channel after
+    /// `absorption_distance` inside the material (default white: none).
+    pub absorption: Color,
+    /// The distance at which the transmittance is `absorption` (default
+    /// infinity: no absorption).
+    pub absorption_distance: f32,
 }
 
 impl Material {
     /// OpenGL's initial material: ambient 0.2, diffuse 0.8, specular 0,
-    /// emission 0, shininess 0, alpha 1.
+    /// emission 0, shininess 0, alpha 1; and for the traced renderer no
+    /// mirror, no transmission, index of refraction 1.5, no absorption.
     pub const GL_DEFAULT: Self = Self {
         ambient: Color::splat(0.2),
         diffuse: Color::splat(0.8),
@@ -40,6 +59,11 @@ impl Material {
         emission: Color::BLACK,
         shininess: 0.0,
         alpha: 1.0,
+        mirror: Color::BLACK,
+        transmission: 0.0,
+        ior: 1.5,
+        absorption: Color::WHITE,
+        absorption_distance: f32::INFINITY,
     };
 
     /// A dull material: ambient and diffuse reflectance `color`, no
@@ -64,6 +88,20 @@ impl Material {
             shininess,
             ..Self::GL_DEFAULT
         }
+    }
+}
+
+impl Material {
+    /// True when the traced renderer casts a mirror ray from this surface.
+    #[must_use]
+    pub fn is_mirror(&self) -> bool {
+        self.mirror.r > 0.0 || self.mirror.g > 0.0 || self.mirror.b > 0.0
+    }
+
+    /// True when the traced renderer refracts through this surface.
+    #[must_use]
+    pub fn is_transmissive(&self) -> bool {
+        self.transmission > 0.0
     }
 }
 

@@ -570,6 +570,36 @@ impl PreparedLights {
         finish(&self.model, c)
     }
 
+    /// The colour at `p` with light visibility: like [`PreparedLights::shade`],
+    /// but a light for which `visible(index, light)` returns false (a shadow
+    /// ray found an occluder) adds only its ambient term (ambient light is
+    /// not directional and casts no shadow), never its diffuse and specular
+    /// terms. `visible` is asked only about lights whose diffuse or specular
+    /// term is not zero at `p`. When every light is visible the result is
+    /// bit-identical to [`PreparedLights::shade`].
+    #[must_use]
+    pub fn shade_with_visibility(
+        &self,
+        p: Vec3,
+        n: Vec3,
+        viewer: &Viewer,
+        mut visible: impl FnMut(usize, &PreparedLight) -> bool,
+    ) -> Color {
+        let v = viewer.view_vector(self.model.local_viewer, p);
+        let mut c = self.scene;
+        for (i, pl) in self.lights.iter().enumerate() {
+            let (contribution, terms) =
+                light_contribution(&self.model, pl, self.shininess, p, n, v);
+            let directional = terms.diffuse != Color::BLACK || terms.specular != Color::BLACK;
+            if !directional || visible(i, pl) {
+                c += contribution;
+            } else {
+                c += terms.ambient;
+            }
+        }
+        finish(&self.model, c)
+    }
+
     /// The colour at `p` and its terms: the same as [`shade_terms`].
     #[must_use]
     pub fn shade_terms(&self, p: Vec3, n: Vec3, viewer: &Viewer) -> ShadeTerms {

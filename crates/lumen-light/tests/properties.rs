@@ -92,6 +92,7 @@ fn material() -> impl Strategy<Value = Material> {
             // Sometimes exactly 0, OpenGL's default shininess.
             shininess: if z == 0 { 0.0 } else { s },
             alpha: 1.0,
+            ..Material::GL_DEFAULT
         },
     )
 }

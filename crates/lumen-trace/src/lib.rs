@@ -1,0 +1,55 @@
+//! Ray tracing for lumen: the recursive half of the lecture on light and
+//! matter ("start at the COP and follow the projector"): shadows, mirrors
+//! and glass.
+//!
+//! * [`Bvh`]: a bounding volume hierarchy over triangles, built by binned
+//!   SAH in parallel (rayon), with closest-hit ([`Bvh::closest_hit`]) and
+//!   any-hit ([`Bvh::any_hit`]) queries through the watertight ray-triangle
+//!   test of Woop, Benthin and Wald ([`intersect_triangle`]): a ray through
+//!   an edge or vertex shared by two triangles hits one of them, never
+//!   neither. The answers are the same on any number of threads and equal
+//!   to testing every triangle ([`closest_hit_brute_force`]).
+//! * [`optics`]: the mirror direction `r = 2 (n.v) n - v`, Snell's law, the
+//!   exact dielectric Fresnel equations, Beer-Lambert absorption.
+//! * [`whitted`]: a Whitted integrator: one ray from the centre of
+//!   projection through each pixel centre, lumen-light's local illumination
+//!   at each hit with one shadow ray per light, mirror and refracted rays
+//!   to a maximum depth.
+//!
+//! Where it sits: on lumen-math and lumen-light only (never on the
+//! rasterizer); the facade, lumen-render, turns its scenes into a
+//! [`whitted::TraceScene`] when asked to trace.
+//!
+//! ```
+//! use lumen_trace::{Bvh, Ray};
+//! use lumen_math::Vec3;
+//!
+//! // Two triangles making the square [-1, 1]^2 at z = 0.
+//! let (a, b, c, d) = (
+//!     Vec3::new(-1.0, -1.0, 0.0),
+//!     Vec3::new(1.0, -1.0, 0.0),
+//!     Vec3::new(1.0, 1.0, 0.0),
+//!     Vec3::new(-1.0, 1.0, 0.0),
+//! );
+//! let tris = [[a, b, c], [a, c, d]];
+//! let bvh = Bvh::build(&tris).unwrap();
+//! // A ray down the shared diagonal still hits.
+//! let ray = Ray::new(Vec3::new(0.25, 0.25, 5.0), Vec3::new(0.0, 0.0, -1.0));
+//! let hit = bvh.closest_hit(&ray).unwrap();
+//! assert_eq!(hit.t, 5.0);
+//! assert!(bvh.any_hit(&ray));
+//! // A NaN ray hits nothing.
+//! assert!(bvh.closest_hit(&Ray::new(Vec3::NAN, Vec3::Z)).is_none());
+//! ```
+
+mod bvh;
+pub mod optics;
+mod ray;
+mod traverse;
+mod triangle;
+pub mod whitted;
+
+pub use bvh::{BuildError, BuildOptions, Bvh, MAX_LEAF};
+pub use ray::{Ray, offset_ray_origin};
+pub use traverse::{Hit, closest_hit_brute_force};
+pub use triangle::{intersect_reference, intersect_triangle};
