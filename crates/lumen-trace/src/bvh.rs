@@ -97,7 +97,7 @@ pub(crate) const STACK: usize = 128;
 /// Written here rather than taken from a crate so that the node layout,
 /// the traversal order and the tie rules are ours to keep bit-identical
 /// across threads and SIMD levels.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Bvh {
     pub(crate) nodes: Vec<Node>,
     /// The triangles in leaf order.

@@ -85,6 +85,37 @@ pub fn fresnel_dielectric_f64(cos_i: f64, n1: f64, n2: f64) -> f64 {
     }
 }
 
+/// The Fresnel transmittance of an unpolarised wave, computed from the
+/// transmitted amplitudes (independently of [`fresnel_dielectric_f64`], so
+/// that `R + T = 1` is a check of both):
+///
+/// ```text
+/// t_s = 2 n1 cos_i / (n1 cos_i + n2 cos_t),  t_p = 2 n1 cos_i / (n2 cos_i + n1 cos_t)
+/// T = (n2 cos_t) / (n1 cos_i) (t_s^2 + t_p^2) / 2
+/// ```
+///
+/// 0 under total internal reflection, at grazing incidence and for invalid
+/// indices.
+#[must_use]
+pub fn fresnel_transmittance_f64(cos_i: f64, n1: f64, n2: f64) -> f64 {
+    if !(n1 > 0.0 && n2 > 0.0 && n1.is_finite() && n2.is_finite()) {
+        return 0.0;
+    }
+    let cos_i = if cos_i.is_nan() {
+        0.0
+    } else {
+        cos_i.clamp(0.0, 1.0)
+    };
+    let sin_t2 = (n1 / n2) * (n1 / n2) * (1.0 - cos_i * cos_i).max(0.0);
+    if sin_t2 >= 1.0 || cos_i == 0.0 {
+        return 0.0;
+    }
+    let cos_t = (1.0 - sin_t2).sqrt();
+    let ts = 2.0 * n1 * cos_i / (n1 * cos_i + n2 * cos_t);
+    let tp = 2.0 * n1 * cos_i / (n2 * cos_i + n1 * cos_t);
+    (n2 * cos_t) / (n1 * cos_i) * 0.5 * (ts * ts + tp * tp)
+}
+
 /// The critical angle `asin(n2 / n1)` in radians for light going from `n1`
 /// into a less dense `n2`, or `None` when `n1 <= n2` (no total internal
 /// reflection).

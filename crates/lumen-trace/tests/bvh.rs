@@ -1,0 +1,202 @@
+//! The BVH's answers: equal to brute force, watertight on closed meshes,
+//! defined on NaN and infinite input, independent of the thread count, and
+//! refused before allocating when too large.
+
+use lumen_math::{Mat4, Mesh, Vec3, cube, icosphere, uv_sphere};
+use lumen_trace::{BuildError, BuildOptions, Bvh, Ray, closest_hit_brute_force};
+use proptest::prelude::*;
+
+fn v3(r: f32) -> impl Strategy<Value = Vec3> {
+    (-r..r, -r..r, -r..r).prop_map(|(x, y, z)| Vec3::new(x, y, z))
+}
+
+/// A triangle: ordinary, tiny, huge, degenerate (a repeated or collinear
+/// vertex) or with a non-finite vertex.
+fn triangle() -> impl Strategy<Value = [Vec3; 3]> {
+    (0u8..10, v3(10.0), v3(2.0), v3(2.0), v3(1e6)).prop_map(|(kind, c, a, b, huge)| match kind {
+        0 => [c, c, c + a],                                        // repeated vertex
+        1 => [c, c + a, c + 2.0 * a],                              // collinear
+        2 => [c, c + huge, c - Vec3::new(huge.y, huge.z, huge.x)], // huge
+        3 => [c, c + a * 1e-4, c + b * 1e-4],                      // tiny
+        4 => [c, Vec3::NAN, c + b],                                // NaN vertex
+        5 => [c, c + a, Vec3::splat(f32::INFINITY)],
+        _ => [c, c + a, c + b],
+    })
+}
+
+fn scene() -> impl Strategy<Value = Vec<[Vec3; 3]>> {
+    prop::collection::vec(triangle(), 0..300)
+}
+
+/// A ray: random, or aimed at a triangle's corner, edge midpoint or centroid
+/// (so that many rays hit, some exactly on edges), with the occasional NaN
+/// or infinite component and bounded ranges.
+fn rays(n: usize) -> impl Strategy<Value = Vec<(u8, Vec3, Vec3, usize, f32)>> {
+    prop::collection::vec((0u8..12, v3(30.0), v3(1.0), any::<usize>(), 0.0f32..1.0), n)
+}
+
+fn make_ray(tris: &[[Vec3; 3]], (kind, o, d, pick, s): (u8, Vec3, Vec3, usize, f32)) -> Ray {
+    let target = if tris.is_empty() {
+        d
+    } else {
+        let t = tris[pick % tris.len()];
+        match kind % 4 {
+            0 => t[pick % 3],
+            1 => (t[0] + t[1]) * 0.5,
+            2 => (t[0] + t[1] + t[2]) / 3.0,
+            _ => o + d,
+        }
+    };
+    let mut ray = Ray::new(o, target - o);
+    match kind {
+        8 => ray.origin.x = f32::NAN,
+        9 => ray.direction.y = f32::INFINITY,
+        10 => ray = ray.with_range(s, s * 2.0),
+        11 => ray = ray.with_range(f32::NAN, 1.0),
+        _ => {}
+    }
+    ray
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(256))]
+
+    /// 256 scenes of up to 300 triangles (degenerate, tiny, huge, NaN and
+    /// infinite ones among them), 64 rays each: the BVH's closest hit is
+    /// exactly the brute-force answer (t, triangle, barycentrics), and any
+    /// hit agrees with it.
+    #[test]
+    fn closest_hit_equals_brute_force(tris in scene(), rays in rays(64)) {
+        let bvh = Bvh::build(&tris).unwrap();
+        for r in rays {
+            let ray = make_ray(&tris, r);
+            let got = bvh.closest_hit(&ray);
+            let want = closest_hit_brute_force(&tris, &ray);
+            prop_assert_eq!(got, want, "ray {:?}", ray);
+            prop_assert_eq!(bvh.any_hit(&ray), want.is_some());
+        }
+    }
+
+    /// 128 random rotations and offsets of closed meshes (a cube, an
+    /// icosphere, a UV sphere): rays from an inside point towards every
+    /// vertex, every edge's midpoint and random directions all hit; none
+    /// slips through a shared edge or vertex.
+    #[test]
+    fn rays_from_inside_a_closed_mesh_always_hit(
+        axis in v3(1.0), angle in 0.0f32..6.3, offset in v3(100.0), inside in v3(0.3), dirs in prop::collection::vec(v3(1.0), 16),
+    ) {
+        let m = Mat4::from_translation(offset) * Mat4::from_axis_angle(axis.try_normalize().unwrap_or(Vec3::Z), angle);
+        for mesh in [cube(), icosphere(2), uv_sphere(24, 12)] {
+            let tris = soup(&mesh, m);
+            let bvh = Bvh::build(&tris).unwrap();
+            let o = m.transform_point3(inside);
+            let mut targets: Vec<Vec3> = Vec::new();
+            for t in &tris {
+                targets.extend_from_slice(t);
+                targets.push((t[0] + t[1]) * 0.5);
+                targets.push((t[1] + t[2]) * 0.5);
+            }
+            for d in &dirs {
+                targets.push(o + *d);
+            }
+            for p in targets {
+                let ray = Ray::new(o, p - o);
+                if ray.direction == Vec3::ZERO {
+                    continue;
+                }
+                prop_assert!(bvh.closest_hit(&ray).is_some(), "ray from {} to {} slipped through", o, p);
+                prop_assert!(bvh.any_hit(&ray));
+            }
+        }
+    }
+}
+
+fn soup(mesh: &Mesh, m: Mat4) -> Vec<[Vec3; 3]> {
+    mesh.indices
+        .chunks_exact(3)
+        .map(|t| [0, 1, 2].map(|k| m.transform_point3(mesh.positions[t[k] as usize])))
+        .collect()
+}
+
+#[test]
+fn invalid_rays_and_scenes_have_defined_results() {
+    let tris = soup(&icosphere(1), Mat4::IDENTITY);
+    let bvh = Bvh::build(&tris).unwrap();
+    for ray in [
+        Ray::new(Vec3::NAN, Vec3::X),
+        Ray::new(Vec3::ZERO, Vec3::NAN),
+        Ray::new(Vec3::ZERO, Vec3::ZERO),
+        Ray::new(Vec3::splat(f32::INFINITY), Vec3::X),
+        Ray::new(Vec3::ZERO, Vec3::X).with_range(2.0, 1.0),
+    ] {
+        assert_eq!(bvh.closest_hit(&ray), None);
+        assert!(!bvh.any_hit(&ray));
+    }
+    // A scene of only non-finite triangles builds and hits nothing.
+    let bad = vec![
+        [Vec3::NAN; 3],
+        [Vec3::ZERO, Vec3::X, Vec3::splat(f32::INFINITY)],
+    ];
+    let bvh = Bvh::build(&bad).unwrap();
+    assert_eq!(bvh.len(), 2);
+    assert_eq!(bvh.node_count(), 0);
+    assert_eq!(
+        bvh.closest_hit(&Ray::new(Vec3::splat(-1.0), Vec3::ONE)),
+        None
+    );
+    // Zero-area triangles are never hit, even by rays along them.
+    let flat = vec![[Vec3::ZERO, Vec3::X, Vec3::X * 2.0]];
+    let bvh = Bvh::build(&flat).unwrap();
+    assert_eq!(
+        bvh.closest_hit(&Ray::new(Vec3::new(-1.0, 0.0, 0.0), Vec3::X)),
+        None
+    );
+    // An empty scene.
+    let bvh = Bvh::build(&[]).unwrap();
+    assert!(bvh.is_empty());
+    assert_eq!(bvh.closest_hit(&Ray::new(Vec3::ZERO, Vec3::X)), None);
+}
+
+#[test]
+fn a_bvh_too_large_is_refused_before_allocating() {
+    let tris = soup(&icosphere(3), Mat4::IDENTITY);
+    let needed = Bvh::estimate_bytes(tris.len());
+    let err = Bvh::build_with(
+        &tris,
+        &BuildOptions {
+            max_bytes: needed - 1,
+        },
+    )
+    .unwrap_err();
+    assert_eq!(
+        err,
+        BuildError::TooLarge {
+            needed,
+            limit: needed - 1
+        }
+    );
+    assert!(err.to_string().contains("above the limit"));
+    assert!(Bvh::build_with(&tris, &BuildOptions { max_bytes: needed }).is_ok());
+    // The estimate of an absurd scene saturates instead of overflowing, and
+    // is refused by the default limit.
+    assert!(Bvh::estimate_bytes(usize::MAX) > BuildOptions::default().max_bytes);
+    assert!(Bvh::estimate_bytes(1 << 30) > BuildOptions::default().max_bytes);
+}
+
+/// The tree (nodes, triangle order) is the same on 1, 2 and 3 threads, for
+/// a mesh large enough to be built in parallel.
+#[test]
+fn one_thread_builds_the_same_tree_as_many() {
+    let tris = soup(&uv_sphere(256, 128), Mat4::IDENTITY);
+    let build = |n: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap()
+            .install(|| Bvh::build(&tris).unwrap())
+    };
+    let one = build(1);
+    assert!(one.node_count() > 1000);
+    assert_eq!(one, build(2));
+    assert_eq!(one, build(3));
+}
