@@ -990,6 +990,7 @@ impl GlScene {
             },
             lighting_space: LightingSpace::Eye,
             threads: None,
+            ..RenderOptions::default()
         };
         LumenSetup {
             scene,

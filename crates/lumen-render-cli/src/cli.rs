@@ -96,6 +96,16 @@ pub struct RenderArgs {
     /// their `[render]` section says otherwise).
     #[arg(long)]
     pub linear: bool,
+    /// The renderer: the rasterizer, or the Whitted ray tracer (shadows,
+    /// mirrors, glass).
+    #[arg(long, value_enum)]
+    pub renderer: Option<crate::traced::RendererArg>,
+    /// The ray tracer's recursion depth (mirror and refracted rays), 0 to 64.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=64))]
+    pub depth: Option<u32>,
+    /// Hard shadows (one shadow ray per light per hit; the traced renderer).
+    #[arg(long)]
+    pub shadows: bool,
 }
 
 /// Arguments of `lumen gallery`.
@@ -500,6 +510,7 @@ fn render_options(args: &RenderArgs, mut options: RenderOptions) -> Result<Rende
     if args.linear {
         options.encoding = Encoding::Linear;
     }
+    crate::traced::apply_args(args, &mut options);
     check_size(options.width, options.height, options.ssaa)?;
     Ok(options)
 }
@@ -582,12 +593,14 @@ fn run_render(rep: &Reporter, args: &RenderArgs) -> Result<(), CliError> {
     } else {
         ProgressBar::hidden()
     };
-    let img = lumen_render::render(&input.scene, &camera, &options).map_err(|source| {
-        CliError::Render {
+    let bar = crate::traced::progress_bar(&options, || rep.bar(u64::from(options.height)));
+    let progress = |done: usize, _total: usize| bar.set_position(done as u64);
+    let img = lumen_render::render_with_progress(&input.scene, &camera, &options, &progress)
+        .map_err(|source| CliError::Render {
             path: args.scene.clone(),
             source,
-        }
-    })?;
+        })?;
+    bar.finish_and_clear();
     spinner.finish_and_clear();
     save_png(&img, &args.output)?;
     rep.info(format!(
@@ -604,9 +617,11 @@ fn run_info(path: &Path) -> Result<(), CliError> {
     let input = load_input(path)?;
     if let Some(loaded) = &input.gltf {
         println!("{}", loaded.info);
+        print!("{}", crate::traced::describe_surfaces(&input.scene));
         return Ok(());
     }
     print!("{}", describe_scene_file(path, &input));
+    print!("{}", crate::traced::describe_surfaces(&input.scene));
     Ok(())
 }
 

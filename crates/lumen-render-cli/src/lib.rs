@@ -37,3 +37,4 @@ pub mod output;
 mod font;
 mod plot;
 mod sheet;
+pub mod traced;

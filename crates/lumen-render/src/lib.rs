@@ -47,13 +47,15 @@ mod options;
 mod render;
 mod scene;
 pub mod scene_file;
+mod traced;
 
 pub use camera::{Camera, Projection, look_at, mat4_from_rows_f64};
-pub use options::{Culling, MAX_SIZE, RenderOptions};
-pub use render::{Error, FrameRenderer, render, resolve};
+pub use options::{Culling, MAX_DEPTH, MAX_SIZE, RenderMethod, RenderOptions};
+pub use render::{Error, FrameRenderer, render, render_with_progress, resolve};
 pub use scene::{Object, Scene};
 
 pub use lumen_light as light;
 pub use lumen_math as math;
 pub use lumen_raster as raster;
 pub use lumen_shade as shade;
+pub use lumen_trace as trace;

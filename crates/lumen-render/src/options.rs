@@ -23,6 +23,23 @@ pub enum Culling {
     Front,
 }
 
+/// Which renderer draws the image.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum RenderMethod {
+    /// The rasterizer with the chosen shading strategy (the lecture's local
+    /// illumination).
+    #[default]
+    Raster,
+    /// The Whitted ray tracer of `lumen-trace`: a ray through each pixel
+    /// centre, the local term at each hit with shadow rays, mirror and
+    /// refracted rays up to [`RenderOptions::depth`]. Always shades per
+    /// hit (as Phong shading); [`RenderOptions::shading`] is not used.
+    Trace,
+}
+
+/// The deepest recursion [`RenderOptions::depth`] accepts.
+pub const MAX_DEPTH: u32 = lumen_trace::whitted::MAX_DEPTH;
+
 /// How to render a scene.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RenderOptions {
@@ -48,6 +65,14 @@ pub struct RenderOptions {
     /// `Some(1)` renders on the calling thread. The image does not depend
     /// on it.
     pub threads: Option<usize>,
+    /// The renderer: rasterizer (default) or ray tracer.
+    pub renderer: RenderMethod,
+    /// The traced renderer's recursion depth (mirror and refracted rays),
+    /// 0 to [`MAX_DEPTH`]; 0 is the local term only (default 5).
+    pub depth: u32,
+    /// Hard shadows: one shadow ray per light per hit in the traced
+    /// renderer (default off). The rasterizer does not cast shadows yet.
+    pub shadows: bool,
 }
 
 impl Default for RenderOptions {
@@ -62,6 +87,9 @@ impl Default for RenderOptions {
             culling: Culling::PerObject,
             lighting_space: LightingSpace::Eye,
             threads: None,
+            renderer: RenderMethod::Raster,
+            depth: 5,
+            shadows: false,
         }
     }
 }

@@ -8,7 +8,7 @@ use lumen_raster::{
 };
 use lumen_shade::{AlphaMode, DebugView, DrawCall, Encoding, ShadeCache, Shading, draw_with};
 
-use crate::{Camera, Culling, MAX_SIZE, Object, RenderOptions, Scene};
+use crate::{Camera, Culling, MAX_SIZE, Object, RenderMethod, RenderOptions, Scene};
 
 /// Why a scene could not be rendered.
 #[derive(Debug, thiserror::Error)]
@@ -27,6 +27,12 @@ pub enum Error {
     /// The rasterizer refused the target.
     #[error(transparent)]
     Raster(#[from] RasterError),
+    /// The traced renderer's depth is above [`MAX_DEPTH`](crate::MAX_DEPTH).
+    #[error("invalid recursion depth {0}: it must be 0 to {max}", max = crate::MAX_DEPTH)]
+    InvalidDepth(u32),
+    /// The ray tracer refused the scene (its BVH would be too large).
+    #[error(transparent)]
+    Trace(lumen_trace::BuildError),
 }
 
 /// A reusable frame renderer: keeps the rasterizer's buffers, thread pool
@@ -66,6 +72,24 @@ impl FrameRenderer {
         camera: &Camera,
         options: &RenderOptions,
     ) -> Result<&Target, Error> {
+        self.render_with_progress(scene, camera, options, &|_, _| {})
+    }
+
+    /// [`FrameRenderer::render`], calling `progress(done, total)` as the
+    /// traced renderer finishes rows (the rasterizer calls it once, at the
+    /// end).
+    ///
+    /// # Errors
+    /// As [`FrameRenderer::render`], and [`Error::InvalidDepth`] or
+    /// [`Error::Trace`] for the traced renderer, before anything is
+    /// allocated.
+    pub fn render_with_progress(
+        &mut self,
+        scene: &Scene,
+        camera: &Camera,
+        options: &RenderOptions,
+        progress: &(dyn Fn(usize, usize) + Sync),
+    ) -> Result<&Target, Error> {
         let (w, h) = (options.width, options.height);
         if w == 0 || h == 0 || w > MAX_SIZE || h > MAX_SIZE {
             return Err(Error::InvalidSize {
@@ -76,12 +100,27 @@ impl FrameRenderer {
         if !(1..=4).contains(&options.ssaa) {
             return Err(Error::InvalidSsaa(options.ssaa));
         }
+        if options.renderer == RenderMethod::Trace && options.depth > crate::MAX_DEPTH {
+            return Err(Error::InvalidDepth(options.depth));
+        }
         let (iw, ih) = (w * options.ssaa, h * options.ssaa);
         let target = match self.target.take() {
             Some(t) if t.width() == iw && t.height() == ih => t,
             _ => Target::new(iw, ih)?,
         };
         let target = self.target.insert(target);
+        if options.renderer == RenderMethod::Trace {
+            crate::traced::trace_into(
+                scene,
+                camera,
+                options,
+                (iw, ih),
+                target.color_mut(),
+                progress,
+            )?;
+            self.stats = DrawStats::default();
+            return Ok(target);
+        }
         let renderer = match &mut self.renderer {
             Some((threads, r)) if *threads == options.threads => r,
             slot => {
@@ -152,6 +191,7 @@ impl FrameRenderer {
         }
         renderer.finish_clear(target);
         self.stats = stats;
+        progress(1, 1);
         Ok(target)
     }
 }
@@ -202,8 +242,22 @@ fn encode_rgba(c: Color, encoding: Encoding) -> [u8; 4] {
 /// # Errors
 /// See [`FrameRenderer::render`].
 pub fn render(scene: &Scene, camera: &Camera, options: &RenderOptions) -> Result<RgbaImage, Error> {
+    render_with_progress(scene, camera, options, &|_, _| {})
+}
+
+/// [`render`], calling `progress(done, total)` while it works (rows of the
+/// traced renderer; once at the end for the rasterizer).
+///
+/// # Errors
+/// See [`FrameRenderer::render_with_progress`].
+pub fn render_with_progress(
+    scene: &Scene,
+    camera: &Camera,
+    options: &RenderOptions,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<RgbaImage, Error> {
     let mut frame = FrameRenderer::new();
-    let target = frame.render(scene, camera, options)?;
+    let target = frame.render_with_progress(scene, camera, options, progress)?;
     Ok(resolve(target, options.ssaa, options.encoding))
 }
 
