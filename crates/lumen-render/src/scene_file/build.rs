@@ -15,10 +15,10 @@ use super::locate::{KeyPath, line_col, span_of};
 use super::raw::{
     AlphaKind, CullingKind, EncodingKind, MaterialRef, MeshKind, NormalsKind, Preset,
     ProjectionKind, RawCamera, RawFile, RawLight, RawLightModel, RawMaterial, RawObject, RawRender,
-    Rows, ShadingKind, Space, SpecularKind, Triple, WeightingKind,
+    RendererKind, Rows, ShadingKind, Space, SpecularKind, Triple, WeightingKind,
 };
 use super::{ErrorKind, MAX_TRIANGLES, ModelLoader, SceneFile, SceneFileError};
-use crate::{Camera, Culling, MAX_SIZE, Object, Projection, RenderOptions, Scene};
+use crate::{Camera, Culling, MAX_SIZE, Object, Projection, RenderMethod, RenderOptions, Scene};
 
 type R<T> = Result<T, SceneFileError>;
 
@@ -567,6 +567,25 @@ impl Ctx<'_, '_> {
                 "an alpha from 0 to 1",
             )?;
         }
+        if let Some(t) = &m.mirror {
+            out.mirror = self.color(&p.key("mirror"), t)?;
+        }
+        if let Some(t) = m.transmission {
+            let ok = (0.0..=1.0).contains(&t);
+            out.transmission = self.num(&p.key("transmission"), t, ok, "a weight from 0 to 1")?;
+        }
+        if let Some(n) = m.ior {
+            let ok = (1.0..=10.0).contains(&n);
+            out.ior = self.num(&p.key("ior"), n, ok, "an index of refraction from 1 to 10")?;
+        }
+        if let Some(t) = &m.absorption {
+            out.absorption = self.color(&p.key("absorption"), t)?.clamp01();
+        }
+        if let Some(d) = m.absorption_distance {
+            let ok = d > 0.0;
+            out.absorption_distance =
+                self.num(&p.key("absorption_distance"), d, ok, "a distance > 0")?;
+        }
         Ok(out)
     }
 
@@ -939,6 +958,16 @@ impl Ctx<'_, '_> {
                 Space::Eye => LightingSpace::Eye,
                 Space::World => LightingSpace::World,
             };
+        }
+        if let Some(k) = r.renderer {
+            options.renderer = match k {
+                RendererKind::Raster => RenderMethod::Raster,
+                RendererKind::Trace => RenderMethod::Trace,
+            };
+        }
+        options.depth = self.int(&p.key("depth"), r.depth, options.depth, 0, crate::MAX_DEPTH)?;
+        if let Some(s) = r.shadows {
+            options.shadows = s;
         }
         let background = match &r.background {
             Some(t) => self.color(&p.key("background"), t)?,

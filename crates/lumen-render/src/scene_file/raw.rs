@@ -120,6 +120,12 @@ pub(super) struct RawMaterial {
     pub emission: Option<Triple>,
     pub shininess: Option<f64>,
     pub alpha: Option<f64>,
+    // The traced renderer's keys (see docs/scene-format.md).
+    pub mirror: Option<Triple>,
+    pub transmission: Option<f64>,
+    pub ior: Option<f64>,
+    pub absorption: Option<Triple>,
+    pub absorption_distance: Option<f64>,
     pub back: Option<Box<RawMaterial>>,
 }
 
@@ -212,6 +218,17 @@ pub(super) struct RawRender {
     pub background: Option<Triple>,
     pub culling: Option<CullingKind>,
     pub lighting_space: Option<Space>,
+    pub renderer: Option<RendererKind>,
+    pub depth: Option<i64>,
+    pub shadows: Option<bool>,
+}
+
+/// `renderer = "..."` of `[render]`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub(super) enum RendererKind {
+    Raster,
+    Trace,
 }
 
 /// `shading = "..."`.
