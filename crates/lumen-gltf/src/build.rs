@@ -27,6 +27,8 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
     "KHR_materials_emissive_strength",
     "KHR_materials_ior",
     "KHR_materials_specular",
+    "KHR_materials_transmission",
+    "KHR_materials_volume",
     "KHR_mesh_quantization",
     "KHR_texture_transform",
 ];
@@ -421,8 +423,10 @@ impl<'a> Builder<'a> {
             }
             None => (None, None),
         };
+        let mut material = p.to_material(self.opts.normalize_specular);
+        crate::traced::apply(m, &p, &mut material);
         let dm = DrawMaterial {
-            materials: Materials::same(p.to_material(self.opts.normalize_specular)),
+            materials: Materials::same(material),
             texture,
             double_sided: m.double_sided,
             alpha_mode: alpha_mode(m),

@@ -92,6 +92,16 @@
 //! output says so. A primitive without a material is matte light grey
 //! ([`default_material`]).
 //!
+//! For the traced renderer (`lumen render --renderer trace`; the
+//! rasterizer ignores these fields): `KHR_materials_transmission`'s
+//! `transmissionFactor` becomes [`Material::transmission`](lumen_light::Material::transmission),
+//! `KHR_materials_ior` its `ior`, `KHR_materials_volume`'s
+//! `attenuationColor` and `attenuationDistance` its `absorption` and
+//! `absorption_distance` (Beer-Lambert over the traced path; `thickness`
+//! and the transmission and thickness textures are not used), and a
+//! metal with `roughnessFactor = 0` a mirror:
+//! `mirror = metallicFactor * baseColorFactor`.
+//!
 //! # Lights
 //!
 //! `KHR_lights_punctual` lights sit at their node's origin and shine down
@@ -139,6 +149,7 @@ mod info;
 mod material;
 mod primitive;
 mod source;
+mod traced;
 
 use std::path::Path;
 
