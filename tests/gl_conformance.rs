@@ -3,14 +3,18 @@
 //! Every case is a glref mesh and scene file. glref (OpenGL 2.1 on Mesa's
 //! llvmpipe, `shared/glref`) renders it; lumen renders the same files, read
 //! with `lumen_suite::glscene`; the two PNGs are compared pixel by pixel.
-//! The bar:
+//! The bar (issue 12, `lumen_suite::glcompare::check_bar`, shared with the
+//! differential fuzzer `tests/gl_fuzz.rs`):
 //!
+//! - coverage identical: 0 pixels covered by only one renderer; a pixel won
+//!   by another surface (visibility) differs by more than 1 level and is
+//!   refused by the next two rules;
 //! - flat and smooth (`LightModel::OPENGL` with `FlatSource::LastVertex` or
-//!   Gouraud): at least 99.9% of the pixels identical, none off by more than
-//!   1 level of 255, and the same pixels covered;
+//!   Gouraud): at least 99.99% of the pixels identical, none off by more
+//!   than 1 level of 255;
 //! - phong (glref's per-fragment GLSL evaluation of the same equation
-//!   against lumen's Phong strategy): at least 99% identical, none off by
-//!   more than 2 levels, the same coverage.
+//!   against lumen's Phong strategy): at least 99.9% identical, none off by
+//!   more than 1 level.
 //!
 //! Coverage is measured exactly: each scene is drawn a second time with
 //! another clear colour, and a pixel is covered when it differs from the
@@ -29,7 +33,8 @@
 //! `# mesh: FILE` comment line.
 //!
 //! Without glref (`target/glref/glref`, or `$LUMEN_GLREF`) or without
-//! `../shared` the glref comparisons skip with a message. The reader and
+//! `../shared` the glref comparisons skip with a message, or fail with
+//! `LUMEN_REQUIRE_GLREF=1` (which `.ci/run` sets). The reader and
 //! writer tests run everywhere.
 
 use std::collections::HashMap;
@@ -39,6 +44,7 @@ use std::process::Command;
 use std::sync::Mutex;
 
 use lumen_render::math::{Mesh, Vec3};
+use lumen_suite::glcompare::{check_bar, other_clear, skip};
 use lumen_suite::glscene::{
     Comparison, GlCull, GlLight, GlMaterial, GlProjection, GlScene, GlShade, GlView, Glref,
     LumenSetup, MAX_LIGHTS, coverage, heatmap, load_mesh, mesh_comment, parse_mesh, rgb_of_rgb,
@@ -64,12 +70,15 @@ fn env(test: &str) -> Option<Env> {
     let glref = match Glref::locate() {
         Ok(g) => g,
         Err(why) => {
-            println!("SKIP {test}: {why}");
+            skip(test, &why);
             return None;
         }
     };
     let Some(shared) = shared_dir() else {
-        println!("SKIP {test}: ../shared (glref's scenes, mkmesh.py, glTF assets) is absent");
+        skip(
+            test,
+            "../shared (glref's scenes, mkmesh.py, glTF assets) is absent",
+        );
         return None;
     };
     let out = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/gl-conformance");
@@ -125,12 +134,25 @@ impl Env {
         if let Some(p) = cache.get(&key) {
             return p.clone();
         }
-        let path = self.work.path().join(format!("{key}.mesh"));
+        let mut path = self.work.path().join(format!("{key}.mesh"));
+        if let MeshSpec::Gltf(_) = spec {
+            // Converted glTF models are kept between runs (the converter
+            // takes seconds on the large ones).
+            let dir = self.out.join("meshes");
+            std::fs::create_dir_all(&dir).expect("create target/gl-conformance/meshes");
+            path = dir.join(format!("{key}.mesh"));
+            if path.is_file() {
+                cache.insert(key, path.clone());
+                return path;
+            }
+        }
         match spec {
             MeshSpec::Mkmesh(a) => self.mkmesh(a, &path),
             MeshSpec::Gltf(p) => {
                 let src = self.shared.join("assets/gltf").join(p);
-                self.mkmesh(&["gltf", src.to_str().expect("utf-8 path")], &path);
+                let part = path.with_extension("mesh.part");
+                self.mkmesh(&["gltf", src.to_str().expect("utf-8 path")], &part);
+                std::fs::rename(&part, &path).expect("rename the converted mesh");
             }
             MeshSpec::Bowl => {
                 let sphere = self.work.path().join("bowl_source.mesh");
@@ -166,35 +188,6 @@ struct CaseResult {
     coverage_diff: u64,
     notes: Vec<String>,
     failure: Option<String>,
-}
-
-/// Checks the bar for the shading mode; `None` when it is met.
-fn check_bar(shade: GlShade, cmp: &Comparison, coverage_diff: u64) -> Option<String> {
-    let (min_identical, max_diff) = match shade {
-        GlShade::Flat | GlShade::Smooth => (99.9, 1),
-        GlShade::Phong => (99.0, 2),
-    };
-    let mut why = Vec::new();
-    if cmp.identical_percent() < min_identical {
-        why.push(format!(
-            "{:.4}% identical < {min_identical}%",
-            cmp.identical_percent()
-        ));
-    }
-    if cmp.max_diff > max_diff {
-        why.push(format!("max difference {} > {max_diff}", cmp.max_diff));
-    }
-    if coverage_diff > 0 {
-        why.push(format!(
-            "{coverage_diff} pixels covered by only one renderer"
-        ));
-    }
-    (!why.is_empty()).then(|| why.join("; "))
-}
-
-/// A second clear colour that differs from `c` in every 8-bit channel.
-fn other_clear(c: [f32; 4]) -> [f32; 3] {
-    [0, 1, 2].map(|k| if c[k] < 0.5 { 0.9 } else { 0.1 })
 }
 
 /// Renders `scene` + `mesh` (with glref's `-D` `overrides`) with glref and
@@ -1086,6 +1079,62 @@ fn glref_scenes_full_size_match_mesa() {
             "{}: the scenes' own size, 1920x1080",
             r.name
         );
+    }
+    report(&env, test, results);
+}
+
+/// glref's real-model scenes at their own size, 1920x1080, with the meshes
+/// their headers name (`mkmesh.py gltf` of the shared 2CylinderEngine,
+/// 121,496 triangles, and MetalRoughSpheresNoTextures, 1,040,409
+/// triangles), smooth and phong: where two surfaces meet or overlap the
+/// depth values and the coverage of clipped and snapped edges decide which
+/// surface a pixel shows (issue 12, class 4).
+#[test]
+fn real_model_scenes_full_size_match_mesa() {
+    let test = "real_models_full";
+    let Some(env) = env(test) else { return };
+    let scenes = env.shared.join("glref/scenes");
+    let engine = MeshSpec::Gltf("2CylinderEngine/2CylinderEngine.glb");
+    let spheres = MeshSpec::Gltf("MetalRoughSpheresNoTextures/MetalRoughSpheresNoTextures.glb");
+    let runs: Vec<(&str, &str, MeshSpec, &str)> = vec![
+        (
+            "real_engine_smooth_full",
+            "real_engine",
+            engine,
+            "shade smooth",
+        ),
+        (
+            "real_engine_phong_full",
+            "real_engine",
+            engine,
+            "shade phong",
+        ),
+        (
+            "real_spheres_smooth_full",
+            "real_spheres",
+            spheres,
+            "shade smooth",
+        ),
+        (
+            "real_spheres_phong_full",
+            "real_spheres",
+            spheres,
+            "shade phong",
+        ),
+    ];
+    // Convert each model once, before the runs share it.
+    env.mesh(engine);
+    env.mesh(spheres);
+    let results: Vec<CaseResult> = runs
+        .par_iter()
+        .map(|(name, file, mesh, shade)| {
+            let scene = scenes.join(format!("{file}.scene"));
+            let mesh = env.mesh(*mesh);
+            compare_files(&env, name, &scene, &mesh, &[shade])
+        })
+        .collect();
+    for r in results.iter().filter(|r| r.failure.is_none()) {
+        assert_eq!(r.cmp.pixels, 1920 * 1080, "{}: full size", r.name);
     }
     report(&env, test, results);
 }

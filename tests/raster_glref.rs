@@ -272,13 +272,14 @@ fn coverage_matches_llvmpipe_exactly() {
     let glref = match glref::binary() {
         Ok(p) => p,
         Err(why) => {
-            println!("skipping the glref comparison: {why}");
-            return;
+            return lumen_suite::glcompare::skip("coverage_matches_llvmpipe_exactly", &why);
         }
     };
     if shared_dir().is_none() {
-        println!("skipping the glref comparison: ../shared is absent");
-        return;
+        return lumen_suite::glcompare::skip(
+            "coverage_matches_llvmpipe_exactly",
+            "../shared is absent",
+        );
     }
     let dir = tempfile::tempdir().unwrap();
     let mut bad = 0;

@@ -20,4 +20,6 @@ pub fn shared_dir() -> Option<PathBuf> {
     let p = root.join("..").join("shared");
     p.is_dir().then_some(p)
 }
+pub mod glcompare;
+pub mod glfuzz;
 pub mod glscene;

@@ -229,6 +229,11 @@ pub struct PreparedLight {
     pub specular: Color,
     /// False when `specular` is black, so the specular term is skipped.
     pub has_specular: bool,
+    /// The specular factor at shininess 0 is `(n . l)^(n . l)` (where
+    /// `n . l > 0`) instead of 1: Mesa's fixed-function vertex program, see
+    /// [`PreparedLights::with_vertex_program_shininess_zero`]. False unless
+    /// that sets it.
+    pub specular_nl_power: bool,
 }
 
 impl PreparedLight {
@@ -258,7 +263,16 @@ impl PreparedLight {
             diffuse: light.diffuse * material.diffuse,
             specular,
             has_specular: specular != Color::BLACK,
+            specular_nl_power: false,
         }
+    }
+
+    /// Whether Mesa's fixed-function vertex program computes an attenuation
+    /// for this light (its `att` register is defined): the light has a spot
+    /// cone, or it is positional with attenuation other than `(1, 0, 0)`.
+    #[must_use]
+    pub fn vertex_program_attenuates(&self) -> bool {
+        !matches!(self.spot, PreparedSpot::None) || (!self.directional && self.has_attenuation)
     }
 
     /// The unit vector `l` from `p` towards the light and the distance
@@ -344,11 +358,17 @@ pub(crate) fn light_contribution(
     let ambient = pl.ambient;
     let diffuse = pl.diffuse * nl.max(0.0);
     let specular = if pl.has_specular && (nl > 0.0 || !model.specular_needs_lit) {
-        let cos = match model.specular {
-            SpecularModel::BlinnPhong => dp3(n, halfway(l, v)),
-            SpecularModel::Phong => reflect(l, n).dot(v),
-        };
-        pl.specular * specular_factor(model, cos, shininess)
+        if pl.specular_nl_power && shininess == 0.0 {
+            // Mesa's `LIT` with `n . l` in every lane (see
+            // `PreparedLights::with_vertex_program_shininess_zero`).
+            pl.specular * if nl > 0.0 { pow(nl, nl) } else { 0.0 }
+        } else {
+            let cos = match model.specular {
+                SpecularModel::BlinnPhong => dp3(n, halfway(l, v)),
+                SpecularModel::Phong => reflect(l, n).dot(v),
+            };
+            pl.specular * specular_factor(model, cos, shininess)
+        }
     } else {
         Color::BLACK
     };
@@ -531,6 +551,58 @@ impl PreparedLights {
             scene: scene_color(model, material),
             shininess: material.shininess.max(0.0),
         }
+    }
+
+    /// These lights as Mesa's fixed-function vertex program lights a vertex
+    /// at shininess 0 (flat and Gouraud shading of the OpenGL preset; the
+    /// caller decides that the vertex program is what it reproduces).
+    ///
+    /// When the material's shininess is 0 (on both sides, under two-sided
+    /// lighting: the caller checks the back) and the model takes shininess 0
+    /// as OpenGL does ([`LightModel::shininess_zero_is_one`]), Mesa
+    /// (`ffvertex_prog.c`, `build_lighting`) writes `n . l` into every
+    /// component of the `dots` register. For a light whose attenuation it
+    /// computes ([`PreparedLight::vertex_program_attenuates`]: a spot cone,
+    /// or a positional light with attenuation other than `(1, 0, 0)`) it
+    /// then evaluates the specular factor with `LIT`, whose exponent is
+    /// `dots.w = n . l`:
+    ///
+    /// ```text
+    /// s = (n . l > 0) ? (n . l)^(n . l) : 0      instead of   s = (n . l > 0) ? 1 : 0
+    /// ```
+    ///
+    /// Other lights keep `f` (1 where `n . l > 0`). GLSL (glref's per-pixel
+    /// phong) evaluates 1, so per-pixel shading does not use this.
+    ///
+    /// ```
+    /// use lumen_light::{Light, LightModel, Material, PreparedLights, Viewer};
+    /// use lumen_math::{Color, Vec3};
+    ///
+    /// let spot = Light::spot(Vec3::new(0.0, 0.0, 2.0), Vec3::NEG_Z, 60.0, 0.0, Color::WHITE);
+    /// let m = Material::shiny(Color::BLACK, Color::WHITE, 0.0);
+    /// let model = LightModel::OPENGL.with_ambient(Color::BLACK);
+    /// let n = Vec3::new(0.6, 0.0, 0.8);
+    /// let gl = PreparedLights::new(&model, &[spot], &m);
+    /// let vp = gl.clone().with_vertex_program_shininess_zero();
+    /// let white = Viewer::EYE;
+    /// assert_eq!(gl.shade(Vec3::ZERO, n, &white).r, 1.0);
+    /// let c = vp.shade(Vec3::ZERO, n, &white).r;
+    /// assert!((c - 0.8f32.powf(0.8)).abs() < 1e-5);
+    /// ```
+    #[must_use]
+    pub fn with_vertex_program_shininess_zero(mut self) -> Self {
+        let on = self.model.shininess_zero_is_one && self.shininess == 0.0;
+        for pl in &mut self.lights {
+            pl.specular_nl_power = on && pl.vertex_program_attenuates();
+        }
+        self
+    }
+
+    /// Whether some light's specular factor is `(n . l)^(n . l)` (see
+    /// [`PreparedLights::with_vertex_program_shininess_zero`]).
+    #[must_use]
+    pub(crate) fn has_specular_nl_power(&self) -> bool {
+        self.shininess == 0.0 && self.lights.iter().any(|pl| pl.specular_nl_power)
     }
 
     /// The light model.

@@ -227,7 +227,13 @@ impl SoaLights<'_> {
         };
         let [r, g, b] = out;
         let mut out = [r, g, b];
-        if prep.model.specular == SpecularModel::BlinnPhong && vec_end > 0 {
+        // The kernels compute the shininess-0 specular factor as 1; the
+        // rare `(n . l)^(n . l)` of Mesa's vertex program runs the scalar
+        // code.
+        if prep.model.specular == SpecularModel::BlinnPhong
+            && !prep.has_specular_nl_power()
+            && vec_end > 0
+        {
             let groups = vec_end / LANES;
             let kernels = self.kernels.as_slice();
             dispatch(path, prep, kernels, viewer, &soa, groups, &mut out);

@@ -281,9 +281,25 @@ fn draw_colors(target: &mut Output<'_>, ctx: &Context<'_>, source: ColorSource) 
     let model = call.light_model;
     let sides = if ctx.two_sided() { 2 } else { 1 };
     let layout = ColorLayout::new(sides, ctx.uvs.is_some());
+    // Per-vertex and per-face lighting reproduces Mesa's fixed-function
+    // vertex program, whose shininess-0 evaluation differs from GLSL's when
+    // every lit side has shininess 0 (`with_vertex_program_shininess_zero`).
+    let shininess_zero = call.materials.front.shininess == 0.0
+        && (sides == 1 || call.materials.back.shininess == 0.0);
+    let vertex_program = |p: PreparedLights| {
+        if shininess_zero {
+            p.with_vertex_program_shininess_zero()
+        } else {
+            p
+        }
+    };
     let prepared = [
-        PreparedLights::new(model, ctx.lights, &call.materials.front),
-        PreparedLights::new(model, ctx.lights, &call.materials.back),
+        vertex_program(PreparedLights::new(
+            model,
+            ctx.lights,
+            &call.materials.front,
+        )),
+        vertex_program(PreparedLights::new(model, ctx.lights, &call.materials.back)),
     ];
     let mut state = call.raster;
     let mut tri_colors = None;
