@@ -69,6 +69,7 @@
 //! }
 //! ```
 
+pub mod budget;
 mod color;
 mod implicit;
 mod mesh;

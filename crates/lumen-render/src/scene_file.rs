@@ -226,6 +226,8 @@ pub fn load(
     load_model: ModelLoader<'_>,
 ) -> Result<SceneFile, SceneFileError> {
     let path = path.as_ref();
+    // A FIFO or device would block or never end: refuse it before opening.
+    crate::input::check_regular_file(path).map_err(|m| SceneFileError::io(path, m))?;
     let file = std::fs::File::open(path)
         .map_err(|e| SceneFileError::io(path, format!("cannot open: {e}")))?;
     let mut bytes = Vec::new();
