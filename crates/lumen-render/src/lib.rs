@@ -43,6 +43,8 @@
 //! ```
 
 mod camera;
+mod framing;
+pub mod input;
 mod options;
 mod render;
 mod scene;
@@ -50,6 +52,7 @@ pub mod scene_file;
 mod traced;
 
 pub use camera::{Camera, Projection, look_at, mat4_from_rows_f64};
+pub use framing::{HEADLIGHT, KEY_DIRECTION, KEY_LIGHT, default_lights, framing_camera};
 pub use options::{Culling, MAX_DEPTH, MAX_SIZE, RenderMethod, RenderOptions};
 pub use render::{Error, FrameRenderer, render, render_with_progress, resolve};
 pub use scene::{Object, Scene};
