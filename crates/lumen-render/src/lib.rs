@@ -44,9 +44,11 @@
 
 mod camera;
 mod options;
+pub mod passes;
 mod render;
 mod scene;
 pub mod scene_file;
+pub mod views;
 
 pub use camera::{Camera, Projection, look_at, mat4_from_rows_f64};
 pub use options::{Culling, MAX_SIZE, RenderOptions};
