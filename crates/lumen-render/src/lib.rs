@@ -46,10 +46,12 @@ mod camera;
 mod framing;
 pub mod input;
 mod options;
+pub mod passes;
 mod render;
 mod scene;
 pub mod scene_file;
 mod traced;
+pub mod views;
 
 pub use camera::{Camera, Projection, look_at, mat4_from_rows_f64};
 pub use framing::{HEADLIGHT, KEY_DIRECTION, KEY_LIGHT, default_lights, framing_camera};
