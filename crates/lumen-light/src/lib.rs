@@ -19,6 +19,9 @@
 //!   [`BlinnPhong`], [`NormalizedPhong`], [`NormalizedBlinnPhong`],
 //!   [`ExactNormalizedBlinnPhong`]) give the reflectances as BRDFs, with
 //!   [`phong_to_blinn_exponent`] between the two specular exponents.
+//! * [`pbr`]: glTF 2.0's metallic-roughness BRDF ([`MetallicRoughness`],
+//!   GGX, height-correlated Smith, Schlick Fresnel) and [`PbrLights`] to
+//!   shade a point with it.
 //!
 //! Conventions. Shading happens in one space of the caller's choosing:
 //! every point, normal, light position, spot direction and the [`Viewer`]
@@ -30,8 +33,9 @@
 //! the final clamp. Nothing here panics: degenerate and non-finite input has
 //! the defined results documented on each item.
 //!
-//! This crate is not a physically based renderer: no Fresnel, no shadows,
-//! no global illumination beyond the ambient term.
+//! Apart from the [`pbr`] module this is the classic, not a physically
+//! based model: no Fresnel, no shadows, no global illumination beyond the
+//! ambient term.
 //!
 //! ```
 //! use lumen_light::{Light, LightModel, Material, PreparedLights, Viewer, shade, shade_terms};
@@ -58,6 +62,7 @@ mod brdf;
 mod light;
 mod material;
 mod model;
+pub mod pbr;
 mod pow;
 mod shade;
 pub mod simd;
@@ -69,6 +74,7 @@ pub use brdf::{
 pub use light::{Attenuation, Light, Spot};
 pub use material::{Facing, Material, Materials};
 pub use model::{LightModel, SpecularModel, Viewer};
+pub use pbr::{MetallicRoughness, PbrLights};
 pub use pow::pow;
 pub use shade::{
     LightTerms, MAX_LIGHTS, PreparedLight, PreparedLights, PreparedSpot, ShadeTerms, scene_color,
