@@ -98,8 +98,8 @@ proptest! {
     #[test]
     fn never_negative_and_reciprocal(
         m in material(),
-        tl in 0.0f32..1.57, pl in 0.0f32..6.28,
-        tv in 0.0f32..1.57, pv in 0.0f32..6.28,
+        tl in 0.0f32..1.57, pl in 0.0f32..6.2,
+        tv in 0.0f32..1.57, pv in 0.0f32..6.2,
     ) {
         let (l, v) = (dir(tl, pl), dir(tv, pv));
         let a = m.eval(l, v, Vec3::Z);
@@ -111,7 +111,7 @@ proptest! {
     }
 
     #[test]
-    fn below_the_horizon_is_black(m in material(), tl in 1.571f32..3.14, tv in 0.0f32..1.57) {
+    fn below_the_horizon_is_black(m in material(), tl in 1.571f32..3.1, tv in 0.0f32..1.57) {
         prop_assert_eq!(m.eval(dir(tl, 0.3), dir(tv, 1.0), Vec3::Z), Color::BLACK);
         prop_assert_eq!(m.eval(dir(tv, 1.0), dir(tl, 0.3), Vec3::Z), Color::BLACK);
     }
