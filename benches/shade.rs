@@ -9,7 +9,9 @@
 use std::hint::black_box;
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
-use lumen_light::{Attenuation, Light, LightModel, Material, PreparedLights, Spot, Viewer, shade};
+use lumen_light::{
+    Attenuation, Degrees, Light, LightModel, Material, PreparedLights, Spot, Viewer, shade,
+};
 use lumen_math::{Color, Vec3};
 
 /// Surface points per iteration.
@@ -40,8 +42,10 @@ fn lights(kind: &str, count: usize) -> Vec<Light> {
             match kind {
                 "directional" => Light::directional(pos, c),
                 "point" => Light::point(pos, c).with_attenuation(att),
-                _ => Light::spot(pos, Vec3::new(0.0, 0.0, -4.0) - pos, 30.0, 8.0, c)
-                    .with_attenuation(att),
+                _ => {
+                    Light::spot_cutoff(pos, Vec3::new(0.0, 0.0, -4.0) - pos, Degrees(30.0), 8.0, c)
+                        .with_attenuation(att)
+                }
             }
             .with_ambient(Color::splat(0.05))
         })

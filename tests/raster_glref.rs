@@ -216,11 +216,9 @@ fn lumen_mask(soup: &Soup) -> Vec<bool> {
         .map(|p| Vertex::new(Vec4::new(p[0], p[1], p[2], 1.0), []))
         .collect();
     let idx: Vec<u32> = soup.triangles.iter().flatten().copied().collect();
-    let state = RasterState {
-        depth_func: DepthFunc::Always,
-        depth_write: false,
-        ..RasterState::default()
-    };
+    let state = RasterState::default()
+        .with_depth_func(DepthFunc::Always)
+        .with_depth_write(false);
     let stats =
         Renderer::with_threads(2)
             .draw_indexed(&mut t, &state, &v, &idx, &|_: &Fragment<0>| Some([1.0; 4]));

@@ -965,31 +965,27 @@ impl GlScene {
             scene.lights = lights;
         }
         scene.add(object);
-        let light_model = LightModel {
-            ambient: rgb(self.lightmodel_ambient),
-            local_viewer: self.local_viewer,
-            two_sided: self.two_side,
-            ..LightModel::OPENGL
-        };
-        let options = RenderOptions {
-            width: self.size.0,
-            height: self.size.1,
-            shading: match self.shade {
+        let light_model = LightModel::OPENGL
+            .with_ambient(rgb(self.lightmodel_ambient))
+            .with_local_viewer(self.local_viewer)
+            .with_two_sided(self.two_side);
+        let options = RenderOptions::default()
+            .with_size(self.size.0, self.size.1)
+            .with_shading(match self.shade {
                 GlShade::Flat => Shading::Flat(FlatSource::LastVertex),
                 GlShade::Smooth => Shading::Gouraud,
                 GlShade::Phong => Shading::Phong,
-            },
-            light_model,
-            encoding: Encoding::Linear,
-            ssaa: 1,
-            culling: match self.cull {
+            })
+            .with_light_model(light_model)
+            .with_encoding(Encoding::Linear)
+            .with_ssaa(1)
+            .with_culling(match self.cull {
                 GlCull::None | GlCull::FrontAndBack => Culling::None,
                 GlCull::Back => Culling::Back,
                 GlCull::Front => Culling::Front,
-            },
-            lighting_space: LightingSpace::Eye,
-            threads: None,
-        };
+            })
+            .with_lighting_space(LightingSpace::Eye)
+            .with_threads(None);
         LumenSetup {
             scene,
             camera: Camera {
@@ -1058,32 +1054,24 @@ impl LumenSetup {
             None => Renderer::new(),
         };
         for object in &self.scene.objects {
-            let call = DrawCall {
-                mesh: &object.mesh,
-                model: object.transform,
-                view: self.camera.view,
-                projection,
-                materials: &object.materials,
-                texture: None,
-                lights: &self.scene.lights,
-                camera_lights: &self.scene.camera_lights,
-                light_model: &o.light_model,
-                shading: o.shading,
-                space: o.lighting_space,
-                encoding: o.encoding,
-                alpha_mode: AlphaMode::Opaque,
-                depth_range: None,
-                raster: RasterState {
-                    cull: match o.culling {
-                        Culling::Back => CullMode::Back,
-                        Culling::Front => CullMode::Front,
-                        Culling::None | Culling::PerObject => CullMode::None,
-                    },
-                    depth_func: DepthFunc::Always,
-                    depth_write: false,
-                    ..RasterState::default()
-                },
+            let mut raster = RasterState::default();
+            raster.cull = match o.culling {
+                Culling::Back => CullMode::Back,
+                Culling::Front => CullMode::Front,
+                _ => CullMode::None,
             };
+            raster.depth_func = DepthFunc::Always;
+            raster.depth_write = false;
+            let call = DrawCall::new(&object.mesh, &object.materials)
+                .with_matrices(object.transform, self.camera.view, projection)
+                .with_lights(&self.scene.lights)
+                .with_camera_lights(&self.scene.camera_lights)
+                .with_light_model(&o.light_model)
+                .with_shading(o.shading)
+                .with_space(o.lighting_space)
+                .with_encoding(o.encoding)
+                .with_alpha_mode(AlphaMode::Opaque)
+                .with_raster(raster);
             lumen_render::shade::draw(&mut renderer, &mut target, &call);
         }
         Ok(lumen_render::resolve(&target, 1, o.encoding))

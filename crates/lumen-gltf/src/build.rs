@@ -17,7 +17,7 @@ use crate::accessor::Reader;
 use crate::error::{ErrorKind, data};
 use crate::material::{PbrMaterial, alpha_mode, default_material, sampler, texture_transform};
 use crate::primitive::{self, UvSpec};
-use crate::{CameraCounts, Info, LightCounts, LoadOptions, Loaded, SceneSelector, source};
+use crate::{CameraCounts, Info, LightCounts, LoadOptions, Loaded, SceneSelector, Warning, source};
 
 /// The extensions whose content lumen reads (or, for
 /// `KHR_mesh_quantization`, whose data it accepts); a file requiring any
@@ -46,7 +46,7 @@ pub(crate) struct Builder<'a> {
     reader: Reader<'a>,
     base: Option<&'a Path>,
     opts: &'a LoadOptions,
-    warnings: Vec<String>,
+    warnings: Vec<Warning>,
     prims: HashMap<(usize, usize), Option<Arc<Mesh>>>,
     materials: HashMap<Option<usize>, DrawMaterial>,
     textures: HashMap<usize, Arc<Texture>>,
@@ -243,7 +243,7 @@ impl<'a> Builder<'a> {
         buffers: &'a [Vec<u8>],
         base: Option<&'a Path>,
         opts: &'a LoadOptions,
-        warnings: Vec<String>,
+        warnings: Vec<Warning>,
     ) -> Self {
         Self {
             root,
@@ -412,9 +412,8 @@ impl<'a> Builder<'a> {
                     if t.is_finite() {
                         transform = Some(t);
                     } else {
-                        self.warnings.push(format!(
-                            "material {i}: non-finite KHR_texture_transform ignored"
-                        ));
+                        self.warnings
+                            .push(Warning::TextureTransformNotFinite { material: i });
                     }
                 }
                 (Some(tex), Some(UvSpec { set, transform }))
@@ -443,9 +442,10 @@ impl<'a> Builder<'a> {
         }
         let p = &self.root.meshes[mesh].primitives[prim];
         if p.targets.as_ref().is_some_and(|t| !t.is_empty()) {
-            self.warnings.push(format!(
-                "mesh {mesh} primitive {prim}: morph targets ignored (the base shape is drawn)"
-            ));
+            self.warnings.push(Warning::MorphTargetsIgnored {
+                mesh,
+                primitive: prim,
+            });
         }
         let built = primitive::build(
             &self.reader,
@@ -513,8 +513,7 @@ impl<'a> Builder<'a> {
                             }
                         }
                         if !root.nodes.is_empty() {
-                            self.warnings
-                                .push("the file has no scenes; drawing every root node".into());
+                            self.warnings.push(Warning::NoScenes);
                         }
                         (
                             (0..root.nodes.len()).filter(|&i| !child[i]).collect(),
@@ -589,9 +588,10 @@ impl<'a> Builder<'a> {
             }
             if let Some(ci) = node.camera.map(|c| c.value()) {
                 match root.cameras.get(ci) {
-                    None => self
-                        .warnings
-                        .push(format!("node {ni}: camera {ci} does not exist, ignored")),
+                    None => self.warnings.push(Warning::MissingCamera {
+                        node: ni,
+                        camera: ci,
+                    }),
                     Some(c) => match (projection(c), camera_view(&world)) {
                         (Ok(p), Some(view)) => {
                             match p {
@@ -611,12 +611,16 @@ impl<'a> Builder<'a> {
                                 },
                             ));
                         }
-                        (Err(why), _) => self
-                            .warnings
-                            .push(format!("camera {ci} (node {ni}) ignored: {why}")),
-                        (_, None) => self.warnings.push(format!(
-                            "camera {ci} (node {ni}) ignored: singular transform"
-                        )),
+                        (Err(why), _) => self.warnings.push(Warning::CameraIgnored {
+                            camera: ci,
+                            node: ni,
+                            reason: why.to_string(),
+                        }),
+                        (_, None) => self.warnings.push(Warning::CameraIgnored {
+                            camera: ci,
+                            node: ni,
+                            reason: "singular transform".into(),
+                        }),
                     },
                 }
             }
@@ -632,9 +636,10 @@ impl<'a> Builder<'a> {
                     .and_then(|e| e.khr_lights_punctual.as_ref())
                     .and_then(|l| l.lights.get(li));
                 match light {
-                    None => self
-                        .warnings
-                        .push(format!("node {ni}: light {li} does not exist, ignored")),
+                    None => self.warnings.push(Warning::MissingLight {
+                        node: ni,
+                        light: li,
+                    }),
                     Some(l) => match punctual(l, &world, self.opts.exposure) {
                         Ok((light, kind)) => {
                             match kind {
@@ -644,9 +649,11 @@ impl<'a> Builder<'a> {
                             }
                             scene.add_light(light);
                         }
-                        Err(why) => self
-                            .warnings
-                            .push(format!("light {li} (node {ni}) ignored: {why}")),
+                        Err(why) => self.warnings.push(Warning::LightIgnored {
+                            light: li,
+                            node: ni,
+                            reason: why.to_string(),
+                        }),
                     },
                 }
             }
@@ -655,8 +662,7 @@ impl<'a> Builder<'a> {
             }
         }
         if skinned {
-            self.warnings
-                .push("skins are ignored: skinned meshes are drawn in their bind pose".into());
+            self.warnings.push(Warning::SkinsIgnored);
         }
         let textures_ignored = root
             .materials
@@ -664,9 +670,9 @@ impl<'a> Builder<'a> {
             .filter(|m| m.normal_texture.is_some() || m.occlusion_texture.is_some())
             .count();
         if textures_ignored > 0 {
-            self.warnings.push(format!(
-                "{textures_ignored} material(s) have normal or occlusion textures, which lumen ignores"
-            ));
+            self.warnings.push(Warning::TexturesIgnored {
+                materials: textures_ignored,
+            });
         }
         let textures_averaged = root
             .materials
@@ -679,9 +685,9 @@ impl<'a> Builder<'a> {
             })
             .count();
         if textures_averaged > 0 {
-            self.warnings.push(format!(
-                "{textures_averaged} material(s) have emissive or metallic-roughness textures: lumen uses each texture's mean texel as a constant factor"
-            ));
+            self.warnings.push(Warning::TexturesAveraged {
+                materials: textures_averaged,
+            });
         }
         let mut used_default_lights = false;
         if scene.lights.is_empty() && self.opts.default_lights {
@@ -689,10 +695,7 @@ impl<'a> Builder<'a> {
             scene.lights = world;
             scene.camera_lights = eye;
             used_default_lights = true;
-            self.warnings.push(
-                "no lights in the scene: using lumen's default rig (a headlight and a key light)"
-                    .into(),
-            );
+            self.warnings.push(Warning::DefaultLights);
         }
         let default_camera = cameras
             .first()

@@ -85,7 +85,7 @@ pub struct Info {
     /// scene).
     pub default_camera: bool,
     /// The loader's warnings.
-    pub warnings: Vec<String>,
+    pub warnings: Vec<crate::Warning>,
 }
 
 fn list(v: &[String]) -> String {
@@ -203,7 +203,7 @@ mod tests {
                 ..LightCounts::default()
             },
             extensions_used: vec!["KHR_lights_punctual".into()],
-            warnings: vec!["something ignored".into()],
+            warnings: vec![crate::Warning::SkinsIgnored],
             default_camera: true,
             ..Info::default()
         };
@@ -215,7 +215,7 @@ mod tests {
         );
         assert!(s.contains("used: KHR_lights_punctual"), "{s}");
         assert!(s.contains("required: none"), "{s}");
-        assert!(s.contains("  - something ignored"), "{s}");
+        assert!(s.contains("  - skins are ignored"), "{s}");
         assert!(s.contains("default camera"), "{s}");
         assert!(!s.contains("default rig"), "{s}");
     }

@@ -2,8 +2,11 @@
 //! image files, or data URIs) and `.glb` files become a [`lumen_render::Scene`]
 //! of objects and lights, the file's cameras and a default camera.
 //!
+//! Where it sits on the crate ladder (`lumen-math` <- `lumen-light`, `lumen-raster` <- `lumen-shade` <- `lumen-render` <- `lumen-gltf` <- `lumen-render-cli`):
+//! on the facade `lumen-render` (and its layers); the `lumen` command uses it.
+//!
 //! ```
-//! use lumen_gltf::{LoadOptions, load_slice};
+//! use lumen_gltf::{LoadOptions, Warning, load_slice};
 //!
 //! // One triangle in the z = 0 plane, no normals, no material, no lights.
 //! let gltf = br#"{
@@ -20,10 +23,10 @@
 //! assert_eq!(loaded.scene.triangle_count(), 1);
 //! // No NORMAL: flat normals, as the glTF specification requires.
 //! let mesh = &loaded.scene.objects[0].mesh;
-//! assert!(mesh.normals.as_ref().unwrap().iter().all(|n| *n == lumen_render::math::Vec3::Z));
+//! assert!(mesh.normals.as_ref().unwrap().iter().all(|n| *n == lumen_gltf::render::math::Vec3::Z));
 //! // No lights: the default rig, and the output says so.
 //! assert!(loaded.used_default_lights);
-//! assert!(loaded.warnings.iter().any(|w| w.contains("default rig")));
+//! assert!(loaded.warnings.contains(&Warning::DefaultLights));
 //! // No camera: one framing the bounds, looking at their centre.
 //! assert!(loaded.cameras.is_empty());
 //! let eye = loaded.default_camera.position();
@@ -139,6 +142,7 @@ mod info;
 mod material;
 mod primitive;
 mod source;
+mod warning;
 
 use std::path::Path;
 
@@ -153,9 +157,16 @@ pub use error::{ErrorKind, GltfError};
 pub use info::{CameraCounts, Info, LightCounts};
 pub use material::{PbrMaterial, SHININESS_RANGE, default_material, texture_transform};
 pub use primitive::{fan_to_list, strip_to_list};
+pub use warning::Warning;
+
+/// The facade whose [`Scene`](lumen_render::Scene) and
+/// [`Camera`](lumen_render::Camera) the loader returns, re-exported so that
+/// a user depending only on lumen-gltf can render what it loads.
+pub use lumen_render as render;
 
 /// Which scene of the file to draw.
 #[derive(Clone, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum SceneSelector {
     /// The scene with this index.
     Index(usize),
@@ -165,6 +176,7 @@ pub enum SceneSelector {
 
 /// How to load a file.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct LoadOptions {
     /// The scene to draw; `None` is the file's default scene (or scene 0).
     pub scene: Option<SceneSelector>,
@@ -203,6 +215,50 @@ impl Default for LoadOptions {
     }
 }
 
+impl LoadOptions {
+    /// The same options with another scene (see [`LoadOptions::scene`]).
+    #[must_use]
+    pub fn with_scene(mut self, scene: Option<SceneSelector>) -> Self {
+        self.scene = scene;
+        self
+    }
+
+    /// The same options with smooth (`true`) or flat normals where a primitive has none.
+    #[must_use]
+    pub fn with_smooth_normals_when_missing(mut self, smooth_normals_when_missing: bool) -> Self {
+        self.smooth_normals_when_missing = smooth_normals_when_missing;
+        self
+    }
+
+    /// The same options with another factor from glTF light units to lumen colours.
+    #[must_use]
+    pub fn with_exposure(mut self, exposure: f32) -> Self {
+        self.exposure = exposure;
+        self
+    }
+
+    /// The same options with the default rig for files without lights on or off.
+    #[must_use]
+    pub fn with_default_lights(mut self, default_lights: bool) -> Self {
+        self.default_lights = default_lights;
+        self
+    }
+
+    /// The same options with the `gltf` crate's validator on or off.
+    #[must_use]
+    pub fn with_validate(mut self, validate: bool) -> Self {
+        self.validate = validate;
+        self
+    }
+
+    /// The same options with energy-normalised specular reflectances on or off.
+    #[must_use]
+    pub fn with_normalize_specular(mut self, normalize_specular: bool) -> Self {
+        self.normalize_specular = normalize_specular;
+        self
+    }
+}
+
 /// A loaded file: the scene and its cameras.
 #[derive(Clone, Debug)]
 pub struct Loaded {
@@ -218,7 +274,7 @@ pub struct Loaded {
     pub used_default_lights: bool,
     /// What was ignored or replaced (skipped primitives, unused textures,
     /// unknown extensions, default lights...), one line each.
-    pub warnings: Vec<String>,
+    pub warnings: Vec<Warning>,
     /// Counts and extensions, for `lumen info`.
     pub info: Info,
 }
@@ -297,9 +353,7 @@ fn load_inner(
     let mut warnings = Vec::new();
     for ext in &root.extensions_used {
         if !SUPPORTED_EXTENSIONS.contains(&ext.as_str()) {
-            warnings.push(format!(
-                "extension {ext} is not implemented by lumen and is ignored"
-            ));
+            warnings.push(Warning::UnsupportedExtension(ext.clone()));
         }
     }
     let buffers = source::load_buffers(&root, blob.map(<[u8]>::to_vec), base)?;

@@ -7,6 +7,7 @@ use json::mesh::{Mode, Semantic};
 use json::validation::Checked;
 use lumen_math::{Color, Mat3, Mesh, NormalOptions, NormalWeighting, Vec2, Vec3};
 
+use crate::Warning;
 use crate::accessor::Reader;
 use crate::error::{ErrorKind, data};
 
@@ -61,7 +62,7 @@ pub(crate) fn build(
     p: &json::mesh::Primitive,
     uv: Option<UvSpec>,
     smooth_normals: bool,
-    warnings: &mut Vec<String>,
+    warnings: &mut Vec<Warning>,
 ) -> Result<Option<Mesh>, ErrorKind> {
     let here = format!("mesh {mesh} primitive {prim}");
     let mode = match p.mode {
@@ -72,13 +73,18 @@ pub(crate) fn build(
         mode,
         Mode::Points | Mode::Lines | Mode::LineLoop | Mode::LineStrip
     ) {
-        warnings.push(format!(
-            "{here}: {mode:?} skipped (lumen draws triangles only)"
-        ));
+        warnings.push(Warning::NotTriangles {
+            mesh,
+            primitive: prim,
+            mode: format!("{mode:?}"),
+        });
         return Ok(None);
     }
     let Some(pos) = attribute(p, Semantic::Positions) else {
-        warnings.push(format!("{here}: no POSITION attribute, skipped"));
+        warnings.push(Warning::NoPositions {
+            mesh,
+            primitive: prim,
+        });
         return Ok(None);
     };
     let (_, pv) = r.floats(pos, &format!("{here} POSITION"), &[Type::Vec3])?;
@@ -150,11 +156,11 @@ pub(crate) fn build(
         _ => raw,
     };
     if indices.len() % 3 != 0 {
-        warnings.push(format!(
-            "{here}: {} indices, not a multiple of 3; the last {} ignored",
-            indices.len(),
-            indices.len() % 3
-        ));
+        warnings.push(Warning::IndicesNotMultipleOfThree {
+            mesh,
+            primitive: prim,
+            count: indices.len(),
+        });
         indices.truncate(indices.len() / 3 * 3);
     }
     let mut m = Mesh {

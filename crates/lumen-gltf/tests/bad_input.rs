@@ -127,10 +127,7 @@ fn accessors_and_views_beyond_their_buffers() {
     // Dangling references are errors, with or without validation.
     let bad = json.replace(r#""POSITION": 0"#, r#""POSITION": 42"#);
     assert!(load_str(&bad).is_err());
-    let no_validation = LoadOptions {
-        validate: false,
-        ..LoadOptions::default()
-    };
+    let no_validation = LoadOptions::default().with_validate(false);
     let e = load_slice(bad.as_bytes(), None, "bad.gltf", &no_validation).unwrap_err();
     assert!(e.to_string().contains("accessor 42"), "{e}");
     let bad = json.replace(r#""nodes": [{"mesh": 0}]"#, r#""nodes": [{"mesh": 3}]"#);
@@ -145,10 +142,7 @@ fn node_cycles_are_refused() {
         r#""nodes": [{"mesh": 0}]"#,
         r#""nodes": [{"mesh": 0, "children": [1]}, {"children": [0]}]"#,
     );
-    let no_validation = LoadOptions {
-        validate: false,
-        ..LoadOptions::default()
-    };
+    let no_validation = LoadOptions::default().with_validate(false);
     let e = load_slice(bad.as_bytes(), None, "cycle.gltf", &no_validation).unwrap_err();
     assert!(e.to_string().contains("reached twice"), "{e}");
 }

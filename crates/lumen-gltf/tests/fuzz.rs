@@ -17,10 +17,7 @@ fn model(name: &str) -> Vec<u8> {
 
 fn check(bytes: &[u8], what: &str) -> Result<(), TestCaseError> {
     for validate in [true, false] {
-        let opts = LoadOptions {
-            validate,
-            ..LoadOptions::default()
-        };
+        let opts = LoadOptions::default().with_validate(validate);
         let r = catch_unwind(AssertUnwindSafe(|| {
             load_slice(bytes, None, "fuzz.glb", &opts)
         }));

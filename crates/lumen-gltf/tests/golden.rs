@@ -1,6 +1,6 @@
 //! Golden images: three small copied models rendered at 128x128 with Phong
-//! shading and sRGB output, compared with `tests/golden/gltf_*.png` at the
-//! workspace root.
+//! shading and sRGB output, compared with this crate's
+//! `tests/golden/gltf_*.png`.
 //!
 //! Tolerance: every channel of every pixel within 2 (of 255) of the golden
 //! image, except at most 0.5% of the pixels (edge pixels, where a change
@@ -20,15 +20,13 @@ use lumen_render::{RenderOptions, render};
 
 fn golden(model: &str, name: &str) {
     let loaded = load(&local_assets().join(model), &LoadOptions::default()).unwrap();
-    let options = RenderOptions {
-        encoding: Encoding::Srgb,
-        ..RenderOptions::default()
-            .with_size(128, 128)
-            .with_shading(Shading::Phong)
-    };
+    let options = RenderOptions::default()
+        .with_size(128, 128)
+        .with_shading(Shading::Phong)
+        .with_encoding(Encoding::Srgb);
     let img = render(&loaded.scene, &loaded.default_camera, &options).unwrap();
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../tests/golden")
+        .join("tests/golden")
         .join(format!("gltf_{name}.png"));
     let bless = std::env::var_os("LUMEN_BLESS").is_some();
     if bless || !path.exists() {
@@ -55,8 +53,8 @@ fn golden(model: &str, name: &str) {
     }
     let limit = (128 * 128) / 200;
     if far > limit {
-        let out = Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../../target/gltf-renders")
+        let out = Path::new(env!("CARGO_TARGET_TMPDIR"))
+            .join("gltf-renders")
             .join(format!("golden_actual_{name}.png"));
         std::fs::create_dir_all(out.parent().unwrap()).unwrap();
         img.save(&out).unwrap();

@@ -7,7 +7,7 @@ mod common;
 use std::sync::Arc;
 
 use common::{Doc, TRIANGLE, f32s, local_assets, u16s};
-use lumen_gltf::{LoadOptions, SceneSelector, load, load_slice};
+use lumen_gltf::{LoadOptions, SceneSelector, Warning, load, load_slice};
 use lumen_render::light::Spot;
 use lumen_render::math::{Color, Vec3};
 use lumen_render::shade::{AlphaMode, Filter, Wrap};
@@ -261,12 +261,16 @@ fn strips_fans_u8_indices_and_normalized_attributes() {
     assert_eq!(l.scene.objects.len(), 3);
     assert_eq!(l.info.triangles, 5);
     assert!(
-        l.warnings.iter().any(|w| w.contains("Points skipped")),
+        l.warnings
+            .iter()
+            .any(|w| matches!(w, Warning::NotTriangles { mode, .. } if mode == "Points")),
         "{:?}",
         l.warnings
     );
     assert!(
-        l.warnings.iter().any(|w| w.contains("Lines skipped")),
+        l.warnings
+            .iter()
+            .any(|w| matches!(w, Warning::NotTriangles { mode, .. } if mode == "Lines")),
         "{:?}",
         l.warnings
     );
@@ -313,10 +317,7 @@ fn smooth_normals_on_request() {
         json.as_bytes(),
         None,
         "fold.gltf",
-        &LoadOptions {
-            smooth_normals_when_missing: true,
-            ..opts()
-        },
+        &opts().with_smooth_normals_when_missing(true),
     )
     .unwrap();
     let m = &smooth.scene.objects[0].mesh;
@@ -378,10 +379,7 @@ fn punctual_lights_are_placed_by_their_nodes() {
               "extensions": {{"KHR_lights_punctual": {{"light": 2}}}}}}],
   "meshes": [{{"primitives": [{{"attributes": {{"POSITION": {pos}}}}}]}}]"#
     ));
-    let opts = LoadOptions {
-        exposure: 0.5,
-        ..opts()
-    };
+    let opts = opts().with_exposure(0.5);
     let l = load_slice(json.as_bytes(), None, "lights.gltf", &opts).unwrap();
     assert!(!l.used_default_lights);
     assert!(l.scene.camera_lights.is_empty());
@@ -434,7 +432,7 @@ fn scenes_are_chosen_by_index_or_name() {
             json.as_bytes(),
             None,
             "scenes.gltf",
-            &LoadOptions { scene, ..opts() },
+            &opts().with_scene(scene),
         )
     };
     assert_eq!(with(None).unwrap().scene.objects.len(), 2);

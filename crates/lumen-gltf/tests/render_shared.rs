@@ -47,10 +47,7 @@ fn every_shared_model_renders() {
     let options = RenderOptions::default()
         .with_size(256, 256)
         .with_shading(Shading::Phong);
-    let options = RenderOptions {
-        encoding: Encoding::Srgb,
-        ..options
-    };
+    let options = options.with_encoding(Encoding::Srgb);
     let mut rendered = 0;
     for model in names {
         let name = model.file_name().unwrap().to_string_lossy().into_owned();
@@ -81,10 +78,7 @@ fn every_shared_model_renders() {
             Shading::Flat(FlatSource::LastVertex),
             Shading::Flat(FlatSource::Centroid),
         ] {
-            let small = RenderOptions {
-                shading,
-                ..options.with_size(48, 48)
-            };
+            let small = options.with_size(48, 48).with_shading(shading);
             let img = render(&loaded.scene, &camera, &small).unwrap();
             assert!(
                 img.pixels().any(|p| p.0 != background),

@@ -3,6 +3,9 @@
 //! OpenGL's light sources (distant, point and spot lights with attenuation),
 //! plus the same reflectances written as BRDFs.
 //!
+//! Where it sits on the crate ladder (`lumen-math` <- `lumen-light`, `lumen-raster` <- `lumen-shade` <- `lumen-render` <- `lumen-gltf` <- `lumen-render-cli`):
+//! on `lumen-math` only; `lumen-shade` evaluates its model.
+//!
 //! * [`Light`], [`Material`] / [`Materials`] and [`LightModel`] hold the
 //!   state of OpenGL's `glLight`, `glMaterial` and `glLightModel`, with
 //!   OpenGL's defaults, and glTF's spot cone and range as alternatives.
@@ -34,8 +37,9 @@
 //! no global illumination beyond the ambient term.
 //!
 //! ```
-//! use lumen_light::{Light, LightModel, Material, PreparedLights, Viewer, shade, shade_terms};
-//! use lumen_math::{Color, Vec3};
+//! use lumen_light::{
+//!     Color, Light, LightModel, Material, PreparedLights, Vec3, Viewer, shade, shade_terms,
+//! };
 //!
 //! let lights = [Light::directional(Vec3::new(-1.0, 1.0, 1.0), Color::WHITE)
 //!     .with_ambient(Color::WHITE)];
@@ -67,6 +71,11 @@ pub use brdf::{
     Phong, blinn_to_phong_exponent, directional_albedo, phong_to_blinn_exponent,
 };
 pub use light::{Attenuation, Light, Spot};
+/// The whole of lumen-math (vectors, colours, meshes).
+pub use lumen_math as math;
+/// The lumen-math types in this crate's signatures, re-exported so that a
+/// user depending only on lumen-light can name them.
+pub use lumen_math::{Color, Degrees, Mat3, Mat4, Radians, Vec3, Vec4};
 pub use material::{Facing, Material, Materials};
 pub use model::{LightModel, SpecularModel, Viewer};
 pub use pow::pow;

@@ -2,13 +2,14 @@
 //! attenuation and spot cone and glTF's smooth cone and range.
 
 use glam::{Mat4, Vec3, Vec4};
-use lumen_math::Color;
+use lumen_math::{Color, Degrees, Radians};
 
 /// OpenGL's distance attenuation of a positional light: the coefficients
 /// `a`, `b`, `c` of the lecture's `1 / (a + b d + c d^2)` (GL's constant,
 /// linear and quadratic attenuation, `k0`, `k1`, `k2`).
 ///
 /// Directional lights (`w = 0`) are never attenuated.
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Attenuation {
     /// The constant coefficient `a` (GL `k0`, default 1).
@@ -66,7 +67,9 @@ impl Default for Attenuation {
 }
 
 /// The cone of a spot light.
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum Spot {
     /// Not a spot light: light is emitted equally in all directions.
     None,
@@ -110,6 +113,57 @@ pub enum Spot {
 }
 
 impl Spot {
+    /// OpenGL's spot cone ([`Spot::Cutoff`]) along `direction`, with the
+    /// half-angle `cutoff` (in [`Degrees`], or [`Radians`] converted to
+    /// degrees) and the exponent `e` of `cos^e phi`. The typed angle keeps
+    /// the cutoff and the exponent from being swapped.
+    ///
+    /// ```
+    /// use lumen_light::{Degrees, Spot, Vec3};
+    /// let s = Spot::cutoff(Vec3::NEG_Z, Degrees(30.0), 2.0);
+    /// assert!(matches!(s, Spot::Cutoff { cutoff_deg: 30.0, exponent: 2.0, .. }));
+    /// ```
+    #[must_use]
+    pub fn cutoff(direction: Vec3, cutoff: impl Into<Degrees>, exponent: f32) -> Self {
+        Spot::Cutoff {
+            direction,
+            cutoff_deg: cutoff.into().0,
+            exponent,
+        }
+    }
+
+    /// glTF's smooth spot cone ([`Spot::Cone`]) along `direction`, between
+    /// the `inner` and `outer` angles from the axis (in [`Radians`], or
+    /// [`Degrees`] converted to radians).
+    ///
+    /// ```
+    /// use lumen_light::{Degrees, Radians, Spot, Vec3};
+    /// let a = Spot::cone(Vec3::NEG_Z, Radians(0.0), Degrees(45.0));
+    /// let b = Spot::cone(Vec3::NEG_Z, Radians(0.0), Radians(std::f32::consts::FRAC_PI_4));
+    /// assert_eq!(a, b);
+    /// ```
+    #[must_use]
+    pub fn cone(direction: Vec3, inner: impl Into<Radians>, outer: impl Into<Radians>) -> Self {
+        Spot::Cone {
+            direction,
+            inner_cone_angle: inner.into().0,
+            outer_cone_angle: outer.into().0,
+        }
+    }
+
+    /// The cone's half-angle: OpenGL's cutoff, or glTF's outer cone angle;
+    /// `None` without a cone.
+    #[must_use]
+    pub fn outer_angle(&self) -> Option<Radians> {
+        match *self {
+            Spot::None => None,
+            Spot::Cutoff { cutoff_deg, .. } => Some(Degrees(cutoff_deg).to_radians()),
+            Spot::Cone {
+                outer_cone_angle, ..
+            } => Some(Radians(outer_cone_angle)),
+        }
+    }
+
     /// The spot's axis, if it has one.
     #[must_use]
     pub fn direction(&self) -> Option<Vec3> {
@@ -169,6 +223,7 @@ impl Spot {
 /// All vectors are in the space shading happens in (see the crate docs);
 /// [`Light::transformed`] moves a light between spaces like
 /// `glLightfv(GL_POSITION)` does.
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Light {
     /// Homogeneous position: `w = 0` directional (`xyz` towards the light),
@@ -225,6 +280,10 @@ impl Light {
     /// An OpenGL spot light at `position` shining along `direction` with
     /// cone half-angle `cutoff_deg` and falloff exponent (see
     /// [`Spot::Cutoff`]). Diffuse and specular `color`.
+    #[deprecated(
+        since = "0.1.0",
+        note = "two adjacent f32s are easy to swap: use `Light::spot_cutoff(position, direction, Degrees(cutoff), exponent, color)`"
+    )]
     #[must_use]
     pub fn spot(
         position: Vec3,
@@ -233,11 +292,42 @@ impl Light {
         exponent: f32,
         color: Color,
     ) -> Self {
-        Self::point(position, color).with_spot(Spot::Cutoff {
-            direction,
-            cutoff_deg,
-            exponent,
-        })
+        Self::spot_cutoff(position, direction, Degrees(cutoff_deg), exponent, color)
+    }
+
+    /// An OpenGL spot light at `position` shining along `direction` with
+    /// the cone half-angle `cutoff` (a typed angle: [`Degrees`] or
+    /// [`Radians`]) and the falloff exponent `e` of `cos^e phi` (see
+    /// [`Spot::Cutoff`]). Diffuse and specular `color`.
+    ///
+    /// ```
+    /// use lumen_light::{Color, Degrees, Light, Vec3};
+    /// let l = Light::spot_cutoff(Vec3::Y, Vec3::NEG_Y, Degrees(20.0), 8.0, Color::WHITE);
+    /// assert!(l.spot.is_cone());
+    /// ```
+    #[must_use]
+    pub fn spot_cutoff(
+        position: Vec3,
+        direction: Vec3,
+        cutoff: impl Into<Degrees>,
+        exponent: f32,
+        color: Color,
+    ) -> Self {
+        Self::point(position, color).with_spot(Spot::cutoff(direction, cutoff, exponent))
+    }
+
+    /// A glTF spot light at `position` shining along `direction`, full
+    /// intensity inside `inner` and none outside `outer` (typed angles, see
+    /// [`Spot::Cone`]). Diffuse and specular `color`.
+    #[must_use]
+    pub fn spot_cone(
+        position: Vec3,
+        direction: Vec3,
+        inner: impl Into<Radians>,
+        outer: impl Into<Radians>,
+        color: Color,
+    ) -> Self {
+        Self::point(position, color).with_spot(Spot::cone(direction, inner, outer))
     }
 
     /// OpenGL's initial state of light `index`: position `(0, 0, 1, 0)`,
@@ -367,7 +457,8 @@ mod tests {
     #[test]
     fn transform_moves_position_and_spot_axis() {
         let m = Mat4::from_translation(Vec3::new(1.0, 2.0, 3.0));
-        let l = Light::spot(Vec3::ZERO, Vec3::NEG_Z, 30.0, 2.0, Color::WHITE).transformed(&m);
+        let l = Light::spot_cutoff(Vec3::ZERO, Vec3::NEG_Z, Degrees(30.0), 2.0, Color::WHITE)
+            .transformed(&m);
         assert_eq!(l.position, Vec4::new(1.0, 2.0, 3.0, 1.0));
         assert_eq!(l.spot.direction(), Some(Vec3::NEG_Z));
         let d = Light::directional(Vec3::Z, Color::WHITE).transformed(&m);

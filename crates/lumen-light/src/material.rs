@@ -11,6 +11,7 @@ use crate::LightModel;
 /// exponent `alpha`, and OpenGL's emission.
 ///
 /// [`Material::default`] is OpenGL's initial material.
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Material {
     /// Ambient reflectance `k_a` (GL default 0.2).
@@ -75,6 +76,7 @@ impl Default for Material {
 }
 
 /// Which side of a polygon is seen.
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
 pub enum Facing {
     /// The front face (counter-clockwise on screen by default).
@@ -93,6 +95,7 @@ impl Facing {
 }
 
 /// OpenGL's pair of materials, for front and back faces.
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct Materials {
     /// Material of front faces (and of back faces without two-sided

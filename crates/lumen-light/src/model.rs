@@ -5,7 +5,9 @@ use glam::Vec3;
 use lumen_math::Color;
 
 /// Which specular term is used.
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum SpecularModel {
     /// Phong's `max(r . v, 0)^alpha` with the reflection vector
     /// `r = 2 (n . l) n - l` (the lecture's Phong model).
@@ -34,7 +36,9 @@ pub enum SpecularModel {
 /// | `shininess_zero_is_one` | true | false |
 ///
 /// Both have global ambient 0.2, one-sided lighting and clamping.
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct LightModel {
     /// Global ambient intensity `a_cs` (the lecture's `I_a`), reflected as
     /// `k_a I_a` regardless of any light (GL default 0.2).
@@ -127,6 +131,36 @@ impl LightModel {
         self.specular = specular;
         self
     }
+
+    /// The same model with the lights' ambient terms attenuated (OpenGL)
+    /// or not.
+    #[must_use]
+    pub fn with_ambient_attenuated(mut self, ambient_attenuated: bool) -> Self {
+        self.ambient_attenuated = ambient_attenuated;
+        self
+    }
+
+    /// The same model with the specular term dropped where `n.l <= 0`
+    /// (OpenGL) or not.
+    #[must_use]
+    pub fn with_specular_needs_lit(mut self, specular_needs_lit: bool) -> Self {
+        self.specular_needs_lit = specular_needs_lit;
+        self
+    }
+
+    /// The same model with `0^0` taken as 1 (shininess 0) or not.
+    #[must_use]
+    pub fn with_shininess_zero_is_one(mut self, shininess_zero_is_one: bool) -> Self {
+        self.shininess_zero_is_one = shininess_zero_is_one;
+        self
+    }
+
+    /// The same model with the final colour clamped to `[0, 1]` or not.
+    #[must_use]
+    pub fn with_clamp(mut self, clamp: bool) -> Self {
+        self.clamp = clamp;
+        self
+    }
 }
 
 impl Default for LightModel {
@@ -143,6 +177,7 @@ impl Default for LightModel {
 /// in world space ([`Viewer::new`] with the camera's position and its
 /// backward direction). [`LightModel::local_viewer`] chooses which field
 /// gives the view vector `v`: `normalize(position - p)`, or `direction`.
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Viewer {
     /// The centre of projection (COP), used by a local viewer.

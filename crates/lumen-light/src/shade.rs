@@ -89,6 +89,7 @@ impl ShadeTerms {
 /// A light's spot cone, prepared: normalised axis and the cosine form of
 /// its limits.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum PreparedSpot {
     /// No cone (no spot, or an OpenGL cutoff of 180).
     None,

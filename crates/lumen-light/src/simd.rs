@@ -1223,18 +1223,18 @@ mod tests {
                 .with_attenuation(Attenuation::new(0.5, 0.3, 0.2)),
             Light::point(Vec3::new(0.7, 0.4, 1.8), Color::splat(0.15))
                 .with_attenuation(Attenuation::new(0.5, 0.3, 0.2)),
-            Light::spot(
+            Light::spot_cutoff(
                 Vec3::new(0.0, 1.5, 1.5),
                 Vec3::new(0.0, -1.0, -1.0),
-                30.0,
+                crate::Degrees(30.0),
                 4.0,
                 Color::splat(0.25),
             )
             .with_attenuation(Attenuation::new(1.0, 0.1, 0.05)),
-            Light::spot(
+            Light::spot_cutoff(
                 Vec3::new(1.5, -0.5, 1.5),
                 Vec3::new(-1.0, 0.3, -1.0),
-                25.0,
+                crate::Degrees(25.0),
                 8.0,
                 Color::splat(0.25),
             )
@@ -1422,8 +1422,14 @@ mod tests {
     /// its ambient term there. Both as the scalar code, bit for bit.
     #[test]
     fn groups_outside_every_cone_match_the_scalar_code() {
-        let away = Light::spot(Vec3::new(0.0, 0.0, 3.0), Vec3::Z, 10.0, 2.0, Color::WHITE)
-            .with_ambient(Color::splat(0.3));
+        let away = Light::spot_cutoff(
+            Vec3::new(0.0, 0.0, 3.0),
+            Vec3::Z,
+            crate::Degrees(10.0),
+            2.0,
+            Color::WHITE,
+        )
+        .with_ambient(Color::splat(0.3));
         let cone = Light::point(Vec3::new(0.0, 0.0, 3.0), Color::WHITE).with_spot(Spot::Cone {
             direction: Vec3::Z,
             inner_cone_angle: 0.1,
@@ -1465,10 +1471,10 @@ mod tests {
         let lights = [
             Light::point(Vec3::ZERO, Color::WHITE),
             Light::directional(Vec3::NEG_Z, Color::WHITE),
-            Light::spot(
+            Light::spot_cutoff(
                 Vec3::new(0.0, 0.0, 2.0),
                 Vec3::NEG_Z,
-                40.0,
+                crate::Degrees(40.0),
                 3.0,
                 Color::WHITE,
             ),

@@ -2,8 +2,8 @@
 //! of sphere1 in phong mode), and unit tests of OpenGL's special cases.
 
 use lumen_light::{
-    Attenuation, Facing, Light, LightModel, Material, Materials, PreparedLights, Spot, Viewer,
-    shade, shade_terms,
+    Attenuation, Degrees, Facing, Light, LightModel, Material, Materials, PreparedLights, Spot,
+    Viewer, shade, shade_terms,
 };
 use lumen_math::{Color, Vec3, Vec4, quantize};
 
@@ -73,10 +73,7 @@ fn shininess_zero_gives_one_even_where_n_dot_h_is_negative() {
     let t = shade_terms(&model, &[light], &m, Vec3::ZERO, n, &viewer);
     assert_eq!(t.lights()[0].specular, Color::WHITE);
     // The other choice: the specular factor is 0 where the cosine is <= 0.
-    let other = LightModel {
-        shininess_zero_is_one: false,
-        ..model
-    };
+    let other = model.with_shininess_zero_is_one(false);
     let t = shade_terms(&other, &[light], &m, Vec3::ZERO, n, &viewer);
     assert_eq!(t.lights()[0].specular, Color::BLACK);
     // Facing away (n . l < 0): no specular in OpenGL even with shininess 0.
@@ -87,14 +84,14 @@ fn shininess_zero_gives_one_even_where_n_dot_h_is_negative() {
 #[test]
 fn spot_test_is_strict() {
     // A cutoff of 0: cos = 1, and sd = 1 exactly on the axis is not > 1.
-    let light = Light::spot(Vec3::ZERO, Vec3::NEG_Z, 0.0, 0.0, Color::WHITE);
+    let light = Light::spot_cutoff(Vec3::ZERO, Vec3::NEG_Z, Degrees(0.0), 0.0, Color::WHITE);
     let m = Material::default();
     let p = Vec3::new(0.0, 0.0, -2.0);
     let t = shade_terms(&LightModel::OPENGL, &[light], &m, p, Vec3::Z, &Viewer::EYE);
     assert_eq!(t.lights()[0].spot, 0.0);
     assert_eq!(t.lights()[0].sum(), Color::BLACK);
     // A 1 degree cutoff lights the axis.
-    let light = Light::spot(Vec3::ZERO, Vec3::NEG_Z, 1.0, 2.0, Color::WHITE);
+    let light = Light::spot_cutoff(Vec3::ZERO, Vec3::NEG_Z, Degrees(1.0), 2.0, Color::WHITE);
     let t = shade_terms(&LightModel::OPENGL, &[light], &m, p, Vec3::Z, &Viewer::EYE);
     assert_eq!(t.lights()[0].spot, 1.0);
 }
@@ -171,7 +168,7 @@ fn degenerate_input_is_defined() {
     assert_eq!(t.lights()[0].n_dot_l, 0.0);
     assert_eq!(t.lights()[0].diffuse, Color::BLACK);
     // A zero spot axis lights nothing; a zero directional light only its ambient.
-    let s = Light::spot(Vec3::Z, Vec3::ZERO, 45.0, 1.0, Color::WHITE);
+    let s = Light::spot_cutoff(Vec3::Z, Vec3::ZERO, Degrees(45.0), 1.0, Color::WHITE);
     let d = Light::directional(Vec3::ZERO, Color::WHITE);
     let t = shade_terms(&model, &[s, d], &m, Vec3::ZERO, Vec3::Z, &Viewer::EYE);
     assert_eq!(t.lights()[0].spot, 0.0);
@@ -183,7 +180,7 @@ fn degenerate_input_is_defined() {
     let c = shade(&model, &[l], &m, Vec3::ZERO, Vec3::Z, &Viewer::EYE);
     assert!(c.is_finite());
     // NaN cutoff acts as a cone of at most 90 degrees; NaN cone angles light nothing.
-    let nan_cut = Light::spot(Vec3::Z, Vec3::NEG_Z, f32::NAN, 1.0, Color::WHITE);
+    let nan_cut = Light::spot_cutoff(Vec3::Z, Vec3::NEG_Z, Degrees(f32::NAN), 1.0, Color::WHITE);
     let cone = Light::point(Vec3::Z, Color::WHITE).with_spot(Spot::Cone {
         direction: Vec3::NEG_Z,
         inner_cone_angle: f32::NAN,
@@ -300,10 +297,10 @@ fn two_sided_back_face_uses_back_material_and_flipped_normal() {
 #[test]
 fn fill8_spot_cosine_just_above_the_cutoff() {
     let p = Vec3::new(0.051_578_213, -0.130_189_36, -0.310_234_6);
-    let light = Light::spot(
+    let light = Light::spot_cutoff(
         Vec3::new(1.5, -0.5, 1.5f32 + -1.3f32),
         Vec3::new(-1.0, 0.3, -1.0),
-        25.0,
+        Degrees(25.0),
         8.0,
         Color::new(0.2, 0.15, 0.25),
     )

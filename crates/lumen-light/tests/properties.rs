@@ -4,9 +4,10 @@ use core::f32::consts::{PI, TAU};
 
 use glam::Quat;
 use lumen_light::{
-    Attenuation, BlinnPhong, Brdf, ExactNormalizedBlinnPhong, Facing, Lambert, Light, LightModel,
-    LightTerms, Material, Materials, NormalizedBlinnPhong, NormalizedPhong, Phong, PreparedLights,
-    ShadeTerms, SpecularModel, Spot, Viewer, directional_albedo, shade, shade_terms,
+    Attenuation, BlinnPhong, Brdf, Degrees, ExactNormalizedBlinnPhong, Facing, Lambert, Light,
+    LightModel, LightTerms, Material, Materials, NormalizedBlinnPhong, NormalizedPhong, Phong,
+    PreparedLights, ShadeTerms, SpecularModel, Spot, Viewer, directional_albedo, shade,
+    shade_terms,
 };
 use lumen_math::{Color, Mat4, Vec3, Vec4};
 use proptest::prelude::*;
@@ -107,19 +108,20 @@ fn model() -> impl Strategy<Value = LightModel> {
         any::<bool>(),
     )
         .prop_map(
-            |(ambient, local, phong, amb_att, needs_lit, zero_one, clamp)| LightModel {
-                ambient,
-                local_viewer: local,
-                two_sided: false,
-                specular: if phong {
-                    SpecularModel::Phong
-                } else {
-                    SpecularModel::BlinnPhong
-                },
-                ambient_attenuated: amb_att,
-                specular_needs_lit: needs_lit,
-                shininess_zero_is_one: zero_one,
-                clamp,
+            |(ambient, local, phong, amb_att, needs_lit, zero_one, clamp)| {
+                LightModel::OPENGL
+                    .with_ambient(ambient)
+                    .with_local_viewer(local)
+                    .with_two_sided(false)
+                    .with_specular(if phong {
+                        SpecularModel::Phong
+                    } else {
+                        SpecularModel::BlinnPhong
+                    })
+                    .with_ambient_attenuated(amb_att)
+                    .with_specular_needs_lit(needs_lit)
+                    .with_shininess_zero_is_one(zero_one)
+                    .with_clamp(clamp)
             },
         )
 }
@@ -368,7 +370,7 @@ proptest! {
         prop_assert_eq!(a.global_ambient, b.global_ambient);
         let mut elsewhere = light;
         elsewhere.position = moved.extend(light.position.w);
-        let unattenuated = LightModel { ambient_attenuated: false, ..model };
+        let unattenuated = model.with_ambient_attenuated(false);
         let a = shade_terms(&unattenuated, &[light], &m, p, n1, &v1);
         let c = shade_terms(&unattenuated, &[elsewhere], &m, p, n1, &v1);
         prop_assert_eq!(a.lights()[0].ambient, light.ambient * m.ambient);
@@ -418,7 +420,7 @@ proptest! {
         prop_assume!(n.dot(l) < -1e-4);
         let t = shade_terms(&model, &[light], &m, p, n, &viewer).lights()[0];
         prop_assert_eq!(t.diffuse, Color::BLACK);
-        let gl = LightModel { specular_needs_lit: true, ..model };
+        let gl = model.with_specular_needs_lit(true);
         let t = shade_terms(&gl, &[light], &m, p, n, &viewer).lights()[0];
         prop_assert_eq!(t.specular, Color::BLACK);
         prop_assert_eq!(t.diffuse, Color::BLACK);
@@ -456,8 +458,8 @@ proptest! {
         let angle = axis.angle_between(off).to_degrees();
         prop_assume!(angle > cutoff + 0.01);
         let p = pos + off * dist;
-        let spot = Light::spot(pos, axis, cutoff, exponent, c).with_ambient(c);
-        let gl = LightModel { ambient_attenuated: true, ..model };
+        let spot = Light::spot_cutoff(pos, axis, Degrees(cutoff), exponent, c).with_ambient(c);
+        let gl = model.with_ambient_attenuated(true);
         let t = shade_terms(&gl, &[spot], &m, p, n, &viewer);
         prop_assert_eq!(t.lights()[0].spot, 0.0);
         prop_assert_eq!(t.lights()[0].sum(), Color::BLACK);
@@ -470,7 +472,7 @@ proptest! {
         prop_assert_eq!(t.lights()[0].spot, 0.0);
         prop_assert_eq!(t.lights()[0].sum(), Color::BLACK);
 
-        let s180 = Light::spot(pos, axis, 180.0, exponent, c).with_ambient(c);
+        let s180 = Light::spot_cutoff(pos, axis, Degrees(180.0), exponent, c).with_ambient(c);
         let point = Light::point(pos, c).with_ambient(c);
         prop_assert_eq!(
             shade_terms(&model, &[s180], &m, p, n, &viewer),
@@ -521,7 +523,7 @@ proptest! {
             .with_ambient(light.ambient + c2)
             .with_diffuse(light.diffuse + c2)
             .with_specular(light.specular + c2);
-        let u = LightModel { clamp: false, ..model };
+        let u = model.with_clamp(false);
         let both = shade_terms(&u, &[light, other], &m, p, n, &viewer).unclamped;
         let one = shade_terms(&u, &[sum], &m, p, n, &viewer).unclamped;
         prop_assert!(close_c(both, one, 1e-5), "{both:?} {one:?}");
@@ -534,7 +536,7 @@ proptest! {
         model in model(), lights in prop::collection::vec(light(), 1..9),
         m in material(), p in vec_in(2.0), n in unit(), viewer in viewer(),
     ) {
-        let u = LightModel { clamp: false, ..model };
+        let u = model.with_clamp(false);
         let all = shade_terms(&u, &lights, &m, p, n, &viewer);
         let scene = m.emission + m.ambient * u.ambient;
         let mut sum = scene;
@@ -608,13 +610,7 @@ proptest! {
         v in vec_in(3.0), n in unit(),
     ) {
         let v = v + Vec3::new(0.0, 0.0, -5.0); // in front of the eye
-        let model = LightModel {
-            ambient: global,
-            local_viewer: local,
-            two_sided: two_side,
-            clamp: false,
-            ..LightModel::OPENGL
-        };
+        let model = LightModel::OPENGL.with_ambient(global).with_local_viewer(local).with_two_sided(two_side).with_clamp(false);
         let materials = Materials { front, back };
         let (m, nn) = materials.for_facing(&model, Facing::from_front(!back_facing), n);
         prop_assume!(lights.iter().all(|l| !near_edge(l, v, nn)));
@@ -634,7 +630,7 @@ proptest! {
             let tol = 1e-5 * w.abs().max(1.0);
             prop_assert!((f64::from(g) - w).abs() <= tol, "got {got:?} want {want:?}");
         }
-        let clamped = shade(&LightModel { clamp: true, ..model }, &lights, m, v, nn, &Viewer::EYE);
+        let clamped = shade(&model.with_clamp(true), &lights, m, v, nn, &Viewer::EYE);
         for (g, w) in clamped.to_array().into_iter().zip(want) {
             prop_assert!((f64::from(g) - w.clamp(0.0, 1.0)).abs() <= 1e-5);
         }

@@ -8,6 +8,7 @@ use core::ops::{Add, AddAssign, Mul, MulAssign};
 /// vector `I = (I_r, I_g, I_b)`. Channels are linear (not gamma-encoded) and
 /// are not clamped: lighting sums may exceed 1 before the final clamp.
 /// Products of two colours are per channel, as in `k_a L_a`.
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 #[repr(C)]
 pub struct Color {

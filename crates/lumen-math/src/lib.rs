@@ -1,5 +1,8 @@
 //! Vector maths, colours, normals and triangle meshes for lumen.
 //!
+//! Where it sits on the crate ladder (`lumen-math` <- `lumen-light`, `lumen-raster` <- `lumen-shade` <- `lumen-render` <- `lumen-gltf` <- `lumen-render-cli`):
+//! the bottom rung: every other crate builds on it, and it depends on none of them.
+//!
 //! This is the lowest crate of the lumen workspace: every other crate builds
 //! on its types. It re-exports [`glam`]'s vectors and matrices and adds what
 //! the lecture on light and matter needs: linear RGB [`Color`]s with sRGB and
@@ -17,6 +20,7 @@
 //!   ([`normal_matrix`], [`transform_normal`]);
 //! - normals of implicit surfaces `f(p) = 0` as the normalised gradient
 //!   ([`sphere_normal`], [`gradient_normal`]);
+//! - angles with their unit in the type ([`Degrees`], [`Radians`]);
 //! - procedural meshes with exact normals ([`uv_sphere`], [`icosphere`],
 //!   [`plane_grid`], [`cube`], [`cylinder`], [`torus`]), the first three
 //!   identical to glref's `mkmesh.py` output.
@@ -69,6 +73,7 @@
 //! }
 //! ```
 
+mod angle;
 mod color;
 mod implicit;
 mod mesh;
@@ -76,6 +81,7 @@ mod normal;
 mod procedural;
 mod vector;
 
+pub use angle::{Degrees, Radians};
 pub use color::{Color, clamp01, linear_to_srgb, quantize, srgb_to_linear};
 pub use glam::{Mat3, Mat4, Vec2, Vec3, Vec3A, Vec4};
 pub use implicit::{DEFAULT_STEP, gradient, gradient_normal, sphere_normal};

@@ -40,6 +40,7 @@ pub struct Mesh {
 
 /// Why a [`Mesh`] is invalid (see [`Mesh::validate`]).
 #[derive(Clone, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum MeshError {
     /// An optional attribute does not have one entry per position.
     AttributeLength {
@@ -109,6 +110,7 @@ impl std::error::Error for MeshError {}
 /// the vertex and the sum is normalised; degenerate triangles (zero area, or
 /// non-finite positions) contribute nothing.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum NormalWeighting {
     /// The lecture's formula for Gouraud shading:
     /// `N_v = sum N_i / |sum N_i|`. Every face counts the same, so a fan of
@@ -129,6 +131,7 @@ pub enum NormalWeighting {
 
 /// Options of [`Mesh::compute_normals`]: weighting, welding and crease angle.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[non_exhaustive]
 pub struct NormalOptions {
     /// How face normals are weighted.
     pub weighting: NormalWeighting,

@@ -76,7 +76,10 @@ proptest! {
         crease in prop::option::of(0.0f32..4.0),
     ) {
         let before = m.clone();
-        m.compute_normals(&NormalOptions { weighting: w, weld_epsilon: weld, crease_angle: crease });
+        let mut opts = NormalOptions::new(w);
+        opts.weld_epsilon = weld;
+        opts.crease_angle = crease;
+        m.compute_normals(&opts);
         prop_assert_eq!(m.validate(), Ok(()));
         prop_assert!(unit_and_finite(m.normals.as_ref().unwrap()));
         prop_assert_eq!(m.triangle_count(), before.triangle_count());

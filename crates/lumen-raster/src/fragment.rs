@@ -160,6 +160,7 @@ impl Default for BlockOutput {
 ///
 /// [`BlendMode::Replace`]: crate::BlendMode::Replace
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum BlockColor {
     /// Call [`FragmentShader::shade_block`].
     Shader,

@@ -1,5 +1,8 @@
 //! A watertight, tiled, perspective-correct triangle rasterizer with a z-buffer.
 //!
+//! Where it sits on the crate ladder (`lumen-math` <- `lumen-light`, `lumen-raster` <- `lumen-shade` <- `lumen-render` <- `lumen-gltf` <- `lumen-render-cli`):
+//! on `lumen-math` only (no lighting); `lumen-shade` drives it.
+//!
 //! `lumen-raster` turns triangles in clip space into pixels. It knows nothing
 //! of lights or materials: the caller transforms (and for Gouraud shading,
 //! lights) each unique vertex once, hands over post-transform [`Vertex`]es
@@ -10,8 +13,7 @@
 //! writes RGBA8 colour and f32 depth into a [`Target`].
 //!
 //! ```
-//! use lumen_raster::{Fragment, RasterState, Renderer, Target, Vertex};
-//! use lumen_math::Vec4;
+//! use lumen_raster::{Fragment, RasterState, Renderer, Target, Vec4, Vertex};
 //!
 //! let mut target = Target::new(64, 64)?;
 //! target.clear([0, 0, 0, 255], 1.0);
@@ -136,6 +138,8 @@
 mod fragment;
 #[cfg(target_arch = "x86_64")]
 mod kernels;
+#[doc(hidden)]
+pub mod par;
 mod raster;
 mod renderer;
 mod scanline;
@@ -150,3 +154,9 @@ pub use scanline::draw_indexed_scanline;
 pub use setup::{GUARD_BAND, SUBPIXEL_BITS};
 pub use state::{BlendMode, CullMode, DepthFunc, DrawStats, ProvokingVertex, RasterState};
 pub use target::{RasterError, Target};
+
+/// The whole of lumen-math (vectors, colours, meshes).
+pub use lumen_math as math;
+/// The lumen-math types in this crate's signatures, re-exported so that a
+/// user depending only on lumen-raster can name them.
+pub use lumen_math::{Color, Mat4, Vec2, Vec3, Vec4};

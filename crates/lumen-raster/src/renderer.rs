@@ -2,6 +2,7 @@
 //! and tiles rendered in parallel bands with no shared mutable state.
 
 use crate::fragment::{FragmentShader, Vertex};
+use crate::par::prelude::*;
 use crate::raster::Band;
 use crate::setup::{
     Edge, Fast, Outcome, Piece, PreVertex, Setup, Viewport, prepare_vertices, setup_fast,
@@ -9,7 +10,6 @@ use crate::setup::{
 };
 use crate::state::{DrawStats, RasterState};
 use crate::target::Target;
-use rayon::prelude::*;
 
 /// Side of the square screen tiles triangles are binned into, in pixels.
 pub const TILE: u32 = 64;
@@ -67,6 +67,7 @@ impl Tris<'_> {
 /// therefore identical, bit for bit, for every thread count.
 pub struct Renderer {
     threads: usize,
+    #[cfg(feature = "rayon")]
     pool: Option<rayon::ThreadPool>,
     chunks: Vec<Chunk>,
     /// Per-vertex outcodes and snapped positions of the current draw.
@@ -110,6 +111,7 @@ impl Renderer {
     pub fn new() -> Self {
         Self {
             threads: 0,
+            #[cfg(feature = "rayon")]
             pool: None,
             chunks: Vec::new(),
             pre: Vec::new(),
@@ -121,7 +123,22 @@ impl Renderer {
 
     /// A renderer using `threads` threads: 1 draws on the calling thread
     /// only; `n > 1` builds its own pool of `n` threads; 0 uses rayon's global
-    /// pool. If the pool cannot be built, the global pool is used.
+    /// pool. If the pool cannot be built, the global pool is used. Without
+    /// the `rayon` feature every renderer draws on the calling thread (the
+    /// pixels are the same).
+    #[cfg(not(feature = "rayon"))]
+    #[must_use]
+    pub fn with_threads(threads: usize) -> Self {
+        let _ = threads;
+        Self::new()
+    }
+
+    /// A renderer using `threads` threads: 1 draws on the calling thread
+    /// only; `n > 1` builds its own pool of `n` threads; 0 uses rayon's global
+    /// pool. If the pool cannot be built, the global pool is used. Without
+    /// the `rayon` feature every renderer draws on the calling thread (the
+    /// pixels are the same).
+    #[cfg(feature = "rayon")]
     #[must_use]
     pub fn with_threads(threads: usize) -> Self {
         let pool = if threads > 1 {
@@ -184,6 +201,12 @@ impl Renderer {
     /// The number of threads draws use.
     #[must_use]
     pub fn threads(&self) -> usize {
+        #[cfg(not(feature = "rayon"))]
+        {
+            let _ = self.threads;
+            1
+        }
+        #[cfg(feature = "rayon")]
         match (self.threads, &self.pool) {
             (_, Some(p)) => p.current_num_threads(),
             (0, None) => rayon::current_num_threads(),
@@ -289,6 +312,9 @@ impl Renderer {
         shader: &S,
     ) -> DrawStats {
         let threads = self.threads();
+        #[cfg(not(feature = "rayon"))]
+        return self.run_in(target, state, vertices, tris, shader, threads);
+        #[cfg(feature = "rayon")]
         match self.pool.take() {
             Some(pool) => {
                 let s =

@@ -65,6 +65,7 @@ impl DepthFunc {
 
 /// How a shaded fragment's colour is combined with the colour buffer.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum BlendMode {
     /// The fragment colour replaces the pixel: `c = quantize(src)`.
     #[default]
@@ -104,6 +105,7 @@ impl ProvokingVertex {
 /// [`DepthFunc::Less`] with depth writes, no blending, no flat lanes, last
 /// provoking vertex.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub struct RasterState {
     /// Face culling.
     pub cull: CullMode,
@@ -131,6 +133,50 @@ impl Default for RasterState {
             flat_mask: 0,
             provoking_vertex: ProvokingVertex::Last,
         }
+    }
+}
+
+impl RasterState {
+    /// The same state with another face culling.
+    #[must_use]
+    pub const fn with_cull(mut self, cull: CullMode) -> Self {
+        self.cull = cull;
+        self
+    }
+
+    /// The same state with another depth comparison.
+    #[must_use]
+    pub const fn with_depth_func(mut self, depth_func: DepthFunc) -> Self {
+        self.depth_func = depth_func;
+        self
+    }
+
+    /// The same state with another depth writes on or off.
+    #[must_use]
+    pub const fn with_depth_write(mut self, depth_write: bool) -> Self {
+        self.depth_write = depth_write;
+        self
+    }
+
+    /// The same state with another colour blending.
+    #[must_use]
+    pub const fn with_blend(mut self, blend: BlendMode) -> Self {
+        self.blend = blend;
+        self
+    }
+
+    /// The same state with another flat lanes (bit `k`: lane `k`).
+    #[must_use]
+    pub const fn with_flat_mask(mut self, flat_mask: u64) -> Self {
+        self.flat_mask = flat_mask;
+        self
+    }
+
+    /// The same state with another provoking vertex.
+    #[must_use]
+    pub const fn with_provoking_vertex(mut self, provoking_vertex: ProvokingVertex) -> Self {
+        self.provoking_vertex = provoking_vertex;
+        self
     }
 }
 

@@ -4,6 +4,7 @@ use std::fmt;
 
 /// Why a [`Target`] could not be created.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
 pub enum RasterError {
     /// A side is zero or larger than [`Target::MAX_SIDE`].
     BadSize {

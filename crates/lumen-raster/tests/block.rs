@@ -112,7 +112,7 @@ proptest! {
                                     func in prop::sample::select(vec![DepthFunc::Less, DepthFunc::Always])) {
         let (w, h) = (97, 71);
         let (v, idx) = scene(seed, n);
-        let state = RasterState { depth_func: func, ..RasterState::default() };
+        let state = RasterState::default().with_depth_func(func);
         let plain = |f: &Fragment<3>| color_of(f.varyings, f.depth);
         let mut ta = target(w, h);
         let sa = Renderer::with_threads(1).draw_indexed(&mut ta, &state, &v, &idx, &plain);
@@ -180,12 +180,7 @@ proptest! {
                                          blend in any::<bool>(), depth_write in any::<bool>()) {
         let (w, h) = (131, 77);
         let (v, idx) = scene(seed, n);
-        let state = RasterState {
-            depth_func: func,
-            depth_write,
-            blend: if blend { lumen_raster::BlendMode::SrcAlphaOver } else { lumen_raster::BlendMode::Replace },
-            ..RasterState::default()
-        };
+        let state = RasterState::default().with_depth_func(func).with_depth_write(depth_write).with_blend(if blend { lumen_raster::BlendMode::SrcAlphaOver } else { lumen_raster::BlendMode::Replace });
         let mut ta = target(w, h);
         let mut tb = target(w, h);
         let mut simd = Renderer::with_threads(1);

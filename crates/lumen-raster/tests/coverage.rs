@@ -8,7 +8,7 @@ type Mesh = (Vec<[i64; 2]>, Vec<[u32; 3]>);
 
 use common::*;
 use lumen_math::Vec4;
-use lumen_raster::{CullMode, RasterState, Renderer, Vertex, draw_indexed};
+use lumen_raster::{CullMode, Renderer, Vertex, draw_indexed};
 use proptest::prelude::*;
 use std::collections::HashMap;
 
@@ -448,7 +448,7 @@ fn front_faces_are_counter_clockwise_in_gl_window_coordinates() {
         (CullMode::Front, [0, 2, 1], 1, false),
     ] {
         facing.lock().unwrap().clear();
-        let state = RasterState { cull, ..no_depth() };
+        let state = no_depth().with_cull(cull);
         let mut t = target(8, 8);
         let s = draw_indexed(&mut t, &state, &v, &indices, &shader);
         assert_eq!(s.drawn, drawn, "{cull:?} {indices:?}");

@@ -193,12 +193,7 @@ proptest! {
                                    threads in 1usize..3) {
         let size = (83, 61);
         let (v, idx) = scene(seed, n, size.0, size.1);
-        let state = RasterState {
-            depth_func: func,
-            depth_write,
-            blend: if blend { BlendMode::SrcAlphaOver } else { BlendMode::Replace },
-            ..RasterState::default()
-        };
+        let state = RasterState::default().with_depth_func(func).with_depth_write(depth_write).with_blend(if blend { BlendMode::SrcAlphaOver } else { BlendMode::Replace });
         let (a, sa) = draw(1, 0, &state, &v, &idx, &Interp { direct: false }, size);
         let misfit = |f: &Fragment<4>| Misfit.shade(f);
         let (d, sd) = draw(1, 0, &state, &v, &idx, &misfit, size);
@@ -225,12 +220,7 @@ proptest! {
                                        threads in 1usize..3, simd in 0u8..3) {
         let size = (71, 53);
         let (v, idx) = scene(seed, n, size.0, size.1);
-        let state = RasterState {
-            depth_func: func,
-            depth_write,
-            blend: if blend { BlendMode::SrcAlphaOver } else { BlendMode::Replace },
-            ..RasterState::default()
-        };
+        let state = RasterState::default().with_depth_func(func).with_depth_write(depth_write).with_blend(if blend { BlendMode::SrcAlphaOver } else { BlendMode::Replace });
         let (a, sa) = draw(1, 0, &state, &v, &idx, &Lit { batch: false }, size);
         let (b, sb) = draw(threads, simd, &state, &v, &idx, &Lit { batch: true }, size);
         prop_assert_eq!(sa, sb);
@@ -289,7 +279,7 @@ proptest! {
             })
             .collect();
         let idx: Vec<u32> = (0..3 * n as u32).collect();
-        let state = RasterState { depth_func: func, ..RasterState::default() };
+        let state = RasterState::default().with_depth_func(func);
         let (a, sa) = draw(1, 0, &state, &v, &idx, &Interp { direct: false }, size);
         for simd in 1..3 {
             let (b, sb) = draw(threads, simd, &state, &v, &idx, &Interp { direct: true }, size);
@@ -309,7 +299,7 @@ proptest! {
     fn narrow_targets_direct_is_the_shader(seed in any::<u64>(), n in 1usize..120, func in funcs(),
                                            size in prop::sample::select(vec![(5u32, 9u32), (13, 37), (15, 4), (1, 20)])) {
         let (v, idx) = scene(seed, n, size.0, size.1);
-        let state = RasterState { depth_func: func, ..RasterState::default() };
+        let state = RasterState::default().with_depth_func(func);
         let (a, sa) = draw(1, 0, &state, &v, &idx, &Interp { direct: false }, size);
         for simd in 0..3 {
             let (b, sb) = draw(2, simd, &state, &v, &idx, &Interp { direct: true }, size);

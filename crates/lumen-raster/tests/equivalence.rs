@@ -93,7 +93,7 @@ proptest! {
                                cull in prop::sample::select(vec![CullMode::None, CullMode::Back])) {
         let (w, h) = (80, 60);
         let (v, idx) = scene(seed, n, near);
-        let state = RasterState { cull, flat_mask: 0b1000, ..no_depth() };
+        let state = no_depth().with_cull(cull).with_flat_mask(0b1000);
         let a = Recorder::<4>::new();
         let b = Recorder::<4>::new();
         let sa = draw_indexed(&mut target(w, h), &state, &v, &idx, &a);
@@ -129,7 +129,7 @@ proptest! {
                                      func in prop::sample::select(vec![DepthFunc::Less, DepthFunc::LessEqual, DepthFunc::Always])) {
         let (w, h) = (150, 130);
         let (v, idx) = scene(seed, n, true);
-        let state = RasterState { depth_func: func, ..RasterState::default() };
+        let state = RasterState::default().with_depth_func(func);
         let shader = |f: &Fragment<4>| Some(f.varyings);
         let mut t1 = target(w, h);
         let s1 = Renderer::with_threads(1).draw_indexed(&mut t1, &state, &v, &idx, &shader);
@@ -152,10 +152,7 @@ fn many_triangles_and_reuse_match_single_threaded() {
     for x in v.iter_mut() {
         x.clip.z = 0.25 * x.clip.w;
     }
-    let state = RasterState {
-        depth_func: DepthFunc::LessEqual,
-        ..RasterState::default()
-    };
+    let state = RasterState::default().with_depth_func(DepthFunc::LessEqual);
     let shader = |f: &Fragment<4>| Some(f.varyings);
     let mut t1 = target(w, h);
     let s1 = Renderer::with_threads(1).draw_indexed(&mut t1, &state, &v, &idx, &shader);

@@ -135,10 +135,7 @@ fn depth_funcs_compare_incoming_with_stored() {
         (Always, 0.9, green),
     ] {
         let mut t = target(8, 8);
-        let always = RasterState {
-            depth_func: Always,
-            ..RasterState::default()
-        };
+        let always = RasterState::default().with_depth_func(Always);
         draw_indexed(
             &mut t,
             &always,
@@ -147,10 +144,7 @@ fn depth_funcs_compare_incoming_with_stored() {
             &colour_shader,
         );
         assert!(t.depth().iter().all(|&d| d == 0.5));
-        let state = RasterState {
-            depth_func: func,
-            ..RasterState::default()
-        };
+        let state = RasterState::default().with_depth_func(func);
         let s = draw_indexed(
             &mut t,
             &state,
@@ -173,10 +167,7 @@ fn depth_funcs_compare_incoming_with_stored() {
 #[test]
 fn depth_write_off_keeps_the_depth_buffer() {
     let mut t = target(8, 8);
-    let state = RasterState {
-        depth_write: false,
-        ..RasterState::default()
-    };
+    let state = RasterState::default().with_depth_write(false);
     draw_indexed(
         &mut t,
         &state,
@@ -239,11 +230,7 @@ fn flat_lanes_come_from_the_provoking_vertex() {
         Vertex::new(Vec4::new(-1.0, 1.0, 0.0, 1.0), [0.3, 0.3]),
     ];
     for (pv, want) in [(ProvokingVertex::Last, 0.3), (ProvokingVertex::First, 0.1)] {
-        let state = RasterState {
-            flat_mask: 0b01,
-            provoking_vertex: pv,
-            ..no_depth()
-        };
+        let state = no_depth().with_flat_mask(0b01).with_provoking_vertex(pv);
         let rec = Recorder::<2>::new();
         let mut t = target(8, 8);
         draw_indexed(&mut t, &state, &v, &[0, 1, 2], &rec);
@@ -300,10 +287,7 @@ fn colours_are_quantised_like_gl() {
 fn src_alpha_over_blends_with_the_target() {
     let mut t = target(4, 4);
     t.clear([200, 100, 0, 255], 1.0);
-    let state = RasterState {
-        blend: BlendMode::SrcAlphaOver,
-        ..no_depth()
-    };
+    let state = no_depth().with_blend(BlendMode::SrcAlphaOver);
     let shader = |_: &Fragment<3>| Some([1.0, 0.0, 0.0, 0.25]);
     draw_indexed(&mut t, &state, &quad(0.0, [0.0; 3]), &QUAD, &shader);
     // r = 1 * 0.25 + 200/255 * 0.75 = 0.838 -> 214; g = 100/255 * 0.75 -> 75;
@@ -327,10 +311,7 @@ fn later_triangles_win_equal_depth_only_with_lequal() {
             .collect();
         for threads in [1, 2] {
             let mut t = target(130, 70);
-            let state = RasterState {
-                depth_func: func,
-                ..RasterState::default()
-            };
+            let state = RasterState::default().with_depth_func(func);
             Renderer::with_threads(threads).draw_indexed(&mut t, &state, &vs, &idx, &colour_shader);
             assert!(t.color().iter().all(|&c| c == want), "{func:?}");
         }

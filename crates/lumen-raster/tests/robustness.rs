@@ -240,7 +240,7 @@ proptest! {
             assert!((0.0..=1.0).contains(&f.depth));
             Some([1.0; 4])
         };
-        let state = RasterState { cull, ..RasterState::default() };
+        let state = RasterState::default().with_cull(cull);
         let mut t1 = target(w, h);
         let s1 = draw_indexed(&mut t1, &state, &v, &idx, &shader);
         check_sum(&s1);

@@ -175,12 +175,11 @@ impl LightModelArg {
             LightModelArg::Opengl => LightModel::OPENGL,
             LightModelArg::Textbook => LightModel::TEXTBOOK,
         };
-        LightModel {
-            ambient: base.ambient,
-            two_sided: base.two_sided,
-            clamp: base.clamp,
-            ..preset
-        }
+        let mut model = preset;
+        model.ambient = base.ambient;
+        model.two_sided = base.two_sided;
+        model.clamp = base.clamp;
+        model
     }
 }
 
@@ -224,6 +223,7 @@ fn parse_tile(s: &str) -> Result<u32, String> {
 
 /// An error of a command: always names the file and what is wrong.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum CliError {
     /// The scene file is invalid (its message names the file, key and line).
     #[error(transparent)]
@@ -403,14 +403,8 @@ fn load_scene_file(path: &Path) -> Result<Input, CliError> {
             Ok(InputKind::Gltf) => {}
             _ => return Err(format!("{}: not a .gltf or .glb model", model.display())),
         }
-        let loaded = lumen_gltf::load(
-            model,
-            &lumen_gltf::LoadOptions {
-                default_lights: false,
-                ..lumen_gltf::LoadOptions::default()
-            },
-        )
-        .map_err(|e| e.to_string())?;
+        let load_options = lumen_gltf::LoadOptions::default().with_default_lights(false);
+        let loaded = lumen_gltf::load(model, &load_options).map_err(|e| e.to_string())?;
         warnings.extend(
             loaded
                 .warnings
@@ -437,16 +431,19 @@ fn load_scene_file(path: &Path) -> Result<Input, CliError> {
 
 fn load_gltf(path: &Path) -> Result<Input, CliError> {
     let loaded = lumen_gltf::load(path, &lumen_gltf::LoadOptions::default())?;
-    let options = RenderOptions {
-        encoding: Encoding::Srgb,
-        ..RenderOptions::default().with_size(800, 600)
-    };
+    let options = RenderOptions::default()
+        .with_size(800, 600)
+        .with_encoding(Encoding::Srgb);
     let mut warnings: Vec<String> = loaded
         .warnings
         .iter()
         .map(|w| format!("{}: {w}", path.display()))
         .collect();
-    if loaded.used_default_lights && !loaded.warnings.iter().any(|w| w.contains("default")) {
+    if loaded.used_default_lights
+        && !loaded
+            .warnings
+            .contains(&lumen_gltf::Warning::DefaultLights)
+    {
         warnings.push(format!(
             "{}: the model has no lights; using the default light rig",
             path.display()
@@ -727,7 +724,7 @@ fn output_aspect(mut camera: Camera) -> Camera {
         Projection::Perspective { aspect, .. } | Projection::Orthographic { aspect, .. } => {
             *aspect = None;
         }
-        Projection::Matrix(_) => {}
+        _ => {}
     }
     camera
 }

@@ -9,7 +9,9 @@
 //! as the fixed-function pipeline writes it, unless a figure says otherwise.
 
 use image::{Rgba, RgbaImage};
-use lumen_render::light::{Attenuation, Light, LightModel, Material, Materials, SpecularModel};
+use lumen_render::light::{
+    Attenuation, Degrees, Light, LightModel, Material, Materials, SpecularModel,
+};
 use lumen_render::math::{
     Color, Mat4, Mesh, NormalWeighting, Vec3, cylinder, icosphere, plane_grid, uv_sphere,
 };
@@ -62,12 +64,10 @@ impl Look {
     }
 
     fn options(&self, shading: Shading) -> RenderOptions {
-        RenderOptions {
-            ssaa: self.ssaa,
-            ..RenderOptions::default()
-                .with_size(self.tile, self.tile)
-                .with_shading(shading)
-        }
+        RenderOptions::default()
+            .with_size(self.tile, self.tile)
+            .with_shading(shading)
+            .with_ssaa(self.ssaa)
     }
 
     fn sheet(&self, columns: u32) -> ContactSheet {
@@ -187,10 +187,10 @@ fn spot_floor_shot(n: u32) -> Shot {
     let floor = Material::shiny(Color::new(0.7, 0.7, 0.75), Color::splat(0.5), 30.0);
     Shot::new(floor_camera())
         .object(plane_grid(n, 8.0), Materials::same(floor), Mat4::IDENTITY)
-        .light(Light::spot(
+        .light(Light::spot_cutoff(
             Vec3::new(1.0, 3.0, 1.0),
             Vec3::NEG_Y,
-            20.0,
+            Degrees(20.0),
             10.0,
             Color::WHITE,
         ))
@@ -506,10 +506,10 @@ fn fig_light_types(look: &Look) -> Result<RgbaImage, lumen_render::Error> {
             "point",
         ),
         (
-            Light::spot(
+            Light::spot_cutoff(
                 Vec3::new(0.0, 3.5, 0.0),
                 Vec3::NEG_Y,
-                30.0,
+                Degrees(30.0),
                 2.0,
                 Color::WHITE,
             ),
@@ -525,10 +525,10 @@ fn fig_light_types(look: &Look) -> Result<RgbaImage, lumen_render::Error> {
 }
 
 fn overhead_spot(cutoff_deg: f32, exponent: f32) -> Light {
-    Light::spot(
+    Light::spot_cutoff(
         Vec3::new(0.0, 3.0, 0.0),
         Vec3::NEG_Y,
-        cutoff_deg,
+        Degrees(cutoff_deg),
         exponent,
         Color::WHITE,
     )

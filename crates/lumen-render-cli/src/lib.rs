@@ -1,6 +1,9 @@
 //! The `lumen` command's library: the lecture's figures as scenes (the
 //! built-in demo and the gallery), the command line, and safe output.
 //!
+//! Where it sits on the crate ladder (`lumen-math` <- `lumen-light`, `lumen-raster` <- `lumen-shade` <- `lumen-render` <- `lumen-gltf` <- `lumen-render-cli`):
+//! the top rung: the `lumen` command, on `lumen-render` and `lumen-gltf`.
+//!
 //! The binary (`src/main.rs`) only installs a panic hook and calls
 //! [`cli::main_with_args`]. Everything it draws is here, so that the
 //! golden-image tests can render the gallery at a small size:

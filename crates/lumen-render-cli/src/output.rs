@@ -8,6 +8,7 @@ use image::RgbaImage;
 
 /// Why an output could not be written.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum OutputError {
     /// The output is one of the inputs.
     #[error("{}: refusing to overwrite the input file {}", output.display(), input.display())]

@@ -3,18 +3,16 @@
 //! flat, Gouraud and Phong shading that the gallery's figures show.
 
 use image::RgbaImage;
-use lumen_render::light::{Light, LightModel, Material, Materials};
+use lumen_render::light::{Degrees, Light, LightModel, Material, Materials};
 use lumen_render::math::{Color, Mat4, Mesh, Vec3, plane_grid, uv_sphere};
 use lumen_render::shade::{DebugView, FlatSource, Shading, Term};
 use lumen_render::{Camera, Culling, Object, Projection, RenderOptions, Scene, render};
 
 fn options(w: u32, h: u32, shading: Shading) -> RenderOptions {
-    RenderOptions {
-        culling: Culling::Back,
-        ..RenderOptions::default()
-            .with_size(w, h)
-            .with_shading(shading)
-    }
+    RenderOptions::default()
+        .with_size(w, h)
+        .with_shading(shading)
+        .with_culling(Culling::Back)
 }
 
 fn px(img: &RgbaImage, x: u32, y: u32) -> [u8; 3] {
@@ -391,10 +389,10 @@ fn a_coarse_floor_misses_the_spot_in_gouraud_but_not_in_phong() {
         plane_grid(4, 8.0),
         Materials::same(floor),
     ));
-    scene.add_light(Light::spot(
+    scene.add_light(Light::spot_cutoff(
         Vec3::new(1.0, 3.0, 1.0),
         Vec3::NEG_Y,
-        20.0,
+        Degrees(20.0),
         10.0,
         Color::WHITE,
     ));

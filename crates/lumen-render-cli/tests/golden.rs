@@ -32,6 +32,26 @@ fn golden_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/golden")
 }
 
+/// False (with a message) when the golden images are absent: they live in
+/// the workspace's `tests/golden/` (the README shows them), outside this
+/// package, so a packaged lumen-render-cli skips these tests. In CI
+/// (`CI` set) their absence is a failure.
+fn have_golden_dir() -> bool {
+    if golden_dir().is_dir() {
+        return true;
+    }
+    assert!(
+        std::env::var_os("CI").is_none(),
+        "{} is missing",
+        golden_dir().display()
+    );
+    eprintln!(
+        "skipping: {} is absent (outside this package)",
+        golden_dir().display()
+    );
+    false
+}
+
 fn failures_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../target/golden-failures")
 }
@@ -60,6 +80,9 @@ fn compare(a: &RgbaImage, b: &RgbaImage) -> (usize, RgbaImage) {
 
 #[test]
 fn every_gallery_figure_matches_its_golden_image() {
+    if !bless() && !have_golden_dir() {
+        return;
+    }
     let dir = golden_dir();
     let mut problems = Vec::new();
     for fig in GALLERY {
@@ -120,7 +143,7 @@ fn gallery_like(name: &str) -> bool {
 
 #[test]
 fn the_golden_directory_holds_the_gallery_and_no_stale_figure() {
-    if bless() {
+    if bless() || !have_golden_dir() {
         return;
     }
     let mut on_disk: Vec<String> = std::fs::read_dir(golden_dir())

@@ -3,7 +3,9 @@
 use lumen_math::{Mat4, Vec3};
 
 /// A projection, OpenGL style (clip-space z in `[-w, w]`).
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub enum Projection {
     /// `gluPerspective`: vertical field of view in degrees, near and far
     /// planes (`far = None`: an infinite far plane, as glTF allows), and an
@@ -102,6 +104,7 @@ pub fn mat4_from_rows_f64(rows: [[f64; 4]; 4]) -> Mat4 {
 
 /// A camera: where it is (the view matrix, world to eye space) and what it
 /// sees (the projection).
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Camera {
     /// World space to eye space. The eye looks down its `-z` axis with `+y`

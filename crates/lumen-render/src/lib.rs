@@ -1,6 +1,9 @@
 //! lumen: a software renderer for the classic lighting-and-shading pipeline,
 //! the thin facade over lumen's crates.
 //!
+//! Where it sits on the crate ladder (`lumen-math` <- `lumen-light`, `lumen-raster` <- `lumen-shade` <- `lumen-render` <- `lumen-gltf` <- `lumen-render-cli`):
+//! the facade, on `lumen-math`, `lumen-light`, `lumen-raster` and `lumen-shade`; `lumen-gltf` and the `lumen` command build on it.
+//!
 //! A [`Scene`] holds [`Object`]s (a mesh, a model transform, front and back
 //! materials) and lights; a [`Camera`] looks at it; [`RenderOptions`] choose
 //! the size, the shading strategy (flat, Gouraud, Phong), the lighting model
@@ -8,7 +11,8 @@
 //! threads; [`render`] returns an RGBA image, and a [`FrameRenderer`] keeps
 //! its buffers and threads across frames. Everything runs on the CPU,
 //! deterministically: the same scene gives the same pixels on any number of
-//! threads. Scenes can also come from a TOML file ([`scene_file`]).
+//! threads. Scenes can also come from a TOML file (`scene_file`, with the
+//! `scene-file` feature, on by default).
 //!
 //! The layers are re-exported for direct use: [`math`] (vectors, colours,
 //! normals, meshes), [`light`] (lights, materials, the illumination
@@ -46,6 +50,7 @@ mod camera;
 mod options;
 mod render;
 mod scene;
+#[cfg(feature = "scene-file")]
 pub mod scene_file;
 
 pub use camera::{Camera, Projection, look_at, mat4_from_rows_f64};
@@ -57,3 +62,7 @@ pub use lumen_light as light;
 pub use lumen_math as math;
 pub use lumen_raster as raster;
 pub use lumen_shade as shade;
+
+/// The `image` crate of [`render`]'s [`image::RgbaImage`], re-exported so
+/// that users need not match versions.
+pub use image;

@@ -9,7 +9,9 @@ use lumen_shade::{Encoding, LightingSpace, Shading};
 pub const MAX_SIZE: u32 = 16384;
 
 /// Which faces are culled.
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum Culling {
     /// Each object decides: single-sided objects cull back faces,
     /// double-sided objects cull nothing.
@@ -24,7 +26,9 @@ pub enum Culling {
 }
 
 /// How to render a scene.
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct RenderOptions {
     /// Output width in pixels (1 to [`MAX_SIZE`]).
     pub width: u32,
@@ -67,7 +71,7 @@ impl Default for RenderOptions {
 }
 
 impl RenderOptions {
-    /// The default options at another size.
+    /// The same options at another size.
     #[must_use]
     pub fn with_size(mut self, width: u32, height: u32) -> Self {
         self.width = width;
@@ -86,6 +90,42 @@ impl RenderOptions {
     #[must_use]
     pub fn with_light_model(mut self, light_model: LightModel) -> Self {
         self.light_model = light_model;
+        self
+    }
+
+    /// The same options with another output encoding.
+    #[must_use]
+    pub fn with_encoding(mut self, encoding: Encoding) -> Self {
+        self.encoding = encoding;
+        self
+    }
+
+    /// The same options with supersampling factor `ssaa` per axis (1 to 4).
+    #[must_use]
+    pub fn with_ssaa(mut self, ssaa: u32) -> Self {
+        self.ssaa = ssaa;
+        self
+    }
+
+    /// The same options with another face culling.
+    #[must_use]
+    pub fn with_culling(mut self, culling: Culling) -> Self {
+        self.culling = culling;
+        self
+    }
+
+    /// The same options lit in another space.
+    #[must_use]
+    pub fn with_lighting_space(mut self, lighting_space: LightingSpace) -> Self {
+        self.lighting_space = lighting_space;
+        self
+    }
+
+    /// The same options with `threads` worker threads (`None`: rayon's
+    /// global pool; `Some(1)`: the calling thread).
+    #[must_use]
+    pub fn with_threads(mut self, threads: Option<usize>) -> Self {
+        self.threads = threads;
         self
     }
 }

@@ -2,7 +2,7 @@
 //! options into draw calls of `lumen-shade`, and resolves supersampling.
 
 use image::RgbaImage;
-use lumen_math::{Color, linear_to_srgb, quantize, srgb_to_linear};
+use lumen_math::{Color, quantize};
 use lumen_raster::{
     Clear, CullMode, DepthFunc, DrawStats, RasterError, RasterState, Renderer, Target,
 };
@@ -12,6 +12,7 @@ use crate::{Camera, Culling, MAX_SIZE, Object, RenderOptions, Scene};
 
 /// Why a scene could not be rendered.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum Error {
     /// The output size is zero or above [`MAX_SIZE`] on a side.
     #[error("invalid output size {width}x{height}: each side must be 1 to {MAX_SIZE} pixels")]
@@ -125,29 +126,22 @@ impl FrameRenderer {
             .iter()
             .filter(|o| o.alpha_mode != AlphaMode::Blend);
         for object in opaque.chain(blended.into_iter().map(|(_, o)| o)) {
-            let raster = RasterState {
-                cull: cull_mode(options.culling, object),
-                depth_func: DepthFunc::Less,
-                depth_write: object.alpha_mode != AlphaMode::Blend,
-                ..RasterState::default()
-            };
-            let call = DrawCall {
-                mesh: &object.mesh,
-                model: object.transform,
-                view: camera.view,
-                projection,
-                materials: &object.materials,
-                texture: object.texture.as_deref(),
-                lights: &scene.lights,
-                camera_lights: &scene.camera_lights,
-                light_model: &options.light_model,
-                shading: options.shading,
-                space: options.lighting_space,
-                encoding: options.encoding,
-                alpha_mode: object.alpha_mode,
-                depth_range,
-                raster,
-            };
+            let mut raster = RasterState::default();
+            raster.cull = cull_mode(options.culling, object);
+            raster.depth_func = DepthFunc::Less;
+            raster.depth_write = object.alpha_mode != AlphaMode::Blend;
+            let call = DrawCall::new(&object.mesh, &object.materials)
+                .with_matrices(object.transform, camera.view, projection)
+                .with_texture(object.texture.as_deref())
+                .with_lights(&scene.lights)
+                .with_camera_lights(&scene.camera_lights)
+                .with_light_model(&options.light_model)
+                .with_shading(options.shading)
+                .with_space(options.lighting_space)
+                .with_encoding(options.encoding)
+                .with_alpha_mode(object.alpha_mode)
+                .with_depth_range(depth_range)
+                .with_raster(raster);
             stats.accumulate(&draw_with(renderer, target, &call, &mut self.cache));
         }
         renderer.finish_clear(target);
@@ -184,10 +178,7 @@ fn cull_mode(culling: Culling, object: &Object) -> CullMode {
 }
 
 fn encode_rgba(c: Color, encoding: Encoding) -> [u8; 4] {
-    let c = match encoding {
-        Encoding::Linear => c,
-        Encoding::Srgb => c.map(linear_to_srgb),
-    };
+    let c = c.map(|v| encoding.encode(v));
     let [r, g, b] = c.to_rgb8();
     [r, g, b, 255]
 }
@@ -217,19 +208,12 @@ pub fn resolve(target: &Target, ssaa: u32, encoding: Encoding) -> RgbaImage {
         return RgbaImage::from_raw(w, h, target.color_bytes().to_vec())
             .unwrap_or_else(|| RgbaImage::new(w, h));
     }
-    let decode: Box<dyn Fn(u8) -> f32> = match encoding {
-        Encoding::Linear => Box::new(|v| f32::from(v) / 255.0),
-        Encoding::Srgb => {
-            let lut: Vec<f32> = (0..=255u8)
-                .map(|v| srgb_to_linear(f32::from(v) / 255.0))
-                .collect();
-            Box::new(move |v| lut[v as usize])
-        }
-    };
-    let encode = |v: f32| match encoding {
-        Encoding::Linear => quantize(v),
-        Encoding::Srgb => quantize(linear_to_srgb(v)),
-    };
+    // The decoded value of each stored byte.
+    let decode: Vec<f32> = (0..=255u8)
+        .map(|v| encoding.decode(f32::from(v) / 255.0))
+        .collect();
+    let decode = |v: u8| decode[v as usize];
+    let encode = |v: f32| quantize(encoding.encode(v));
     let color = target.color();
     let tw = target.width() as usize;
     let n = (s * s) as f32;

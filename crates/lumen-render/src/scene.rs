@@ -51,6 +51,28 @@ impl Object {
         self
     }
 
+    /// The same object with a base colour texture.
+    #[must_use]
+    pub fn with_texture(mut self, texture: Option<Arc<Texture>>) -> Self {
+        self.texture = texture;
+        self
+    }
+
+    /// The same object drawn double-sided (`true`) or with its back faces
+    /// culled.
+    #[must_use]
+    pub fn with_double_sided(mut self, double_sided: bool) -> Self {
+        self.double_sided = double_sided;
+        self
+    }
+
+    /// The same object with another alpha mode.
+    #[must_use]
+    pub fn with_alpha_mode(mut self, alpha_mode: AlphaMode) -> Self {
+        self.alpha_mode = alpha_mode;
+        self
+    }
+
     /// The world-space bounds `(min, max)` of the transformed mesh, or
     /// `None` when it has no finite vertex.
     #[must_use]

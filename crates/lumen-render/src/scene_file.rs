@@ -102,6 +102,7 @@ pub struct SceneFile {
 
 /// What kind of problem a [`SceneFileError`] reports.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum ErrorKind {
     /// The file could not be read (missing, not UTF-8, larger than
     /// [`MAX_FILE_BYTES`]).

@@ -19,6 +19,22 @@ fn workspace() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
 }
 
+/// False (with a message) when the workspace's `docs/` and `scenes/` are
+/// absent: they are outside this package, so a packaged lumen-render skips
+/// the tests that read them. In CI (`CI` set) that is a failure.
+fn have_workspace_files() -> bool {
+    let ok =
+        workspace().join("docs/scene-format.md").is_file() && workspace().join("scenes").is_dir();
+    if !ok {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "docs/ and scenes/ are missing"
+        );
+        eprintln!("skipping: the workspace's docs/ and scenes/ are absent (outside this package)");
+    }
+    ok
+}
+
 fn ok(text: &str) -> SceneFile {
     match scene_file::parse(text, Path::new("."), &mut refuse_models) {
         Ok(f) => f,
@@ -1073,6 +1089,9 @@ fn too_many_triangles_are_refused_before_they_are_built() {
 
 /// The ```toml blocks of docs/scene-format.md, with their line numbers.
 fn doc_blocks() -> Vec<(usize, String)> {
+    if !have_workspace_files() {
+        return Vec::new();
+    }
     let doc = std::fs::read_to_string(workspace().join("docs/scene-format.md"))
         .expect("docs/scene-format.md exists");
     let mut blocks = Vec::new();
@@ -1104,6 +1123,9 @@ fn fake_loader(_: &Path) -> Result<Vec<Object>, String> {
 
 #[test]
 fn every_example_in_the_format_documentation_parses() {
+    if !have_workspace_files() {
+        return;
+    }
     let blocks = doc_blocks();
     assert!(blocks.len() >= 20, "only {} examples", blocks.len());
     for (line, text) in &blocks {
@@ -1120,6 +1142,9 @@ fn every_example_in_the_format_documentation_parses() {
 }
 
 fn example_scenes() -> Vec<PathBuf> {
+    if !have_workspace_files() {
+        return Vec::new();
+    }
     let mut v: Vec<PathBuf> = std::fs::read_dir(workspace().join("scenes"))
         .expect("scenes/ exists")
         .filter_map(|e| e.ok().map(|e| e.path()))
@@ -1131,6 +1156,9 @@ fn example_scenes() -> Vec<PathBuf> {
 
 #[test]
 fn every_example_scene_parses() {
+    if !have_workspace_files() {
+        return;
+    }
     let scenes = example_scenes();
     assert!(scenes.len() >= 3, "{scenes:?}");
     for p in scenes {
@@ -1146,6 +1174,9 @@ fn every_example_scene_parses() {
 
 #[test]
 fn spheres_scene_has_three_lights_and_several_materials() {
+    if !have_workspace_files() {
+        return;
+    }
     let f = scene_file::load(workspace().join("scenes/spheres.toml"), &mut refuse_models).unwrap();
     assert_eq!(f.scene.lights.len() + f.scene.camera_lights.len(), 3);
     let mut diffuse: Vec<[u32; 3]> = f
@@ -1180,6 +1211,9 @@ fn render_small(
 
 #[test]
 fn example_scenes_render_with_their_objects_in_view() {
+    if !have_workspace_files() {
+        return;
+    }
     for p in example_scenes() {
         let img = render_small(&p, 64, 36, None);
         let bg = *img.get_pixel(0, 0);
@@ -1195,6 +1229,9 @@ fn example_scenes_render_with_their_objects_in_view() {
 
 #[test]
 fn spot_floor_shows_the_spot_that_gouraud_misses() {
+    if !have_workspace_files() {
+        return;
+    }
     let p = workspace().join("scenes/spot-floor.toml");
     let brightest = |img: &image::RgbaImage| img.pixels().map(|px| px.0[0]).max().unwrap_or(0);
     let phong = brightest(&render_small(&p, 80, 60, Some(Shading::Phong)));
@@ -1282,6 +1319,15 @@ fn corpus() -> Vec<String> {
         .map(|p| std::fs::read_to_string(p).unwrap())
         .collect();
     texts.extend(doc_blocks().into_iter().map(|b| b.1));
+    if texts.is_empty() {
+        // Packaged alone: a small scene of every section instead.
+        texts.push(
+            "[camera]\neye = [0, 0, 4]\n[[light]]\nposition = [1, 1, 1, 0]\n\
+             [materials.m]\ndiffuse = [0.8, 0.2, 0.2]\n[[object]]\nmesh = \"sphere\"\n\
+             material = \"m\"\n[render]\nsize = [8, 8]\n"
+                .into(),
+        );
+    }
     texts
 }
 

@@ -3,60 +3,44 @@
 
 use std::borrow::Cow;
 
-use glam::{Mat4, Vec2, Vec3, Vec4};
+use glam::{Vec2, Vec3, Vec4};
 use lumen_light::{
     Facing, Light, LightModel, Material, Materials, PreparedLights, SoaLights, Viewer, shade,
 };
 use lumen_math::{Color, Mesh, NormalWeighting, clamp01, linear_to_srgb};
+use lumen_raster::par::prelude::*;
 use lumen_raster::{
     BATCH, BlendMode, BlockColor, BlockOutput, DrawStats, Fragment, FragmentBlock, FragmentShader,
     ProvokingVertex, RasterState, Renderer, Target, Vertex,
 };
-use rayon::prelude::*;
 
 use crate::vertex::{
     BatchScratch, PostTransform, ShadeCache, Transforms, transform_batch, transform_vertex,
 };
-use crate::{AlphaMode, DebugView, Encoding, FlatSource, LightingSpace, Shading, Term, Texture};
+use crate::{AlphaMode, DebugView, DrawCall, Encoding, FlatSource, Shading, Term, Texture};
 
-/// Everything one draw needs: a mesh, its matrices, materials and lights,
-/// and how to shade it.
-#[derive(Clone, Copy, Debug)]
-pub struct DrawCall<'a> {
-    /// The mesh in object space. Missing normals are computed (area-weighted
-    /// vertex normals) for the strategies that need them.
-    pub mesh: &'a Mesh,
-    /// Object space to world space.
-    pub model: Mat4,
-    /// World space to eye space.
-    pub view: Mat4,
-    /// Eye space to clip space.
-    pub projection: Mat4,
-    /// Front and back materials.
-    pub materials: &'a Materials,
-    /// A base colour texture multiplying the ambient and diffuse
-    /// reflectances (needs the mesh's UVs; ignored without them).
-    pub texture: Option<&'a Texture>,
-    /// Lights given in world space.
-    pub lights: &'a [Light],
-    /// Lights given in eye space (moving with the camera).
-    pub camera_lights: &'a [Light],
-    /// The illumination model.
-    pub light_model: &'a LightModel,
-    /// The shading strategy.
-    pub shading: Shading,
-    /// The space lighting is computed in.
-    pub space: LightingSpace,
-    /// How colours are encoded in the output.
-    pub encoding: Encoding,
-    /// How the material's alpha is used.
-    pub alpha_mode: AlphaMode,
-    /// The eye-space distance range `(near, far)` the depth debug view maps
-    /// to white and black; `None` uses the range of this mesh's vertices.
-    pub depth_range: Option<(f32, f32)>,
-    /// Culling, depth test and write. Its flat lanes, provoking vertex and
-    /// blending are set by the strategy.
-    pub raster: RasterState,
+/// Picks the smallest lane count of `$sizes` that is `>= lanes`, builds the
+/// post-transform vertices and rasterizes.
+///
+/// Each lane count is a separate copy of the whole rasterizer (setup,
+/// traversal, the AVX2 and AVX-512 kernels) for that shader, so each
+/// strategy lists only the counts its layouts need, rounded up to few
+/// sizes: lanes beyond a layout's are zeros that nothing reads, so the
+/// pixels do not depend on the rounding. This is most of lumen-shade's
+/// compile time (16 copies before, 6 now).
+macro_rules! dispatch_lanes {
+    ([$($n:literal),*], $target:expr, $ctx:expr, $state:expr, $lanes:expr,
+     $prelight:expr, $build:expr, $shader:expr) => {{
+        let lanes: usize = $lanes;
+        let (prelight, build) = (&$prelight, &$build);
+        'dispatch: {
+            $(if lanes <= $n {
+                break 'dispatch rasterize::<$n, _>($target, $ctx, $state, prelight, build, $shader);
+            })*
+            // More lanes than the layouts need cannot happen.
+            DrawStats::default()
+        }
+    }};
 }
 
 /// Draws `call` into `target` with `renderer` (which owns the rasterizer's
@@ -388,7 +372,18 @@ fn draw_colors(target: &mut Output<'_>, ctx: &Context<'_>, source: ColorSource) 
             out[o + 1] = uv.y;
         }
     };
-    dispatch_lanes(target, ctx, &state, lanes, prelight, build, &shader)
+    // Untextured: 4 (one side) or 8 (two sides), 0 for centroid colours;
+    // textured: 2 (UVs), 9 or 16, rounded up to 4 and 16.
+    dispatch_lanes!(
+        [0, 4, 8, 16],
+        target,
+        ctx,
+        &state,
+        lanes,
+        prelight,
+        build,
+        &shader
+    )
 }
 
 /// Lights each triangle once at its centroid with its face normal.
@@ -445,30 +440,6 @@ fn set_blend(state: &mut RasterState, alpha: AlphaMode) {
         AlphaMode::Blend => BlendMode::SrcAlphaOver,
         _ => BlendMode::Replace,
     };
-}
-
-/// Picks the smallest supported lane count `>= lanes`, builds the
-/// post-transform vertices and rasterizes.
-fn dispatch_lanes<S: LaneShader>(
-    target: &mut Output<'_>,
-    ctx: &Context<'_>,
-    state: &RasterState,
-    lanes: usize,
-    prelight: impl Fn(&mut VertexBatch) + Sync,
-    build: impl Fn(&mut [f32], usize, Vec3, Vec3, &VertexBatch, usize) + Sync,
-    shader: &S,
-) -> DrawStats {
-    macro_rules! go {
-        ($($n:literal),*) => {
-            $(if lanes <= $n {
-                return rasterize::<$n, S>(target, ctx, state, &prelight, &build, shader);
-            })*
-        };
-    }
-    go!(0, 2, 4, 6, 8, 12, 16, 20);
-    // More lanes than any layout needs cannot happen: the largest layout is
-    // two textured sides (14) plus UVs (2), or Phong's 12.
-    DrawStats::default()
 }
 
 /// Vertices per parallel work item of the vertex stage. Each vertex is
@@ -878,7 +849,18 @@ fn draw_phong(target: &mut Output<'_>, ctx: &Context<'_>, debug: Option<DebugVie
             out[o..o + 4].copy_from_slice(&[c.r, c.g, c.b, 1.0]);
         }
     };
-    dispatch_lanes(target, ctx, &state, lanes, |_| {}, build, &shader)
+    // Position and normal (6), plus UVs (8), vertex colours (10) or both
+    // (12): the common untextured case keeps its 6 lanes, the others 12.
+    dispatch_lanes!(
+        [6, 12],
+        target,
+        ctx,
+        &state,
+        lanes,
+        |_: &mut VertexBatch| {},
+        build,
+        &shader
+    )
 }
 
 struct PhongShader<'a> {
@@ -1035,8 +1017,9 @@ fn eye_distance(viewer: &Viewer, p: Vec3) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::LightingSpace;
     use glam::Mat4;
-    use lumen_light::{Attenuation, Material};
+    use lumen_light::{Attenuation, Degrees, Material};
     use lumen_math::Mesh;
     use proptest::prelude::*;
 
@@ -1045,10 +1028,10 @@ mod tests {
             Light::directional(Vec3::new(-1.0, 1.0, 1.0), Color::splat(0.3)),
             Light::point(Vec3::new(0.5, 0.4, 1.8), Color::splat(0.3))
                 .with_attenuation(Attenuation::new(0.5, 0.3, 0.2)),
-            Light::spot(
+            Light::spot_cutoff(
                 Vec3::new(0.0, 1.5, 1.5),
                 Vec3::new(0.0, -1.0, -1.0),
-                30.0,
+                Degrees(30.0),
                 4.0,
                 Color::splat(0.4),
             ),
@@ -1123,27 +1106,21 @@ mod tests {
         let model = LightModel::OPENGL.with_two_sided(two_sided);
         let mut target = Target::new(96, 80).unwrap();
         target.clear([0, 0, 0, 255], 1.0);
-        let call = DrawCall {
-            mesh,
-            model: Mat4::from_rotation_y(0.4),
-            view: Mat4::from_translation(Vec3::new(0.0, 0.0, -3.0)),
-            projection: glam::camera::rh::proj::opengl::perspective(0.9, 1.2, 0.5, 10.0),
-            materials: &materials,
-            texture: None,
-            lights: &lights,
-            camera_lights: &[],
-            light_model: &model,
-            shading: if flat {
+        let call = DrawCall::new(mesh, &materials)
+            .with_matrices(
+                Mat4::from_rotation_y(0.4),
+                Mat4::from_translation(Vec3::new(0.0, 0.0, -3.0)),
+                glam::camera::rh::proj::opengl::perspective(0.9, 1.2, 0.5, 10.0),
+            )
+            .with_lights(&lights)
+            .with_light_model(&model)
+            .with_shading(if flat {
                 Shading::Flat(FlatSource::LastVertex)
             } else {
                 Shading::Gouraud
-            },
-            space: LightingSpace::Eye,
-            encoding: Encoding::Linear,
-            alpha_mode: AlphaMode::Opaque,
-            depth_range: None,
-            raster: RasterState::default(),
-        };
+            })
+            .with_space(LightingSpace::Eye)
+            .with_encoding(Encoding::Linear);
         draw(&mut Renderer::with_threads(1), &mut target, &call);
         target.color_bytes().to_vec()
     }

@@ -2,6 +2,9 @@
 //! views, on lumen's rasterizer ([`lumen_raster`]) and lighting model
 //! ([`lumen_light`]).
 //!
+//! Where it sits on the crate ladder (`lumen-math` <- `lumen-light`, `lumen-raster` <- `lumen-shade` <- `lumen-render` <- `lumen-gltf` <- `lumen-render-cli`):
+//! on `lumen-math`, `lumen-light` and `lumen-raster`; the facade `lumen-render` builds on it.
+//!
 //! The lecture names three ways to turn the illumination model into pixels;
 //! they differ only in *where* [`lumen_light::shade`] is evaluated:
 //!
@@ -33,33 +36,25 @@
 //! specular colour does.
 //!
 //! ```
-//! use lumen_light::{Light, LightModel, Materials, Material};
-//! use lumen_math::{Color, Mat4, Vec3, uv_sphere};
-//! use lumen_raster::{RasterState, Renderer, Target};
-//! use lumen_shade::{draw, AlphaMode, DrawCall, Encoding, LightingSpace, Shading};
+//! use lumen_shade::light::{Light, LightModel, Materials, Material};
+//! use lumen_shade::math::{Color, Mat4, Vec3, uv_sphere};
+//! use lumen_shade::raster::{Renderer, Target};
+//! use lumen_shade::{draw, DrawCall, Shading};
 //!
 //! let mesh = uv_sphere(32, 16);
 //! let materials = Materials::same(Material::default());
 //! let lights = [Light::directional(Vec3::new(-1.0, 1.0, 1.0), Color::WHITE)];
 //! let mut target = Target::new(64, 64).unwrap();
 //! target.clear([0, 0, 0, 255], 1.0);
-//! let call = DrawCall {
-//!     mesh: &mesh,
-//!     model: Mat4::IDENTITY,
-//!     view: Mat4::from_translation(Vec3::new(0.0, 0.0, -3.0)),
-//!     projection: lumen_math::glam::camera::rh::proj::opengl::perspective(45f32.to_radians(), 1.0, 0.1, 10.0),
-//!     materials: &materials,
-//!     texture: None,
-//!     lights: &lights,
-//!     camera_lights: &[],
-//!     light_model: &LightModel::OPENGL,
-//!     shading: Shading::Gouraud,
-//!     space: LightingSpace::Eye,
-//!     encoding: Encoding::Linear,
-//!     alpha_mode: AlphaMode::Opaque,
-//!     depth_range: None,
-//!     raster: RasterState::default(),
-//! };
+//! let call = DrawCall::new(&mesh, &materials)
+//!     .with_matrices(
+//!         Mat4::IDENTITY,
+//!         Mat4::from_translation(Vec3::new(0.0, 0.0, -3.0)),
+//!         lumen_shade::math::glam::camera::rh::proj::opengl::perspective(45f32.to_radians(), 1.0, 0.1, 10.0),
+//!     )
+//!     .with_lights(&lights)
+//!     .with_light_model(&LightModel::OPENGL)
+//!     .with_shading(Shading::Gouraud);
 //! let stats = draw(&mut Renderer::new(), &mut target, &call);
 //! assert!(stats.drawn > 0);
 //! // The sphere's centre is lit; the corner is background.
@@ -67,12 +62,22 @@
 //! assert_eq!(target.pixel(0, 0).unwrap(), [0, 0, 0, 255]);
 //! ```
 
+mod call;
 mod draw;
 mod options;
 mod texture;
 mod vertex;
 
-pub use draw::{DrawCall, draw, draw_with};
+pub use call::DrawCall;
+pub use draw::{draw, draw_with};
 pub use options::{AlphaMode, DebugView, Encoding, FlatSource, LightingSpace, Shading, Term};
 pub use texture::{Filter, Sampler, Texture, Wrap};
 pub use vertex::ShadeCache;
+
+/// The layers below, re-exported so that a user depending only on
+/// lumen-shade can build a [`DrawCall`]: [`math`] (vectors, colours,
+/// meshes), [`light`] (lights, materials, the illumination model) and
+/// [`raster`] (the rasterizer, its targets and state).
+pub use lumen_light as light;
+pub use lumen_math as math;
+pub use lumen_raster as raster;

@@ -2,7 +2,9 @@
 //! and alpha handling.
 
 /// Where a flat-shaded triangle takes its one colour from.
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum FlatSource {
     /// The lecture's flat shading: "compute the colour at the middle of the
     /// polygon", lit at the centroid with the face normal
@@ -20,7 +22,9 @@ pub enum FlatSource {
 
 /// A single term of the lighting sum, for the debug views that draw the
 /// lecture's "Ambient + Diffuse + Specular = result" figure.
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum Term {
     /// The material's emission `e_cm`.
     Emission,
@@ -33,7 +37,9 @@ pub enum Term {
 }
 
 /// A debug view: per-pixel diagnostic pictures instead of the lit colour.
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum DebugView {
     /// The interpolated, renormalised eye-space normal as a colour,
     /// `0.5 n + 0.5` per channel.
@@ -48,7 +54,9 @@ pub enum DebugView {
 }
 
 /// The shading strategy: where the lighting model is evaluated.
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum Shading {
     /// One colour per triangle (see [`FlatSource`]).
     Flat(FlatSource),
@@ -65,7 +73,9 @@ pub enum Shading {
 }
 
 /// How linear colours are stored in the 8-bit output.
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum Encoding {
     /// Linear values quantised directly, `floor(255 v + 0.5)`: what the
     /// OpenGL fixed-function pipeline writes (and what glref compares).
@@ -76,8 +86,33 @@ pub enum Encoding {
     Srgb,
 }
 
+impl Encoding {
+    /// Encodes a linear value in `[0, 1]` for storage: itself
+    /// ([`Linear`](Self::Linear)) or [`lumen_math::linear_to_srgb`]
+    /// ([`Srgb`](Self::Srgb)).
+    #[must_use]
+    pub fn encode(self, v: f32) -> f32 {
+        match self {
+            Encoding::Linear => v,
+            Encoding::Srgb => lumen_math::linear_to_srgb(v),
+        }
+    }
+
+    /// The inverse of [`encode`](Self::encode): a stored value in `[0, 1]`
+    /// back to linear ([`lumen_math::srgb_to_linear`] for sRGB).
+    #[must_use]
+    pub fn decode(self, v: f32) -> f32 {
+        match self {
+            Encoding::Linear => v,
+            Encoding::Srgb => lumen_math::srgb_to_linear(v),
+        }
+    }
+}
+
 /// How a material's alpha is used (glTF `alphaMode`).
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[non_exhaustive]
 pub enum AlphaMode {
     /// Alpha is ignored; the surface is opaque.
     #[default]
@@ -93,7 +128,9 @@ pub enum AlphaMode {
 
 /// The space in which lighting is computed. Both give the same picture (up
 /// to rounding); OpenGL lights in eye space.
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum LightingSpace {
     /// Eye space: the viewer at the origin looking down `-z` (OpenGL).
     #[default]

@@ -7,6 +7,7 @@ use lumen_math::{Color, srgb_to_linear};
 /// wrap modes, as OpenGL's `GL_REPEAT`, `GL_MIRRORED_REPEAT`,
 /// `GL_CLAMP_TO_EDGE`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum Wrap {
     /// `u - floor(u)`: the texture tiles (glTF's default).
     #[default]
@@ -19,6 +20,7 @@ pub enum Wrap {
 
 /// How a texel value is reconstructed between texel centres.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+#[non_exhaustive]
 pub enum Filter {
     /// The nearest texel.
     Nearest,

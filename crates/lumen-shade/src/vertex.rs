@@ -7,7 +7,7 @@ use glam::{DMat3, DMat4, Mat3, Mat4, Vec3, Vec4};
 use lumen_light::{Light, Viewer};
 use lumen_math::Mesh;
 use lumen_raster::Vertex;
-use rayon::prelude::*;
+use lumen_raster::par::prelude::*;
 
 use crate::LightingSpace;
 

@@ -4,10 +4,11 @@
 
 use std::path::{Path, PathBuf};
 
-/// The workspace's `tests/assets` folder (small models copied with their
-/// licences).
+/// This crate's `tests/assets` folder (small models copied with their
+/// licences), inside the package so that its tests run when it is packaged
+/// alone.
 pub fn local_assets() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/assets")
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/assets")
 }
 
 /// Little-endian bytes of `f32`s.

@@ -90,10 +90,7 @@ pub fn cases() -> Vec<Case> {
             name: "sphere_1M",
             vertices: v4,
             indices: i4,
-            state: RasterState {
-                cull: CullMode::Back,
-                ..state
-            },
+            state: state.with_cull(CullMode::Back),
         },
     ]
 }

@@ -18,11 +18,9 @@ pub fn clip_of_fixed(x: i64, y: i64, w: f32, width: u32, height: u32) -> Vec4 {
 
 /// A state that shades every covered fragment: no depth test, no writes.
 pub fn no_depth() -> RasterState {
-    RasterState {
-        depth_func: DepthFunc::Always,
-        depth_write: false,
-        ..RasterState::default()
-    }
+    RasterState::default()
+        .with_depth_func(DepthFunc::Always)
+        .with_depth_write(false)
 }
 
 /// Counts fragments per pixel (atomics are fine in tests).

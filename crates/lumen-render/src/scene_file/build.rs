@@ -978,11 +978,10 @@ impl Normals {
                     } else {
                         1.0
                     };
-                mesh.compute_normals(&NormalOptions {
-                    weighting: self.weighting,
-                    weld_epsilon: Some(eps),
-                    crease_angle: self.crease_angle,
-                });
+                let mut normals = NormalOptions::new(self.weighting);
+                normals.weld_epsilon = Some(eps);
+                normals.crease_angle = self.crease_angle;
+                mesh.compute_normals(&normals);
             }
         }
     }
