@@ -125,6 +125,7 @@ impl Shot {
 
     fn render(&self, look: &Look, shading: Shading) -> Result<RgbaImage, lumen_render::Error> {
         let options = look.options(shading).with_light_model(self.light_model);
+        crate::shots::note(&self.scene, &self.camera, &options);
         render(&self.scene, &self.camera, &options)
     }
 }

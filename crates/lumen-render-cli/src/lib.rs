@@ -37,4 +37,5 @@ pub mod output;
 mod font;
 mod plot;
 mod sheet;
+pub mod shots;
 pub mod traced;
