@@ -17,6 +17,8 @@ use lumen_render::shade::{DebugView, FlatSource, Shading, Term};
 use lumen_render::{Camera, Object, Projection, RenderOptions, Scene, render};
 
 use crate::font::fill_rect;
+
+mod traced;
 use crate::plot::LinePlot;
 use crate::sheet::{CaptionStyle, ContactSheet, caption_with, vstack};
 
@@ -419,6 +421,52 @@ pub const GALLERY: &[FigureSpec] = &[
                   piecewise linear (kinks at the vertices, still visible as bands), Phong is \
                   smooth.",
         draw: fig_mach_bands,
+    },
+    FigureSpec {
+        file: "14-surface-classes.png",
+        title: "Diffuse, specular (mirror) and translucent (glass) surfaces",
+        caption: "The lecture's three surface classes, ray traced (Whitted, depth 8, hard \
+                  shadows): a diffuse sphere, a mirror (angle of incidence = angle of \
+                  reflection, r = 2 (n.v) n - v) and a glass sphere (light refracts by Snell's \
+                  law, and some is reflected at the surface by the Fresnel equations), on a \
+                  checkered floor.",
+        draw: traced::fig_surface_classes,
+    },
+    FigureSpec {
+        file: "15-hard-shadows.png",
+        title: "Hard shadows of point, spot and distant lights",
+        caption: "One shadow ray per light from every visible point: a light is blocked or \
+                  not, so shadows are hard. A point light casts a shadow that grows with \
+                  distance from the sphere, a spot light only inside its cone, a distant \
+                  light a parallel projection of the sphere.",
+        draw: traced::fig_hard_shadows,
+    },
+    FigureSpec {
+        file: "16-mirror-depth.png",
+        title: "Recursion depth between two facing mirrors",
+        caption: "Colour as a recursive process: two facing mirrors and a ball traced with \
+                  depth 0 (local illumination only: the mirrors are dark), 1, 2, 3 and 8; \
+                  each level adds one more reflection of a reflection.",
+        draw: traced::fig_mirror_depth,
+    },
+    FigureSpec {
+        file: "17-glass-block.png",
+        title: "Refraction through a glass block, total internal reflection",
+        caption: "A glass block (n = 1.5) on the checkered floor. From above the squares \
+                  seen through it are shifted by refraction; seen from the side, rays inside \
+                  meet the top face beyond the critical angle asin(1/1.5) = 41.8 degrees and \
+                  are totally reflected: the face turns into a mirror of the floor.",
+        draw: traced::fig_glass_block,
+    },
+    FigureSpec {
+        file: "18-fresnel.png",
+        title: "Fresnel reflectance against the angle of incidence",
+        caption: "The exact dielectric Fresnel reflectance R = (r_s^2 + r_p^2) / 2 for water \
+                  (n = 1.33) and glass (n = 1.5), from air into the medium (R = ((n-1)/(n+1))^2 \
+                  at normal incidence, 0 for p-polarised light at Brewster's angle, 1 at \
+                  grazing incidence) and from the medium into air (total internal reflection \
+                  above the critical angle).",
+        draw: traced::fig_fresnel,
     },
 ];
 
