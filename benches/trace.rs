@@ -1,0 +1,103 @@
+//! lumen-trace: BVH build over a 100k-triangle sphere, closest-hit and
+//! any-hit traversal of a 256 x 256 grid of camera rays into it, and a full
+//! traced frame of a scene with shadows, a mirror and glass (the gallery's
+//! surface-classes scene shape) through the facade.
+//!
+//! `benches/vs-embree.sh` compares the same traversal with Embree.
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use lumen_math::{Color, Mat4, Mesh, Vec3, uv_sphere};
+use lumen_render::light::{Light, Material, Materials};
+use lumen_render::{Camera, Object, RenderMethod, RenderOptions, Scene, render};
+use lumen_trace::{Bvh, Ray};
+use std::hint::black_box;
+
+fn soup(mesh: &Mesh) -> Vec<[Vec3; 3]> {
+    mesh.indices
+        .chunks_exact(3)
+        .map(|t| [0, 1, 2].map(|k| mesh.positions[t[k] as usize]))
+        .collect()
+}
+
+fn rays(n: u32) -> Vec<Ray> {
+    let mut v = Vec::new();
+    for y in 0..n {
+        for x in 0..n {
+            let u = (2.0 * x as f32 + 1.0) / n as f32 - 1.0;
+            let w = (2.0 * y as f32 + 1.0) / n as f32 - 1.0;
+            v.push(Ray::new(
+                Vec3::new(0.0, 0.0, 3.0),
+                Vec3::new(u * 0.45, w * 0.45, -1.0),
+            ));
+        }
+    }
+    v
+}
+
+fn bvh(c: &mut Criterion) {
+    let tris = soup(&uv_sphere(316, 159));
+    let mut g = c.benchmark_group("bvh");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(tris.len() as u64));
+    g.bench_function("build_100k", |b| {
+        b.iter(|| black_box(Bvh::build(&tris).unwrap()))
+    });
+    let bvh = Bvh::build(&tris).unwrap();
+    let rays = rays(256);
+    g.throughput(Throughput::Elements(rays.len() as u64));
+    g.bench_function("closest_hit_65k_rays", |b| {
+        b.iter(|| rays.iter().filter(|r| bvh.closest_hit(r).is_some()).count())
+    });
+    g.bench_function("any_hit_65k_rays", |b| {
+        b.iter(|| rays.iter().filter(|r| bvh.any_hit(r)).count())
+    });
+    g.finish();
+}
+
+fn frame(c: &mut Criterion) {
+    let mut scene = Scene::new();
+    let floor = lumen_math::plane_grid(8, 12.0);
+    scene.add(Object::new(
+        "floor",
+        floor,
+        Materials::same(Material::matte(Color::splat(0.7))),
+    ));
+    let mirror = Material {
+        mirror: Color::splat(0.9),
+        ..Material::shiny(Color::splat(0.03), Color::WHITE, 100.0)
+    };
+    let glass = Material {
+        transmission: 1.0,
+        ior: 1.5,
+        ..Material::shiny(Color::BLACK, Color::WHITE, 120.0)
+    };
+    for (x, m) in [
+        (-1.9, Material::matte(Color::new(0.8, 0.4, 0.2))),
+        (0.0, mirror),
+        (1.9, glass),
+    ] {
+        let t = Mat4::from_translation(Vec3::new(x, 0.8, 0.0)) * Mat4::from_scale(Vec3::splat(0.8));
+        scene.add(Object::new("ball", uv_sphere(48, 24), Materials::same(m)).with_transform(t));
+    }
+    scene.add_light(Light::point(Vec3::new(-3.0, 5.0, 4.0), Color::WHITE));
+    let camera = Camera::look_at(
+        Vec3::new(0.0, 2.8, 10.5),
+        Vec3::new(0.0, 0.6, 0.0),
+        Vec3::Y,
+        34.0,
+    );
+    let mut options = RenderOptions::default().with_size(320, 240);
+    options.renderer = RenderMethod::Trace;
+    options.depth = 8;
+    options.shadows = true;
+    let mut g = c.benchmark_group("traced_frame");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(320 * 240));
+    g.bench_function("spheres_320x240_depth8_shadows", |b| {
+        b.iter(|| black_box(render(&scene, &camera, &options).unwrap()))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bvh, frame);
+criterion_main!(benches);
