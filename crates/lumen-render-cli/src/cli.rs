@@ -15,6 +15,8 @@ use lumen_render::{Camera, MAX_SIZE, Projection, RenderOptions, Scene};
 
 use crate::figures::{GALLERY, Look, demo};
 use crate::output::{OutputError, check_not_input, check_png_name, save_png, write_atomic};
+use crate::process;
+use lumen_render::math::budget::{self, Budget};
 
 /// The demo's file name, written in the current directory by `lumen`.
 pub const DEMO_FILE: &str = "lumen-demo.png";
@@ -35,6 +37,11 @@ pub struct Cli {
     /// Print nothing but errors (no progress bar, no info lines).
     #[arg(long, short, global = true)]
     pub quiet: bool,
+    /// The memory budget for loading and rendering, such as 512M or 4G
+    /// (default: half the physical memory, at most 2 GiB). Every buffer
+    /// whose size comes from the input is counted before it is allocated.
+    #[arg(long, global = true, value_parser = budget::parse_size)]
+    pub max_memory: Option<u64>,
 }
 
 /// The commands.
@@ -231,6 +238,14 @@ pub enum CliError {
     /// The glTF file is invalid (its message names the file).
     #[error(transparent)]
     Gltf(#[from] lumen_gltf::GltfError),
+    /// The OBJ, PLY or STL file is invalid (its message names the file and
+    /// the line or byte).
+    #[error(transparent)]
+    Mesh(#[from] lumen_meshio::MeshIoError),
+    /// Standard output could not be written (a broken pipe ends the command
+    /// quietly with [`process::BROKEN_PIPE_STATUS`]).
+    #[error("cannot write to standard output: {0}")]
+    Stdout(std::io::Error),
     /// Writing an output failed, or would overwrite an input.
     #[error(transparent)]
     Output(#[from] OutputError),
@@ -270,10 +285,14 @@ where
     T: Into<OsString> + Clone,
 {
     let cli = Cli::parse_from(args);
+    process::install_signal_cleanup();
     match run(&cli) {
         Ok(()) => 0,
+        Err(CliError::Stdout(e)) if e.kind() == std::io::ErrorKind::BrokenPipe => {
+            process::BROKEN_PIPE_STATUS
+        }
         Err(e) => {
-            eprintln!("lumen: error: {e}");
+            process::err(&format!("lumen: error: {e}"));
             1
         }
     }
@@ -288,15 +307,16 @@ struct Reporter {
 }
 
 impl Reporter {
-    fn info(&self, line: impl AsRef<str>) {
+    fn info(&self, line: impl AsRef<str>) -> Result<(), CliError> {
         if !self.quiet {
-            println!("{}", line.as_ref());
+            process::out(line.as_ref()).map_err(CliError::Stdout)?;
         }
+        Ok(())
     }
 
     fn warn(&self, line: impl AsRef<str>) {
         if !self.quiet {
-            eprintln!("lumen: {}", line.as_ref());
+            process::err(&format!("lumen: {}", line.as_ref()));
         }
     }
 
@@ -331,11 +351,12 @@ pub fn run(cli: &Cli) -> Result<(), CliError> {
         quiet: cli.quiet,
         terminal: std::io::stderr().is_terminal(),
     };
+    let budget = Budget::new(cli.max_memory.unwrap_or_else(budget::default_limit));
     match &cli.command {
         None => run_demo(&rep, Path::new(DEMO_FILE), 200),
         Some(Command::Demo { output, tile }) => run_demo(&rep, output, *tile),
-        Some(Command::Render(args)) => run_render(&rep, args),
-        Some(Command::Info { file }) => run_info(file),
+        Some(Command::Render(args)) => run_render(&rep, args, &budget),
+        Some(Command::Info { file }) => run_info(file, &budget),
         Some(Command::Gallery(args)) => run_gallery(&rep, args),
     }
 }
@@ -357,7 +378,7 @@ fn run_demo(rep: &Reporter, output: &Path, tile: u32) -> Result<(), CliError> {
         img.width(),
         img.height(),
         shown.display()
-    ));
+    ))?;
     Ok(())
 }
 
@@ -366,6 +387,7 @@ fn run_demo(rep: &Reporter, output: &Path, tile: u32) -> Result<(), CliError> {
 enum InputKind {
     SceneFile,
     Gltf,
+    Mesh(lumen_meshio::Format),
 }
 
 fn input_kind(path: &Path) -> Result<InputKind, CliError> {
@@ -376,10 +398,14 @@ fn input_kind(path: &Path) -> Result<InputKind, CliError> {
     match ext.as_deref() {
         Some("toml") => Ok(InputKind::SceneFile),
         Some("gltf" | "glb") => Ok(InputKind::Gltf),
-        _ => Err(CliError::file(
-            path,
-            "unknown input type: expected a .toml scene file or a .gltf/.glb model",
-        )),
+        _ => match lumen_meshio::Format::from_path(path) {
+            Some(f) => Ok(InputKind::Mesh(f)),
+            None => Err(CliError::file(
+                path,
+                "unknown input type: expected a .toml scene file, a .gltf/.glb model or an \
+                 .obj/.ply/.stl mesh",
+            )),
+        },
     }
 }
 
@@ -392,16 +418,28 @@ struct Input {
     warnings: Vec<String>,
     cameras: usize,
     gltf: Option<lumen_gltf::Loaded>,
+    /// What an OBJ, PLY or STL file holds, for `lumen info`.
+    mesh_info: Option<lumen_meshio::Info>,
 }
 
-fn load_scene_file(path: &Path) -> Result<Input, CliError> {
+fn load_scene_file(path: &Path, budget: &Budget) -> Result<Input, CliError> {
     let mut files = vec![path.to_path_buf()];
     let mut warnings = Vec::new();
     let mut loader = |model: &Path| -> Result<Vec<lumen_render::Object>, String> {
         files.push(model.to_path_buf());
         match input_kind(model) {
             Ok(InputKind::Gltf) => {}
-            _ => return Err(format!("{}: not a .gltf or .glb model", model.display())),
+            Ok(InputKind::Mesh(_)) => {
+                let loaded = crate::meshes::load_model(model, budget)?;
+                warnings.extend(loaded.1);
+                return Ok(loaded.0);
+            }
+            _ => {
+                return Err(format!(
+                    "{}: not a .gltf/.glb, .obj, .ply or .stl model",
+                    model.display()
+                ));
+            }
         }
         let loaded = lumen_gltf::load(
             model,
@@ -432,6 +470,7 @@ fn load_scene_file(path: &Path) -> Result<Input, CliError> {
         warnings,
         cameras: 1,
         gltf: None,
+        mesh_info: None,
     })
 }
 
@@ -460,17 +499,39 @@ fn load_gltf(path: &Path) -> Result<Input, CliError> {
         warnings,
         cameras: loaded.cameras.len(),
         gltf: Some(loaded),
+        mesh_info: None,
     })
 }
 
-fn load_input(path: &Path) -> Result<Input, CliError> {
-    match input_kind(path)? {
-        InputKind::SceneFile => load_scene_file(path),
-        InputKind::Gltf => {
-            if !path.is_file() {
-                return Err(CliError::file(path, "no such file"));
-            }
-            load_gltf(path)
+fn load_input(path: &Path, budget: &Budget) -> Result<Input, CliError> {
+    let kind = input_kind(path)?;
+    // A FIFO, device or directory is refused before it is opened.
+    lumen_render::input::check_regular_file(path).map_err(|m| CliError::file(path, m))?;
+    match kind {
+        InputKind::SceneFile => load_scene_file(path, budget),
+        InputKind::Gltf => load_gltf(path),
+        InputKind::Mesh(_) => {
+            let loaded = lumen_meshio::load_with_budget(
+                path,
+                &lumen_meshio::LoadOptions::default(),
+                budget,
+            )?;
+            let mut options = RenderOptions::default().with_size(800, 600);
+            options.encoding = Encoding::Srgb;
+            Ok(Input {
+                scene: loaded.scene,
+                camera: loaded.default_camera,
+                options,
+                files: vec![path.to_path_buf()],
+                warnings: loaded
+                    .warnings
+                    .iter()
+                    .map(|w| format!("{}: {w}", path.display()))
+                    .collect(),
+                cameras: 1,
+                gltf: None,
+                mesh_info: Some(loaded.info),
+            })
         }
     }
 }
@@ -531,12 +592,12 @@ pub fn check_size(width: u32, height: u32, ssaa: u32) -> Result<(), String> {
     Ok(())
 }
 
-fn run_render(rep: &Reporter, args: &RenderArgs) -> Result<(), CliError> {
+fn run_render(rep: &Reporter, args: &RenderArgs, budget: &Budget) -> Result<(), CliError> {
     // Refuse a bad output name, or to overwrite the input, before reading
     // anything.
     check_not_input(&args.output, std::slice::from_ref(&args.scene))?;
     check_png_name(&args.output)?;
-    let input = load_input(&args.scene)?;
+    let input = load_input(&args.scene, budget)?;
     // ... and any model file the scene refers to.
     check_not_input(&args.output, &input.files)?;
     for w in &input.warnings {
@@ -596,18 +657,20 @@ fn run_render(rep: &Reporter, args: &RenderArgs) -> Result<(), CliError> {
         img.width(),
         img.height(),
         input.scene.triangle_count()
-    ));
+    ))?;
     Ok(())
 }
 
-fn run_info(path: &Path) -> Result<(), CliError> {
-    let input = load_input(path)?;
-    if let Some(loaded) = &input.gltf {
-        println!("{}", loaded.info);
-        return Ok(());
-    }
-    print!("{}", describe_scene_file(path, &input));
-    Ok(())
+fn run_info(path: &Path, budget: &Budget) -> Result<(), CliError> {
+    let input = load_input(path, budget)?;
+    let text = if let Some(loaded) = &input.gltf {
+        loaded.info.to_string()
+    } else if let Some(info) = &input.mesh_info {
+        info.to_string()
+    } else {
+        describe_scene_file(path, &input).trim_end().to_owned()
+    };
+    process::out(&text).map_err(CliError::Stdout)
 }
 
 fn describe_scene_file(path: &Path, input: &Input) -> String {
@@ -693,7 +756,7 @@ fn run_gallery(rep: &Reporter, args: &GalleryArgs) -> Result<(), CliError> {
         GALLERY.len(),
         index.display(),
         dir.display()
-    ));
+    ))?;
     Ok(())
 }
 

@@ -33,6 +33,9 @@
 pub mod cli;
 pub mod figures;
 pub mod output;
+pub mod process;
+
+mod meshes;
 
 mod font;
 mod plot;

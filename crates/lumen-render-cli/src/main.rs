@@ -1,6 +1,8 @@
 //! The `lumen` command: see the library's documentation (`lumen_render_cli`) and
 //! `lumen --help`.
 
+use std::io::Write as _;
+
 fn main() {
     // A last resort: a bug must not print a panic trace at the user. Errors
     // are reported by `main_with_args`; this hook only catches what escapes.
@@ -15,7 +17,12 @@ fn main() {
             .location()
             .map(|l| format!(" at {}:{}", l.file(), l.line()))
             .unwrap_or_default();
-        eprintln!("lumen: internal error: {}{place}", msg.replace('\n', " "));
+        // Never eprintln! here: a failing write would panic inside the hook.
+        let _ = writeln!(
+            std::io::stderr(),
+            "lumen: internal error: {}{place}",
+            msg.replace('\n', " ")
+        );
     }));
     std::process::exit(lumen_render_cli::cli::main_with_args(std::env::args_os()));
 }

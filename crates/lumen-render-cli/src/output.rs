@@ -3,6 +3,7 @@
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 
 use image::RgbaImage;
 
@@ -107,11 +108,44 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), OutputError> {
         let mode = std::fs::metadata(path).map_or(0o644, |m| m.permissions().mode() & 0o7777);
         builder.permissions(std::fs::Permissions::from_mode(mode));
     }
-    let mut tmp = builder.tempfile_in(dir).map_err(io)?;
-    tmp.write_all(bytes).map_err(io)?;
-    tmp.as_file().sync_all().map_err(io)?;
-    tmp.persist(path).map_err(|e| io(e.error))?;
-    Ok(())
+    // Created and registered under the lock, so that a signal's cleanup
+    // (crate::process) sees every temporary file that exists.
+    let mut tmp = {
+        let mut reg = TEMPORARIES
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        let tmp = builder.tempfile_in(dir).map_err(io)?;
+        reg.push(tmp.path().to_path_buf());
+        tmp
+    };
+    let tmp_path = tmp.path().to_path_buf();
+    let result = (|| {
+        tmp.write_all(bytes).map_err(io)?;
+        tmp.as_file().sync_all().map_err(io)?;
+        tmp.persist(path).map_err(|e| io(e.error))?;
+        Ok(())
+    })();
+    TEMPORARIES
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+        .retain(|p| *p != tmp_path);
+    result
+}
+
+/// Temporary outputs being written (see [`write_atomic`]).
+static TEMPORARIES: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// Removes every temporary output still being written, for a signal
+/// handler that is about to end the process. Holds the registry's lock
+/// until the process exits, so that no new temporary file appears.
+pub fn remove_temporaries() {
+    let reg = TEMPORARIES
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner);
+    for p in reg.iter() {
+        let _ = std::fs::remove_file(p);
+    }
+    std::mem::forget(reg);
 }
 
 /// Checks that `path` names a PNG file (extension `.png`, any case): lumen
