@@ -50,6 +50,9 @@ pub enum Command {
     /// Render every figure of the lecture as its own captioned PNG, with an
     /// index (README.md).
     Gallery(GalleryArgs),
+    /// Render many models (files, directories, manifests), many views
+    /// each, with depth, normals and ID masks on request, and a report.
+    Batch(crate::batch::BatchArgs),
     /// Render the built-in demo contact sheet.
     Demo {
         /// Where to write it.
@@ -337,6 +340,7 @@ pub fn run(cli: &Cli) -> Result<(), CliError> {
         Some(Command::Render(args)) => run_render(&rep, args),
         Some(Command::Info { file }) => run_info(file),
         Some(Command::Gallery(args)) => run_gallery(&rep, args),
+        Some(Command::Batch(args)) => crate::batch::run_cli(args, rep.quiet, rep.terminal),
     }
 }
 
@@ -363,12 +367,12 @@ fn run_demo(rep: &Reporter, output: &Path, tile: u32) -> Result<(), CliError> {
 
 /// What kind of input a path is, by its extension.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum InputKind {
+pub(crate) enum InputKind {
     SceneFile,
     Gltf,
 }
 
-fn input_kind(path: &Path) -> Result<InputKind, CliError> {
+pub(crate) fn input_kind(path: &Path) -> Result<InputKind, CliError> {
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
@@ -383,15 +387,30 @@ fn input_kind(path: &Path) -> Result<InputKind, CliError> {
     }
 }
 
+/// Every file extension [`load_input`] reads (lower case, without the dot):
+/// what `lumen batch` searches directories for. A new format is added here
+/// and in [`input_kind`].
+pub const INPUT_EXTENSIONS: &[&str] = &["toml", "gltf", "glb"];
+
 /// A loaded input: what to render, and every file it was read from.
-struct Input {
-    scene: Scene,
-    camera: Camera,
-    options: RenderOptions,
-    files: Vec<PathBuf>,
-    warnings: Vec<String>,
-    cameras: usize,
-    gltf: Option<lumen_gltf::Loaded>,
+#[derive(Debug)]
+pub struct Input {
+    /// The scene.
+    pub scene: Scene,
+    /// The input's own camera (a scene file's, a glTF file's first, or one
+    /// framing the model).
+    pub camera: Camera,
+    /// The input's render options (a scene file's `[render]` section; for
+    /// models 800x600, sRGB).
+    pub options: RenderOptions,
+    /// Every file it was read from (the input and any model it refers to).
+    pub files: Vec<PathBuf>,
+    /// Warnings, each naming its file.
+    pub warnings: Vec<String>,
+    /// How many cameras the input defines.
+    pub cameras: usize,
+    /// The glTF model, when the input is one.
+    pub gltf: Option<lumen_gltf::Loaded>,
 }
 
 fn load_scene_file(path: &Path) -> Result<Input, CliError> {
@@ -463,7 +482,14 @@ fn load_gltf(path: &Path) -> Result<Input, CliError> {
     })
 }
 
-fn load_input(path: &Path) -> Result<Input, CliError> {
+/// Loads any input lumen reads, chosen by its extension
+/// ([`INPUT_EXTENSIONS`]): the one place that dispatches on the format
+/// (`render`, `info`, `batch` and the Python package all call it).
+///
+/// # Errors
+/// A [`CliError`] naming the file: an unknown extension, a missing file, or
+/// the loader's error.
+pub fn load_input(path: &Path) -> Result<Input, CliError> {
     match input_kind(path)? {
         InputKind::SceneFile => load_scene_file(path),
         InputKind::Gltf => {

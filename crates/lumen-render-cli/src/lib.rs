@@ -22,6 +22,8 @@
 //! - `lumen render SCENE -o out.png [...]`: a `.toml` scene file or a
 //!   `.gltf`/`.glb` model;
 //! - `lumen info FILE`: what a scene file or model holds;
+//! - `lumen batch INPUT... -o DIR [--views N] [--depth npy]`: many models
+//!   and views with a report ([`batch`]);
 //! - `lumen gallery -o DIR`: each figure of the lecture as its own captioned
 //!   PNG ([`figures::GALLERY`]) and an index, `DIR/README.md`.
 //!
@@ -30,6 +32,7 @@
 //! ([`output::check_not_input`]); sizes are checked before anything is
 //! allocated ([`cli::check_size`]).
 
+pub mod batch;
 pub mod cli;
 pub mod figures;
 pub mod output;
