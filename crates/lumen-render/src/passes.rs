@@ -40,7 +40,7 @@ pub fn linear_depth(target: &Target, camera: &Camera, options: &RenderOptions) -
                 for dx in 0..s {
                     let (sx, sy) = (x * s + dx, y * s + dy);
                     let d = depth[(sy * tw + sx) as usize];
-                    if !(d < 1.0) {
+                    if !d.is_finite() || d >= 1.0 {
                         continue;
                     }
                     let n = DVec4::new(
@@ -88,9 +88,8 @@ pub fn object_ids(
     ids.background = Color::BLACK;
     for (i, object) in ids.objects.iter_mut().enumerate() {
         let id = u32::try_from(i + 1).unwrap_or(u32::MAX).min(0xFF_FFFF);
-        let mut m = Material::default();
-        m.ambient = Color::BLACK;
-        m.diffuse = Color::BLACK;
+        // (A constructor, then fields: Material may become non-exhaustive.)
+        let mut m = Material::matte(Color::BLACK);
         m.specular = Color::BLACK;
         m.emission = id_color(id);
         object.materials = Materials::same(m);

@@ -1,0 +1,13 @@
+#!/usr/bin/env bash
+# Throughput of lumen against pyrender (OSMesa) and pybullet's TinyRenderer.
+# Run from anywhere; needs ../shared/assets/gltf beside the checkout.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+VENV=${VENV:-target/bench-venv}
+[ -x "$VENV/bin/python" ] || python3 -m venv "$VENV"
+"$VENV/bin/pip" install -q maturin numpy pyrender PyOpenGL trimesh
+"$VENV/bin/pip" install -q --only-binary :all: pybullet || echo "pybullet: no wheel here; skipped"
+command -v apt-get >/dev/null && { dpkg -s libosmesa6 >/dev/null 2>&1 || apt-get install -y -q libosmesa6; }
+"$VENV/bin/pip" install -q ./crates/lumen-py
+cargo build --release -p lumen-render-cli
+PYOPENGL_PLATFORM=osmesa "$VENV/bin/python" benches/vs-pyrender/compare.py "$@"
