@@ -10,8 +10,9 @@ use gltf::json;
 use json::validation::Checked;
 use lumen_light::{Attenuation, Light, Materials, Spot};
 use lumen_math::{Color, Mat4, Mesh, Vec2, Vec3};
-use lumen_render::shade::{AlphaMode, Texture};
-use lumen_render::{Camera, Object, Projection, Scene};
+use lumen_render::shade::mip::MipImage;
+use lumen_render::shade::{AlphaMode, PbrSurface, PbrVertices, Texture};
+use lumen_render::{Camera, Object, PbrObject, Projection, Scene};
 
 use crate::accessor::Reader;
 use crate::error::{ErrorKind, data};
@@ -39,15 +40,25 @@ struct DrawMaterial {
     double_sided: bool,
     alpha_mode: AlphaMode,
     uv: Option<UvSpec>,
+    /// The material as authored.
+    pbr: Arc<PbrSurface>,
+    /// The texture coordinate set of its normal texture (tangents are
+    /// generated for it when the file has none).
+    tangent_set: Option<u32>,
 }
 
+/// A built primitive: the mesh and its metallic-roughness attributes.
+type Built = Option<(Arc<Mesh>, Arc<PbrVertices>)>;
+
 pub(crate) struct Builder<'a> {
-    root: &'a json::Root,
-    reader: Reader<'a>,
-    base: Option<&'a Path>,
+    pub(crate) root: &'a json::Root,
+    pub(crate) reader: Reader<'a>,
+    pub(crate) base: Option<&'a Path>,
     opts: &'a LoadOptions,
-    warnings: Vec<String>,
-    prims: HashMap<(usize, usize), Option<Arc<Mesh>>>,
+    pub(crate) warnings: Vec<String>,
+    prims: HashMap<(usize, usize), Built>,
+    /// Images decoded for the metallic-roughness path, by image index.
+    pub(crate) images: HashMap<usize, Arc<MipImage>>,
     materials: HashMap<Option<usize>, DrawMaterial>,
     textures: HashMap<usize, Arc<Texture>>,
     means: HashMap<(usize, bool), [f32; 3]>,
@@ -254,6 +265,7 @@ impl<'a> Builder<'a> {
             prims: HashMap::new(),
             materials: HashMap::new(),
             textures: HashMap::new(),
+            images: HashMap::new(),
             means: HashMap::new(),
         }
     }
@@ -343,6 +355,8 @@ impl<'a> Builder<'a> {
                 double_sided: false,
                 alpha_mode: AlphaMode::Opaque,
                 uv: None,
+                pbr: Arc::new(PbrSurface::default()),
+                tangent_set: None,
             };
             self.materials.insert(None, m.clone());
             return Ok(m);
@@ -360,7 +374,9 @@ impl<'a> Builder<'a> {
             emissive: m.emissive_factor.0,
             ..PbrMaterial::default()
         };
-        // Textures lumen cannot apply per pixel scale their factors by
+        let surface = Arc::new(self.pbr_surface(i, m, &p)?);
+        let tangent_set = surface.normal_texture.as_ref().map(|(t, _)| t.set);
+        // Textures the Phong mapping cannot apply per pixel scale their factors by
         // their mean texel: metallic is blue, roughness green (linear);
         // emission is sRGB.
         if let Some(info) = &pbr.metallic_roughness_texture {
@@ -427,6 +443,8 @@ impl<'a> Builder<'a> {
             double_sided: m.double_sided,
             alpha_mode: alpha_mode(m),
             uv,
+            pbr: surface,
+            tangent_set,
         };
         self.materials.insert(index, dm.clone());
         Ok(dm)
@@ -437,7 +455,8 @@ impl<'a> Builder<'a> {
         mesh: usize,
         prim: usize,
         uv: Option<UvSpec>,
-    ) -> Result<Option<Arc<Mesh>>, ErrorKind> {
+        tangent_set: Option<u32>,
+    ) -> Result<Built, ErrorKind> {
         if let Some(m) = self.prims.get(&(mesh, prim)) {
             return Ok(m.clone());
         }
@@ -456,7 +475,14 @@ impl<'a> Builder<'a> {
             self.opts.smooth_normals_when_missing,
             &mut self.warnings,
         )?
-        .map(Arc::new);
+        .map(|(m, mut v)| {
+            if let (Some(set), None) = (tangent_set, &v.tangents)
+                && let Some(uv) = &v.uv[set as usize]
+            {
+                v.tangents = crate::pbr::mikktspace(&m, uv);
+            }
+            (Arc::new(m), Arc::new(v))
+        });
         self.prims.insert((mesh, prim), built.clone());
         Ok(built)
     }
@@ -560,31 +586,41 @@ impl<'a> Builder<'a> {
                 skinned |= node.skin.is_some();
                 for pi in 0..mesh.primitives.len() {
                     let mat = self.material(mesh.primitives[pi].material.map(|m| m.value()))?;
-                    let Some(m) = self.primitive(mi, pi, mat.uv)? else {
+                    let Some((m, verts)) = self.primitive(mi, pi, mat.uv, mat.tangent_set)? else {
                         continue;
                     };
                     // A mirroring transform: bake it into a copy of the mesh
                     // (Mesh::transform flips the winding), so the renderer
                     // sees counter-clockwise fronts and a proper rotation.
-                    let (m, transform) = if world.determinant() < 0.0 {
-                        (Arc::new(m.transformed(&world)), Mat4::IDENTITY)
+                    // Tangents turn with the mesh; a mirror flips the
+                    // bitangent's handedness `w`.
+                    let (m, verts, transform) = if world.determinant() < 0.0 {
+                        let mut v = (*verts).clone();
+                        if let Some(t) = &mut v.tangents {
+                            for t in t.iter_mut() {
+                                let d = world.transform_vector3(t.truncate());
+                                *t = d.extend(-t.w);
+                            }
+                        }
+                        (Arc::new(m.transformed(&world)), Arc::new(v), Mat4::IDENTITY)
                     } else {
-                        (m, world)
+                        (m, verts, world)
                     };
                     let label = match (&mesh.name, mesh.primitives.len()) {
                         (Some(n), 1) => format!("{name}/{n}"),
                         (Some(n), _) => format!("{name}/{n}/{pi}"),
                         (None, _) => format!("{name}/mesh {mi}/{pi}"),
                     };
-                    scene.add(Object {
-                        name: label,
-                        mesh: m,
-                        transform,
-                        materials: mat.materials,
-                        texture: mat.texture.clone(),
-                        double_sided: mat.double_sided,
-                        alpha_mode: mat.alpha_mode,
+                    let mut object = Object::shared(label, m, mat.materials);
+                    object.transform = transform;
+                    object.texture = mat.texture.clone();
+                    object.double_sided = mat.double_sided;
+                    object.alpha_mode = mat.alpha_mode;
+                    object.pbr = Some(PbrObject {
+                        surface: mat.pbr.clone(),
+                        vertices: verts,
                     });
+                    scene.add(object);
                 }
             }
             if let Some(ci) = node.camera.map(|c| c.value()) {
@@ -665,7 +701,7 @@ impl<'a> Builder<'a> {
             .count();
         if textures_ignored > 0 {
             self.warnings.push(format!(
-                "{textures_ignored} material(s) have normal or occlusion textures, which lumen ignores"
+                "{textures_ignored} material(s) have normal or occlusion textures, which the Phong material model ignores"
             ));
         }
         let textures_averaged = root
@@ -680,7 +716,7 @@ impl<'a> Builder<'a> {
             .count();
         if textures_averaged > 0 {
             self.warnings.push(format!(
-                "{textures_averaged} material(s) have emissive or metallic-roughness textures: lumen uses each texture's mean texel as a constant factor"
+                "{textures_averaged} material(s) have emissive or metallic-roughness textures: the Phong material model uses each texture's mean texel as a constant factor"
             ));
         }
         let mut used_default_lights = false;
@@ -702,7 +738,7 @@ impl<'a> Builder<'a> {
             .prims
             .values()
             .flatten()
-            .map(|m| m.triangle_count())
+            .map(|m| m.0.triangle_count())
             .sum();
         let info = Info {
             file: file.to_owned(),

@@ -72,9 +72,32 @@
 //!
 //! # Materials
 //!
-//! glTF's metallic-roughness material is physically based; lumen's is
-//! OpenGL's Phong material. [`PbrMaterial::to_material`] documents the
-//! mapping: `diffuse = baseColor (1 - metallic)`, `ambient = baseColor`,
+//! Every primitive carries its material twice: as authored
+//! ([`Object::pbr`](lumen_render::Object::pbr), drawn by
+//! [`MaterialModel::Pbr`](lumen_render::MaterialModel::Pbr), the `lumen`
+//! command's default for glTF) and mapped onto the lecture's Phong model
+//! ([`Object::materials`](lumen_render::Object::materials), drawn by
+//! [`MaterialModel::Phong`](lumen_render::MaterialModel::Phong),
+//! `--material-model phong`).
+//!
+//! As authored: glTF 2.0's metallic-roughness BRDF per pixel
+//! ([`lumen_render::light::pbr`]) with `baseColorTexture`,
+//! `metallicRoughnessTexture`, `normalTexture` (tangents from `TANGENT`,
+//! else generated with MikkTSpace by the `bevy_mikktspace` crate, as the
+//! specification requires), `occlusionTexture` (on the global ambient),
+//! `emissiveTexture` with `KHR_materials_emissive_strength`, texture
+//! coordinate sets 0 and 1, `KHR_texture_transform` on each texture, the
+//! samplers' wrap modes, `magFilter` and `minFilter` with mipmaps
+//! (trilinear by default), `KHR_materials_ior` and the factors of
+//! `KHR_materials_specular` (not its textures). Each image is decoded once
+//! however many textures use it, its size read from its header and checked
+//! before decoding, and kept as RGBA8 with its mip chain. A primitive
+//! without a material gets glTF's default material (white, metallic 1,
+//! roughness 1).
+//!
+//! Mapped onto Phong: glTF's metallic-roughness material is physically
+//! based; lumen's classic one is OpenGL's Phong material.
+//! [`PbrMaterial::to_material`] documents the mapping: `diffuse = baseColor (1 - metallic)`, `ambient = baseColor`,
 //! `specular = lerp(F0, baseColor, metallic)` (energy-normalised by
 //! default, [`LoadOptions::normalize_specular`]) with `F0` from
 //! `KHR_materials_specular` and `KHR_materials_ior` (0.04 by default),
@@ -83,13 +106,16 @@
 //! same material is used on both sides. `baseColorTexture` becomes the
 //! object's texture (decoded from sRGB to linear, the sampler's wrap modes,
 //! nearest or bilinear from `magFilter`), which the renderer multiplies
-//! with the ambient and diffuse reflectances. `doubleSided` becomes
+//! with the ambient and diffuse reflectances (in the Phong mapping). `doubleSided` becomes
 //! [`Object::double_sided`](lumen_render::Object::double_sided) (single-sided
 //! objects have their back faces culled); `alphaMode` becomes
 //! [`AlphaMode`](lumen_render::shade::AlphaMode) `Mask(cutoff)` or `Blend` (the
-//! renderer blends those after the opaque objects). Other textures
-//! (normal, occlusion, emissive, metallic-roughness) are not used, and the
-//! output says so. A primitive without a material is matte light grey
+//! renderer blends those after the opaque objects, sorted back to front by
+//! the eye-space depth of each object's bounds' centre; the triangles of one
+//! object are not sorted, nor are intersecting objects split). The Phong
+//! mapping does not use the other textures (normal, occlusion; emissive and
+//! metallic-roughness by their mean texel), and the output says so. In the
+//! Phong mapping a primitive without a material is matte light grey
 //! ([`default_material`]).
 //!
 //! # Lights
@@ -137,6 +163,7 @@ mod error;
 mod glb;
 mod info;
 mod material;
+mod pbr;
 mod primitive;
 mod source;
 

@@ -62,7 +62,7 @@ pub(crate) fn build(
     uv: Option<UvSpec>,
     smooth_normals: bool,
     warnings: &mut Vec<String>,
-) -> Result<Option<Mesh>, ErrorKind> {
+) -> Result<Option<(Mesh, lumen_render::shade::PbrVertices)>, ErrorKind> {
     let here = format!("mesh {mesh} primitive {prim}");
     let mode = match p.mode {
         Checked::Valid(m) => m,
@@ -138,6 +138,7 @@ pub(crate) fn build(
         }
         None => None,
     };
+    let mut verts = crate::pbr::read_vertices(r, p, &here, n)?;
     let raw: Vec<u32> = match p.indices {
         Some(i) => r.indices(i.value())?,
         None => {
@@ -173,10 +174,11 @@ pub(crate) fn build(
         if smooth_normals {
             m.compute_normals(&NormalOptions::new(NormalWeighting::Area));
         } else {
+            verts = crate::pbr::gather(&verts, &m.indices);
             m = m.flat_shaded();
         }
     }
-    Ok(Some(m))
+    Ok(Some((m, verts)))
 }
 
 #[cfg(test)]

@@ -96,6 +96,9 @@ pub struct RenderArgs {
     /// their `[render]` section says otherwise).
     #[arg(long)]
     pub linear: bool,
+    /// `--material-model`, `--exposure`, `--tonemap`.
+    #[command(flatten)]
+    pub pbr: crate::pbr_args::PbrArgs,
 }
 
 /// Arguments of `lumen gallery`.
@@ -437,10 +440,11 @@ fn load_scene_file(path: &Path) -> Result<Input, CliError> {
 
 fn load_gltf(path: &Path) -> Result<Input, CliError> {
     let loaded = lumen_gltf::load(path, &lumen_gltf::LoadOptions::default())?;
-    let options = RenderOptions {
+    let mut options = RenderOptions {
         encoding: Encoding::Srgb,
         ..RenderOptions::default().with_size(800, 600)
     };
+    crate::pbr_args::gltf_defaults(&mut options);
     let mut warnings: Vec<String> = loaded
         .warnings
         .iter()
@@ -500,6 +504,8 @@ fn render_options(args: &RenderArgs, mut options: RenderOptions) -> Result<Rende
     if args.linear {
         options.encoding = Encoding::Linear;
     }
+    let opengl = args.light_model == Some(LightModelArg::Opengl);
+    args.pbr.apply(&mut options, opengl);
     check_size(options.width, options.height, options.ssaa)?;
     Ok(options)
 }

@@ -33,6 +33,7 @@
 pub mod cli;
 pub mod figures;
 pub mod output;
+pub mod pbr_args;
 
 mod font;
 mod plot;

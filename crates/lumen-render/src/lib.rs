@@ -49,9 +49,9 @@ mod scene;
 pub mod scene_file;
 
 pub use camera::{Camera, Projection, look_at, mat4_from_rows_f64};
-pub use options::{Culling, MAX_SIZE, RenderOptions};
+pub use options::{Culling, MAX_SIZE, MaterialModel, RenderOptions};
 pub use render::{Error, FrameRenderer, render, resolve};
-pub use scene::{Object, Scene};
+pub use scene::{Object, PbrObject, Scene};
 
 pub use lumen_light as light;
 pub use lumen_math as math;

@@ -2,7 +2,7 @@
 //! supersampling, culling and threads.
 
 use lumen_light::LightModel;
-use lumen_shade::{Encoding, LightingSpace, Shading};
+use lumen_shade::{Encoding, Exposure, LightingSpace, Shading};
 
 /// The largest accepted output width or height, in pixels (after
 /// supersampling the internal buffer may be up to 4 times larger per axis).
@@ -21,6 +21,22 @@ pub enum Culling {
     Back,
     /// Front faces are culled.
     Front,
+}
+
+/// How objects that carry a glTF metallic-roughness material
+/// ([`Object::pbr`](crate::Object::pbr)) are shaded.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum MaterialModel {
+    /// The lecture's Phong model with each object's mapped
+    /// [`Materials`](lumen_light::Materials) (scene files, and glTF with
+    /// `--material-model phong`).
+    #[default]
+    Phong,
+    /// glTF's metallic-roughness BRDF per pixel with every texture
+    /// ([`lumen_shade::draw_pbr`]); objects without a metallic-roughness
+    /// material, and the flat, Gouraud and debug strategies, use the Phong
+    /// model.
+    Pbr,
 }
 
 /// How to render a scene.
@@ -48,6 +64,11 @@ pub struct RenderOptions {
     /// `Some(1)` renders on the calling thread. The image does not depend
     /// on it.
     pub threads: Option<usize>,
+    /// The material model of objects with a glTF material.
+    pub material_model: MaterialModel,
+    /// Camera exposure and tone mapping of the metallic-roughness path
+    /// (default: none, so scene files stay as OpenGL draws them).
+    pub exposure: Exposure,
 }
 
 impl Default for RenderOptions {
@@ -62,6 +83,8 @@ impl Default for RenderOptions {
             culling: Culling::PerObject,
             lighting_space: LightingSpace::Eye,
             threads: None,
+            material_model: MaterialModel::Phong,
+            exposure: Exposure::default(),
         }
     }
 }

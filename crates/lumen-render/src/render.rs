@@ -6,9 +6,11 @@ use lumen_math::{Color, linear_to_srgb, quantize, srgb_to_linear};
 use lumen_raster::{
     Clear, CullMode, DepthFunc, DrawStats, RasterError, RasterState, Renderer, Target,
 };
-use lumen_shade::{AlphaMode, DebugView, DrawCall, Encoding, ShadeCache, Shading, draw_with};
+use lumen_shade::{
+    AlphaMode, DebugView, DrawCall, Encoding, PbrDraw, ShadeCache, Shading, draw_pbr, draw_with,
+};
 
-use crate::{Camera, Culling, MAX_SIZE, Object, RenderOptions, Scene};
+use crate::{Camera, Culling, MAX_SIZE, MaterialModel, Object, RenderOptions, Scene};
 
 /// Why a scene could not be rendered.
 #[derive(Debug, thiserror::Error)]
@@ -148,7 +150,19 @@ impl FrameRenderer {
                 depth_range,
                 raster,
             };
-            stats.accumulate(&draw_with(renderer, target, &call, &mut self.cache));
+            let pbr = match (&object.pbr, options.material_model, options.shading) {
+                (Some(p), MaterialModel::Pbr, Shading::Phong) => Some(PbrDraw {
+                    surface: &p.surface,
+                    vertices: &p.vertices,
+                    exposure: options.exposure,
+                }),
+                _ => None,
+            };
+            let s = match pbr {
+                Some(p) => draw_pbr(renderer, target, &call, &p, &mut self.cache),
+                None => draw_with(renderer, target, &call, &mut self.cache),
+            };
+            stats.accumulate(&s);
         }
         renderer.finish_clear(target);
         self.stats = stats;

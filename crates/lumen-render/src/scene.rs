@@ -4,7 +4,18 @@ use std::sync::Arc;
 
 use lumen_light::{Light, Materials};
 use lumen_math::{Color, Mat4, Mesh, Vec3};
-use lumen_shade::{AlphaMode, Texture};
+use lumen_shade::{AlphaMode, PbrSurface, PbrVertices, Texture};
+
+/// A glTF metallic-roughness material as authored and the vertex
+/// attributes it needs, drawn with
+/// [`MaterialModel::Pbr`](crate::MaterialModel::Pbr).
+#[derive(Clone, Debug)]
+pub struct PbrObject {
+    /// The material (shared by the objects that use it).
+    pub surface: Arc<PbrSurface>,
+    /// Texture coordinates of both sets and tangents, one per mesh vertex.
+    pub vertices: Arc<PbrVertices>,
+}
 
 /// One drawable object: a mesh placed by a transform, with its materials.
 #[derive(Clone, Debug)]
@@ -27,20 +38,30 @@ pub struct Object {
     pub double_sided: bool,
     /// How the material's alpha is used.
     pub alpha_mode: AlphaMode,
+    /// The glTF material as authored, when the object has one (the
+    /// `materials` above are then its Phong mapping).
+    pub pbr: Option<PbrObject>,
 }
 
 impl Object {
     /// An opaque, double-sided object with the identity transform.
     #[must_use]
     pub fn new(name: impl Into<String>, mesh: Mesh, materials: Materials) -> Self {
+        Self::shared(name, Arc::new(mesh), materials)
+    }
+
+    /// As [`Object::new`] with a shared mesh.
+    #[must_use]
+    pub fn shared(name: impl Into<String>, mesh: Arc<Mesh>, materials: Materials) -> Self {
         Self {
             name: name.into(),
-            mesh: Arc::new(mesh),
+            mesh,
             transform: Mat4::IDENTITY,
             materials,
             texture: None,
             double_sided: true,
             alpha_mode: AlphaMode::Opaque,
+            pbr: None,
         }
     }
 

@@ -123,7 +123,7 @@ pub fn draw_with(
 }
 
 /// The mesh's normals, or area-weighted vertex normals when it has none.
-fn vertex_normals(mesh: &Mesh) -> Cow<'_, [Vec3]> {
+pub(crate) fn vertex_normals(mesh: &Mesh) -> Cow<'_, [Vec3]> {
     match &mesh.normals {
         Some(n) if n.len() == mesh.positions.len() => Cow::Borrowed(n),
         _ => {
@@ -135,24 +135,24 @@ fn vertex_normals(mesh: &Mesh) -> Cow<'_, [Vec3]> {
 }
 
 /// Where a draw goes: the rasterizer, the target and the reusable buffers.
-struct Output<'a> {
-    renderer: &'a mut Renderer,
-    target: &'a mut Target,
-    cache: &'a mut ShadeCache,
+pub(crate) struct Output<'a> {
+    pub(crate) renderer: &'a mut Renderer,
+    pub(crate) target: &'a mut Target,
+    pub(crate) cache: &'a mut ShadeCache,
 }
 
 /// The immutable state of one draw, shared by the vertex stage's threads.
-struct Context<'a> {
-    call: &'a DrawCall<'a>,
-    lights: &'a [Light],
-    viewer: Viewer,
-    t: &'a Transforms,
+pub(crate) struct Context<'a> {
+    pub(crate) call: &'a DrawCall<'a>,
+    pub(crate) lights: &'a [Light],
+    pub(crate) viewer: Viewer,
+    pub(crate) t: &'a Transforms,
     /// The mesh's normals (or computed ones), per vertex.
-    normals: &'a [Vec3],
+    pub(crate) normals: &'a [Vec3],
     /// The model matrix flips orientation: face normals by cross product
     /// point inwards and are negated.
-    mirrored: bool,
-    uvs: Option<&'a [Vec2]>,
+    pub(crate) mirrored: bool,
+    pub(crate) uvs: Option<&'a [Vec2]>,
 }
 
 impl Context<'_> {
@@ -440,7 +440,7 @@ fn centroid_colors(
     colors
 }
 
-fn set_blend(state: &mut RasterState, alpha: AlphaMode) {
+pub(crate) fn set_blend(state: &mut RasterState, alpha: AlphaMode) {
     state.blend = match alpha {
         AlphaMode::Blend => BlendMode::SrcAlphaOver,
         _ => BlendMode::Replace,
@@ -449,7 +449,7 @@ fn set_blend(state: &mut RasterState, alpha: AlphaMode) {
 
 /// Picks the smallest supported lane count `>= lanes`, builds the
 /// post-transform vertices and rasterizes.
-fn dispatch_lanes<S: LaneShader>(
+pub(crate) fn dispatch_lanes<S: LaneShader>(
     target: &mut Output<'_>,
     ctx: &Context<'_>,
     state: &RasterState,
@@ -480,7 +480,7 @@ const VERTEX_BATCH: usize = 64;
 
 /// One batch of transformed vertices in structure-of-arrays layout, and
 /// what `prelight` computed for it.
-struct VertexBatch {
+pub(crate) struct VertexBatch {
     /// Valid entries (the rest are zeros or earlier vertices).
     len: usize,
     /// Lighting-space positions, `p[k][i]`.
@@ -567,7 +567,7 @@ fn rasterize<const N: usize, S: LaneShader>(
 }
 
 /// A fragment shader over a runtime lane layout.
-trait LaneShader: Sync {
+pub(crate) trait LaneShader: Sync {
     fn shade_lanes(&self, lanes: &[f32], frag: FragInfo) -> Option<[f32; 4]>;
 
     /// [`FragmentShader::block_color`]: the default shades every block.
@@ -613,9 +613,9 @@ fn store(out: &mut BlockOutput, i: usize, c: Option<[f32; 4]>) {
 }
 
 #[derive(Clone, Copy, Debug)]
-struct FragInfo {
-    front_facing: bool,
-    primitive: u32,
+pub(crate) struct FragInfo {
+    pub(crate) front_facing: bool,
+    pub(crate) primitive: u32,
 }
 
 struct Adapter<'a, S, const N: usize> {

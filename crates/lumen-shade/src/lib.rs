@@ -68,11 +68,16 @@
 //! ```
 
 mod draw;
+pub mod mip;
 mod options;
+pub mod pbr;
 mod texture;
+mod tonemap;
 mod vertex;
 
 pub use draw::{DrawCall, draw, draw_with};
 pub use options::{AlphaMode, DebugView, Encoding, FlatSource, LightingSpace, Shading, Term};
+pub use pbr::{PbrDraw, PbrSurface, PbrVertices, TextureRef, draw_pbr};
 pub use texture::{Filter, Sampler, Texture, Wrap};
+pub use tonemap::{Exposure, ToneMap, aces_filmic, pbr_neutral};
 pub use vertex::ShadeCache;

@@ -940,11 +940,39 @@ impl Ctx<'_, '_> {
                 Space::World => LightingSpace::World,
             };
         }
+        self.pbr_render_keys(r, &p, &mut options)?;
         let background = match &r.background {
             Some(t) => self.color(&p.key("background"), t)?,
             None => Color::BLACK,
         };
         Ok((options, background))
+    }
+}
+
+impl Ctx<'_, '_> {
+    /// `[render]`'s `material_model`, `exposure` (stops, -64 to 64) and
+    /// `tonemap` keys (defaults: phong, 0, none).
+    fn pbr_render_keys(&self, r: &RawRender, p: &KeyPath, o: &mut RenderOptions) -> R<()> {
+        use super::raw::{MaterialModelKind, ToneMapKind};
+        use lumen_shade::ToneMap;
+        if let Some(m) = r.material_model {
+            o.material_model = match m {
+                MaterialModelKind::Phong => crate::MaterialModel::Phong,
+                MaterialModelKind::Pbr => crate::MaterialModel::Pbr,
+            };
+        }
+        if let Some(ev) = r.exposure {
+            let ok = (-64.0..=64.0).contains(&ev);
+            o.exposure.ev = self.num(&p.key("exposure"), ev, ok, "stops from -64 to 64")?;
+        }
+        if let Some(t) = r.tonemap {
+            o.exposure.tonemap = match t {
+                ToneMapKind::None => ToneMap::None,
+                ToneMapKind::PbrNeutral => ToneMap::PbrNeutral,
+                ToneMapKind::Aces => ToneMap::Aces,
+            };
+        }
+        Ok(())
     }
 }
 

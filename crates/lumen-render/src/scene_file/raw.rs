@@ -212,6 +212,26 @@ pub(super) struct RawRender {
     pub background: Option<Triple>,
     pub culling: Option<CullingKind>,
     pub lighting_space: Option<Space>,
+    pub material_model: Option<MaterialModelKind>,
+    pub exposure: Option<f64>,
+    pub tonemap: Option<ToneMapKind>,
+}
+
+/// `material_model = "..."`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub(super) enum MaterialModelKind {
+    Phong,
+    Pbr,
+}
+
+/// `tonemap = "..."`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub(super) enum ToneMapKind {
+    None,
+    PbrNeutral,
+    Aces,
 }
 
 /// `shading = "..."`.
