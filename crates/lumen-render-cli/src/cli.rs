@@ -116,6 +116,9 @@ pub struct RenderArgs {
     /// Hard shadows (one shadow ray per light per hit; the traced renderer).
     #[arg(long)]
     pub shadows: bool,
+    /// `--material-model`, `--exposure`, `--tonemap`.
+    #[command(flatten)]
+    pub pbr: crate::pbr_args::PbrArgs,
 }
 
 /// Arguments of `lumen gallery`.
@@ -499,9 +502,10 @@ fn load_scene_file(path: &Path, budget: &Budget) -> Result<Input, CliError> {
 
 fn load_gltf(path: &Path) -> Result<Input, CliError> {
     let loaded = lumen_gltf::load(path, &lumen_gltf::LoadOptions::default())?;
-    let options = RenderOptions::default()
+    let mut options = RenderOptions::default()
         .with_size(800, 600)
         .with_encoding(Encoding::Srgb);
+    crate::pbr_args::gltf_defaults(&mut options);
     let mut warnings: Vec<String> = loaded
         .warnings
         .iter()
@@ -595,6 +599,8 @@ fn render_options(args: &RenderArgs, mut options: RenderOptions) -> Result<Rende
         options.encoding = Encoding::Linear;
     }
     crate::traced::apply_args(args, &mut options);
+    let opengl = args.light_model == Some(LightModelArg::Opengl);
+    args.pbr.apply(&mut options, opengl);
     check_size(options.width, options.height, options.ssaa)?;
     Ok(options)
 }

@@ -42,6 +42,7 @@ pub mod output;
 pub mod process;
 
 mod meshes;
+pub mod pbr_args;
 
 mod font;
 mod plot;

@@ -2,7 +2,7 @@
 //! supersampling, culling and threads.
 
 use lumen_light::LightModel;
-use lumen_shade::{Encoding, LightingSpace, Shading};
+use lumen_shade::{Encoding, Exposure, LightingSpace, Shading};
 
 /// The largest accepted output width or height, in pixels (after
 /// supersampling the internal buffer may be up to 4 times larger per axis).
@@ -42,6 +42,22 @@ pub enum RenderMethod {
 /// The deepest recursion [`RenderOptions::depth`] accepts.
 pub const MAX_DEPTH: u32 = lumen_trace::whitted::MAX_DEPTH;
 
+/// How objects that carry a glTF metallic-roughness material
+/// ([`Object::pbr`](crate::Object::pbr)) are shaded.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum MaterialModel {
+    /// The lecture's Phong model with each object's mapped
+    /// [`Materials`](lumen_light::Materials) (scene files, and glTF with
+    /// `--material-model phong`).
+    #[default]
+    Phong,
+    /// glTF's metallic-roughness BRDF per pixel with every texture
+    /// ([`lumen_shade::draw_pbr`]); objects without a metallic-roughness
+    /// material, and the flat, Gouraud and debug strategies, use the Phong
+    /// model.
+    Pbr,
+}
+
 /// How to render a scene.
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -77,6 +93,11 @@ pub struct RenderOptions {
     /// Hard shadows: one shadow ray per light per hit in the traced
     /// renderer (default off). The rasterizer does not cast shadows yet.
     pub shadows: bool,
+    /// The material model of objects with a glTF material.
+    pub material_model: MaterialModel,
+    /// Camera exposure and tone mapping of the metallic-roughness path
+    /// (default: none, so scene files stay as OpenGL draws them).
+    pub exposure: Exposure,
 }
 
 impl Default for RenderOptions {
@@ -94,6 +115,8 @@ impl Default for RenderOptions {
             renderer: RenderMethod::Raster,
             depth: 5,
             shadows: false,
+            material_model: MaterialModel::Phong,
+            exposure: Exposure::default(),
         }
     }
 }

@@ -221,6 +221,9 @@ pub(super) struct RawRender {
     pub renderer: Option<RendererKind>,
     pub depth: Option<i64>,
     pub shadows: Option<bool>,
+    pub material_model: Option<MaterialModelKind>,
+    pub exposure: Option<f64>,
+    pub tonemap: Option<ToneMapKind>,
 }
 
 /// `renderer = "..."` of `[render]`.
@@ -229,6 +232,23 @@ pub(super) struct RawRender {
 pub(super) enum RendererKind {
     Raster,
     Trace,
+}
+
+/// `material_model = "..."`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub(super) enum MaterialModelKind {
+    Phong,
+    Pbr,
+}
+
+/// `tonemap = "..."`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub(super) enum ToneMapKind {
+    None,
+    PbrNeutral,
+    Aces,
 }
 
 /// `shading = "..."`.
