@@ -59,6 +59,9 @@ pub enum Command {
         #[arg(long, default_value_t = 200, value_parser = parse_tile)]
         tile: u32,
     },
+    /// Serve the lecture as a live page: every parameter on a slider,
+    /// rendered by lumen (see `lumen serve --help`).
+    Serve(crate::serve::ServeArgs),
 }
 
 /// Arguments of `lumen render`.
@@ -337,6 +340,7 @@ pub fn run(cli: &Cli) -> Result<(), CliError> {
         Some(Command::Render(args)) => run_render(&rep, args),
         Some(Command::Info { file }) => run_info(file),
         Some(Command::Gallery(args)) => run_gallery(&rep, args),
+        Some(Command::Serve(args)) => crate::serve::run(args),
     }
 }
 

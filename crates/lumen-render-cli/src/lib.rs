@@ -22,6 +22,8 @@
 //! - `lumen render SCENE -o out.png [...]`: a `.toml` scene file or a
 //!   `.gltf`/`.glb` model;
 //! - `lumen info FILE`: what a scene file or model holds;
+//! - `lumen serve [FILE] [--root DIR]`: the lecture as a live page
+//!   ([`serve`], the `lumen-serve` crate);
 //! - `lumen gallery -o DIR`: each figure of the lecture as its own captioned
 //!   PNG ([`figures::GALLERY`]) and an index, `DIR/README.md`.
 //!
@@ -33,6 +35,7 @@
 pub mod cli;
 pub mod figures;
 pub mod output;
+pub mod serve;
 
 mod font;
 mod plot;
