@@ -69,6 +69,9 @@ pub enum Command {
         #[arg(long, default_value_t = 200, value_parser = parse_tile)]
         tile: u32,
     },
+    /// Serve the lecture as a live page: every parameter on a slider,
+    /// rendered by lumen (see `lumen serve --help`).
+    Serve(crate::serve::ServeArgs),
 }
 
 /// Arguments of `lumen render`.
@@ -375,6 +378,7 @@ pub fn run(cli: &Cli) -> Result<(), CliError> {
         Some(Command::Info { file }) => run_info(file, &budget),
         Some(Command::Gallery(args)) => run_gallery(&rep, args),
         Some(Command::Batch(args)) => crate::batch::run_cli(args, rep.quiet, rep.terminal),
+        Some(Command::Serve(args)) => crate::serve::run(args),
     }
 }
 

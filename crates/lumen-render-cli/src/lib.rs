@@ -27,6 +27,8 @@
 //! - `lumen info FILE`: what a scene file or model holds;
 //! - `lumen batch INPUT... -o DIR [--views N] [--depth npy]`: many models
 //!   and views with a report ([`batch`]);
+//! - `lumen serve [FILE] [--root DIR]`: the lecture as a live page
+//!   ([`serve`], the `lumen-serve` crate);
 //! - `lumen gallery -o DIR`: each figure of the lecture as its own captioned
 //!   PNG ([`figures::GALLERY`]) and an index, `DIR/README.md`.
 //!
@@ -43,6 +45,7 @@ pub mod process;
 
 mod meshes;
 pub mod pbr_args;
+pub mod serve;
 
 mod font;
 mod plot;
