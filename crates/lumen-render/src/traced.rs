@@ -156,6 +156,9 @@ pub(crate) fn trace_into(
     let mut colors = vec![Color::BLACK; w as usize * h as usize];
     let total = h as usize;
     let run = |colors: &mut [Color]| tracer.render(&cam, w, colors, &|done| progress(done, total));
+    // lumen-trace always runs on rayon's pool; `threads` picks its size
+    // when the facade's `rayon` feature is on.
+    #[cfg(feature = "rayon")]
     match options.threads {
         None => run(&mut colors),
         Some(n) => match rayon::ThreadPoolBuilder::new()
@@ -166,6 +169,8 @@ pub(crate) fn trace_into(
             Err(_) => run(&mut colors),
         },
     }
+    #[cfg(not(feature = "rayon"))]
+    run(&mut colors);
     for (px, c) in pixels.iter_mut().zip(colors) {
         let c = c.clamp01();
         let c = match options.encoding {
