@@ -146,9 +146,10 @@ impl Builder<'_> {
             matrix = Some(m);
         }
         if set > 1 {
-            self.warnings.push(format!(
-                "{what}: TEXCOORD_{set} is not supported (sets 0 and 1 are); set 0 used"
-            ));
+            self.warnings.push(crate::Warning::TexCoordSetUnsupported {
+                texture: what.to_string(),
+                set,
+            });
             set = 0;
         }
         Ok(TextureRef {

@@ -101,11 +101,22 @@ pub enum Warning {
     /// The scene has no lights: the default rig ([`crate::default_lights`])
     /// is used.
     DefaultLights,
+    /// A texture names a `TEXCOORD_n` set other than 0 and 1; set 0 is used.
+    TexCoordSetUnsupported {
+        /// What uses the texture (material and slot).
+        texture: String,
+        /// The set it names.
+        set: u32,
+    },
 }
 
 impl fmt::Display for Warning {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
+            Warning::TexCoordSetUnsupported { texture, set } => write!(
+                f,
+                "{texture}: TEXCOORD_{set} is not supported (sets 0 and 1 are); set 0 used"
+            ),
             Warning::UnsupportedExtension(ext) => {
                 write!(
                     f,

@@ -52,18 +52,14 @@ fn traced_depth_0_equals_phong_raster_on_every_shared_model() {
         .filter(|p| p.is_dir())
         .collect();
     names.sort();
-    let raster = RenderOptions {
-        encoding: Encoding::Srgb,
-        ..RenderOptions::default()
-            .with_size(160, 160)
-            .with_shading(Shading::Phong)
-    };
-    let traced = RenderOptions {
-        renderer: RenderMethod::Trace,
-        depth: 0,
-        shadows: false,
-        ..raster
-    };
+    let raster = RenderOptions::default()
+        .with_size(160, 160)
+        .with_shading(Shading::Phong)
+        .with_encoding(Encoding::Srgb);
+    let mut traced = raster;
+    traced.renderer = RenderMethod::Trace;
+    traced.depth = 0;
+    traced.shadows = false;
     let (mut models, mut total, mut differ) = (0, 0, 0);
     let mut failures = Vec::new();
     for model in names {

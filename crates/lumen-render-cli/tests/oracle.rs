@@ -59,14 +59,11 @@ fn check(name: &str, shot: &RecordedShot, totals: &mut (usize, usize, usize)) ->
     let a = render(&shot.scene, &shot.camera, &raster).unwrap();
     let b = render(&shot.scene, &shot.camera, &traced).unwrap();
     let background = {
-        let [r, g, bb] = match raster.encoding {
-            lumen_render::shade::Encoding::Linear => shot.scene.background,
-            lumen_render::shade::Encoding::Srgb => shot
-                .scene
-                .background
-                .map(lumen_render::math::linear_to_srgb),
-        }
-        .to_rgb8();
+        let [r, g, bb] = shot
+            .scene
+            .background
+            .map(|v| raster.encoding.encode(v))
+            .to_rgb8();
         [r, g, bb, 255]
     };
     let (n, diff, edge, worst) = compare(&a, &b, background);

@@ -18,7 +18,7 @@ use std::sync::Arc;
 use glam::{DMat3, DMat4, Vec2, Vec3};
 use lumen_light::Material;
 use lumen_math::{Color, Mesh, NormalWeighting};
-use lumen_shade::{Encoding, Texture};
+use lumen_shade::{Texture};
 use lumen_trace::BuildOptions;
 use lumen_trace::whitted::{PixelCamera, TraceOptions, TraceScene, Tracer};
 
@@ -173,10 +173,7 @@ pub(crate) fn trace_into(
     run(&mut colors);
     for (px, c) in pixels.iter_mut().zip(colors) {
         let c = c.clamp01();
-        let c = match options.encoding {
-            Encoding::Linear => c,
-            Encoding::Srgb => c.map(lumen_math::linear_to_srgb),
-        };
+        let c = c.map(|v| options.encoding.encode(v));
         let [r, g, b] = c.to_rgb8();
         *px = [r, g, b, 255];
     }

@@ -168,10 +168,7 @@ pub fn loader<'a>(
         if !files.may_read(path) {
             return Err("outside the root".into());
         }
-        let opts = lumen_gltf::LoadOptions {
-            default_lights: false,
-            ..lumen_gltf::LoadOptions::default()
-        };
+        let opts = lumen_gltf::LoadOptions::default().with_default_lights(false);
         let objects = lumen_gltf::load(path, &opts)
             .map_err(|e| e.to_string())?
             .scene

@@ -161,10 +161,10 @@ pub(super) fn fig_hard_shadows(look: &Look) -> Result<RgbaImage, lumen_render::E
             "point",
         ),
         (
-            Light::spot(
+            Light::spot_cutoff(
                 Vec3::new(-1.0, 3.5, 0.5),
                 Vec3::new(0.3, -1.0, -0.15),
-                35.0,
+                lumen_render::math::Degrees(35.0),
                 2.0,
                 Color::WHITE,
             ),
