@@ -23,12 +23,12 @@
 
 use std::path::PathBuf;
 
-use lumen_render::light::{Attenuation, Light as LLight, Material as LMaterial, Materials};
-use lumen_render::math::{Color, Mat4, Mesh as LMesh, NormalWeighting, Vec3};
-use lumen_render::passes::{linear_depth, object_ids};
-use lumen_render::shade::{DebugView, Encoding, Shading};
-use lumen_render::views::{TURNTABLE_ELEVATION, orbit};
-use lumen_render::{
+use ::lumen_render::light::{Attenuation, Light as LLight, Material as LMaterial, Materials};
+use ::lumen_render::math::{Color, Mat4, Mesh as LMesh, NormalWeighting, Vec3};
+use ::lumen_render::passes::{linear_depth, object_ids};
+use ::lumen_render::shade::{DebugView, Encoding, Shading};
+use ::lumen_render::views::{TURNTABLE_ELEVATION, orbit};
+use ::lumen_render::{
     Camera as LCamera, FrameRenderer, Object, Projection, RenderOptions, Scene as LScene, resolve,
 };
 use lumen_render_cli::batch::{self, BatchConfig, DepthFormat, report::Record};
@@ -186,7 +186,7 @@ impl Mesh {
     #[pyo3(signature = (slices=32, stacks=16))]
     fn sphere(slices: u32, stacks: u32) -> Self {
         Self {
-            mesh: lumen_render::math::uv_sphere(slices.clamp(3, 4096), stacks.clamp(2, 4096)),
+            mesh: ::lumen_render::math::uv_sphere(slices.clamp(3, 4096), stacks.clamp(2, 4096)),
         }
     }
 
@@ -194,7 +194,7 @@ impl Mesh {
     #[staticmethod]
     fn cube() -> Self {
         Self {
-            mesh: lumen_render::math::cube(),
+            mesh: ::lumen_render::math::cube(),
         }
     }
 
@@ -625,7 +625,7 @@ fn render_scene<'py>(
     let lscene = &scene.scene;
     // Everything below runs without the GIL: other Python threads go on.
     let frame = py
-        .detach(|| -> Result<Frame, lumen_render::Error> {
+        .detach(|| -> Result<Frame, ::lumen_render::Error> {
             let mut fr = FrameRenderer::new();
             let target = fr.render(lscene, &cam, &options)?;
             let color = resolve(target, options.ssaa, options.encoding).into_raw();
@@ -822,8 +822,8 @@ fn indicatif_hidden() -> lumen_render_cli::batch::ProgressBar {
 }
 
 /// The Python module `lumen_render`.
-#[pymodule]
-fn lumen_render(m: &Bound<'_, PyModule>) -> PyResult<()> {
+#[pymodule(name = "lumen_render")]
+fn lumen_render_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("INPUT_EXTENSIONS", PyTuple::new(m.py(), INPUT_EXTENSIONS)?)?;
     m.add("LumenError", m.py().get_type::<LumenError>())?;
