@@ -64,13 +64,16 @@ def run_lumen_batch(lumen: str, paths: list[Path], views: int, size: int, tmp: P
 
 def run_lumen_python(paths, views, size, threads):
     depths = {}
+    load = 0.0
     t = time.perf_counter()
     for p in paths:
-        scene, cams = cameras(p, views, size)
-        for i, cam in enumerate(cams):
+        t0 = time.perf_counter()
+        scene = lr.load(p)
+        load += time.perf_counter() - t0
+        for i, cam in enumerate(shared_cameras(p, views)):
             _, depth = scene.render(size, size, camera=cam, depth=True, threads=threads)
             depths[(p, i)] = depth
-    return time.perf_counter() - t, depths
+    return time.perf_counter() - t, load, depths
 
 
 def run_pyrender(paths, views, size):
@@ -80,8 +83,10 @@ def run_pyrender(paths, views, size):
     r = pyrender.OffscreenRenderer(size, size)
     depths = {}
     errors = 0
+    load = 0.0
     t = time.perf_counter()
     for p in paths:
+        t0 = time.perf_counter()
         try:
             tm = trimesh.load(str(p), force="scene")
             scene = pyrender.Scene.from_trimesh_scene(tm, ambient_light=np.full(3, 0.2))
@@ -89,6 +94,8 @@ def run_pyrender(paths, views, size):
             print(f"pyrender: {p.name}: {e}", file=sys.stderr)
             errors += 1
             continue
+        finally:
+            load += time.perf_counter() - t0
         cams = shared_cameras(p, views)
         light = scene.add(pyrender.DirectionalLight(intensity=3.0), pose=np.eye(4))
         for i, cam in enumerate(cams):
@@ -101,7 +108,7 @@ def run_pyrender(paths, views, size):
             depths[(p, i)] = depth
     dt = time.perf_counter() - t
     r.delete()
-    return dt, depths, errors
+    return dt, load, depths, errors
 
 
 def run_pybullet(paths, views, size, tmp: Path):
@@ -110,9 +117,11 @@ def run_pybullet(paths, views, size, tmp: Path):
 
     pb.connect(pb.DIRECT)
     depths = {}
+    load = 0.0
     t = time.perf_counter()
     for p in paths:
         pb.resetSimulation()
+        t0 = time.perf_counter()
         try:
             mesh = trimesh.load(str(p), force="scene").to_geometry()
             obj = tmp / (p.stem + ".obj")
@@ -122,6 +131,8 @@ def run_pybullet(paths, views, size, tmp: Path):
         except Exception as e:
             print(f"pybullet: {p.name}: {e}", file=sys.stderr)
             continue
+        finally:
+            load += time.perf_counter() - t0
         cams = shared_cameras(p, views)
         for i, cam in enumerate(cams):
             fovy, near, far = cam.perspective
@@ -136,7 +147,7 @@ def run_pybullet(paths, views, size, tmp: Path):
             depths[(p, i)] = z
     dt = time.perf_counter() - t
     pb.disconnect()
-    return dt, depths
+    return dt, load, depths
 
 
 def depth_diff(ref, other):
@@ -164,7 +175,14 @@ def main() -> int:
     ap.add_argument("--lumen", default=str(root / "target" / "release" / "lumen"))
     ap.add_argument("--skip", nargs="*", default=[], help="peers to skip: pyrender pybullet batch")
     args = ap.parse_args()
-    paths = models(args.models)
+    paths = []
+    for p in models(args.models):
+        try:
+            shared_cameras(p, args.views)
+            paths.append(p)
+        except lr.LumenError as e:
+            # Left out for every renderer, so that all render the same set.
+            print(f"left out (lumen cannot read it): {e}")
     n = len(paths) * args.views
     cores = os.cpu_count()
     print(f"{len(paths)} models x {args.views} views at {args.size}x{args.size}, RGB + depth; {cores} cores")
@@ -175,28 +193,31 @@ def main() -> int:
         tmp = Path(tmp)
         if "batch" not in args.skip and Path(args.lumen).exists():
             dt = run_lumen_batch(args.lumen, paths, args.views, args.size, tmp)
-            rows.append(("lumen batch (all cores, a model per thread)", dt, "(same renderer as below)"))
-        dt, ref = run_lumen_python(paths, args.views, args.size, None)
-        rows.append(("lumen_render Python, all cores per image", dt, "reference"))
-        dt1, _ = run_lumen_python(paths, args.views, args.size, 1)
-        rows.append(("lumen_render Python, 1 thread", dt1, "reference"))
+            rows.append(("lumen batch (all cores, a model per thread; PNG + .npy written)", dt, None, "(same renderer as below)"))
+        dt, load, ref = run_lumen_python(paths, args.views, args.size, None)
+        rows.append(("lumen_render Python, all cores per image", dt, load, "reference"))
+        dt1, load1, _ = run_lumen_python(paths, args.views, args.size, 1)
+        rows.append(("lumen_render Python, 1 thread", dt1, load1, "reference"))
         if "pyrender" not in args.skip:
             try:
-                dt, d, errors = run_pyrender(paths, args.views, args.size)
-                rows.append((f"pyrender + OSMesa (llvmpipe){'; %d models failed' % errors if errors else ''}", dt, depth_diff(ref, d)))
+                dt, load, d, errors = run_pyrender(paths, args.views, args.size)
+                rows.append((f"pyrender + OSMesa (llvmpipe){'; %d models failed' % errors if errors else ''}", dt, load, depth_diff(ref, d)))
             except Exception as e:
                 print(f"pyrender did not run: {e}", file=sys.stderr)
         if "pybullet" not in args.skip:
             try:
-                dt, d = run_pybullet(paths, args.views, args.size, tmp)
-                rows.append(("pybullet TinyRenderer (1 thread)", dt, depth_diff(ref, d)))
+                dt, load, d = run_pybullet(paths, args.views, args.size, tmp)
+                rows.append(("pybullet TinyRenderer (1 thread; load = trimesh to OBJ + pybullet)", dt, load, depth_diff(ref, d)))
             except Exception as e:
                 print(f"pybullet did not run: {e}", file=sys.stderr)
     print()
-    print("| renderer | seconds | images/s | mean abs depth difference vs lumen (scene units) |")
-    print("|---|---|---|---|")
-    for name, dt, diff in rows:
-        print(f"| {name} | {dt:.2f} | {n / dt:.1f} | {diff} |")
+    print("| renderer | seconds in all | images/s in all | of which loading, s | images/s rendering only | mean abs depth difference vs lumen (scene units) |")
+    print("|---|---|---|---|---|---|")
+    for name, dt, load, diff in rows:
+        if load is None:
+            print(f"| {name} | {dt:.2f} | {n / dt:.1f} | - | - | {diff} |")
+        else:
+            print(f"| {name} | {dt:.2f} | {n / dt:.1f} | {load:.2f} | {n / max(dt - load, 1e-9):.1f} | {diff} |")
     return 0
 
 
