@@ -53,6 +53,9 @@ fn color3(c: (f32, f32, f32)) -> Color {
     Color::new(c.0, c.1, c.2)
 }
 
+/// A point as a Python tuple.
+type Tuple3 = (f32, f32, f32);
+
 fn vec3(v: (f32, f32, f32)) -> Vec3 {
     Vec3::new(v.0, v.1, v.2)
 }
@@ -474,7 +477,7 @@ impl Scene {
     }
 
     /// The world-space bounds `((x0, y0, z0), (x1, y1, z1))`, or `None`.
-    fn bounds(&self) -> Option<((f32, f32, f32), (f32, f32, f32))> {
+    fn bounds(&self) -> Option<(Tuple3, Tuple3)> {
         self.scene
             .bounds()
             .map(|(a, b)| ((a.x, a.y, a.z), (b.x, b.y, b.z)))
