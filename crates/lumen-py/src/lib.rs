@@ -23,12 +23,12 @@
 
 use std::path::PathBuf;
 
-use lumen_render::light::{Attenuation, Light as LLight, Material as LMaterial, Materials};
-use lumen_render::math::{Color, Mat4, Mesh as LMesh, NormalWeighting, Vec3};
-use lumen_render::passes::{linear_depth, object_ids};
-use lumen_render::shade::{DebugView, Encoding, Shading};
-use lumen_render::views::{TURNTABLE_ELEVATION, orbit};
-use lumen_render::{
+use ::lumen_render::light::{Attenuation, Light as LLight, Material as LMaterial, Materials};
+use ::lumen_render::math::{Color, Mat4, Mesh as LMesh, NormalWeighting, Vec3};
+use ::lumen_render::passes::{linear_depth, object_ids};
+use ::lumen_render::shade::{DebugView, Encoding, Shading};
+use ::lumen_render::views::{TURNTABLE_ELEVATION, orbit};
+use ::lumen_render::{
     Camera as LCamera, FrameRenderer, Object, Projection, RenderOptions, Scene as LScene, resolve,
 };
 use lumen_render_cli::batch::{self, BatchConfig, DepthFormat, report::Record};
@@ -52,6 +52,9 @@ fn lumen_err(e: impl std::fmt::Display) -> PyErr {
 fn color3(c: (f32, f32, f32)) -> Color {
     Color::new(c.0, c.1, c.2)
 }
+
+/// A point as a Python tuple.
+type Tuple3 = (f32, f32, f32);
 
 fn vec3(v: (f32, f32, f32)) -> Vec3 {
     Vec3::new(v.0, v.1, v.2)
@@ -186,7 +189,7 @@ impl Mesh {
     #[pyo3(signature = (slices=32, stacks=16))]
     fn sphere(slices: u32, stacks: u32) -> Self {
         Self {
-            mesh: lumen_render::math::uv_sphere(slices.clamp(3, 4096), stacks.clamp(2, 4096)),
+            mesh: ::lumen_render::math::uv_sphere(slices.clamp(3, 4096), stacks.clamp(2, 4096)),
         }
     }
 
@@ -194,7 +197,7 @@ impl Mesh {
     #[staticmethod]
     fn cube() -> Self {
         Self {
-            mesh: lumen_render::math::cube(),
+            mesh: ::lumen_render::math::cube(),
         }
     }
 
@@ -474,7 +477,7 @@ impl Scene {
     }
 
     /// The world-space bounds `((x0, y0, z0), (x1, y1, z1))`, or `None`.
-    fn bounds(&self) -> Option<((f32, f32, f32), (f32, f32, f32))> {
+    fn bounds(&self) -> Option<(Tuple3, Tuple3)> {
         self.scene
             .bounds()
             .map(|(a, b)| ((a.x, a.y, a.z), (b.x, b.y, b.z)))
@@ -625,7 +628,7 @@ fn render_scene<'py>(
     let lscene = &scene.scene;
     // Everything below runs without the GIL: other Python threads go on.
     let frame = py
-        .detach(|| -> Result<Frame, lumen_render::Error> {
+        .detach(|| -> Result<Frame, ::lumen_render::Error> {
             let mut fr = FrameRenderer::new();
             let target = fr.render(lscene, &cam, &options)?;
             let color = resolve(target, options.ssaa, options.encoding).into_raw();
@@ -822,8 +825,8 @@ fn indicatif_hidden() -> lumen_render_cli::batch::ProgressBar {
 }
 
 /// The Python module `lumen_render`.
-#[pymodule]
-fn lumen_render(m: &Bound<'_, PyModule>) -> PyResult<()> {
+#[pymodule(name = "lumen_render")]
+fn lumen_render_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("INPUT_EXTENSIONS", PyTuple::new(m.py(), INPUT_EXTENSIONS)?)?;
     m.add("LumenError", m.py().get_type::<LumenError>())?;
