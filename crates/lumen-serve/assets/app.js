@@ -607,6 +607,7 @@ window.lumen = {
   changed() { refresh(); changed(); },
   idle: () => inFlight === 0 && !pending && shownId === sentId && sentId > 0,
   shownId: () => shownId,
+  project,
   exportToml,
 };
 
