@@ -84,15 +84,17 @@ async fn main() {
         let state: State = serde_json::from_value(opened["state"].clone()).unwrap();
         cases.push((name, state));
     }
-    let mut big = State::default();
-    big.model = Model::Shape {
-        shape: ShapeKind::Sphere,
-        slices: 1024,
-        stacks: 512,
-        level: 3,
-        n: 8,
-        major_segments: 48,
-        minor_segments: 24,
+    let big = State {
+        model: Model::Shape {
+            shape: ShapeKind::Sphere,
+            slices: 1024,
+            stacks: 512,
+            level: 3,
+            n: 8,
+            major_segments: 48,
+            minor_segments: 24,
+        },
+        ..State::default()
     };
     cases.push(("sphere 1024x512 (1,046,528 triangles)", big));
 

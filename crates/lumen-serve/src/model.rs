@@ -242,7 +242,7 @@ pub fn initial_state(files: &Files, model: &Model, current: &State) -> Result<St
             1
         };
         let from_file = t.contains_key("file") && !has_material(&path, materials.len());
-        let m = scene.objects.get(next).map(|o| pair(o));
+        let m = scene.objects.get(next).map(pair);
         materials.push(if from_file { None } else { m });
         next += n;
     }

@@ -479,7 +479,7 @@ impl State {
                 return Err(bad(format!("{name} must be finite")));
             }
         }
-        if !(c.pitch.abs() < 90.0) {
+        if c.pitch.abs() >= 90.0 {
             return Err(bad("camera.pitch must be within (-90, 90) degrees"));
         }
         if !(1e-3..=1e5).contains(&c.distance) {
