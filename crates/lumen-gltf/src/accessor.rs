@@ -10,6 +10,7 @@
 use gltf::json;
 use json::accessor::{ComponentType, Type};
 use json::validation::Checked;
+use lumen_math::budget::Budget;
 
 use crate::error::{ErrorKind, data};
 
@@ -22,6 +23,8 @@ pub(crate) const MAX_ZERO_FILLED: u64 = 1 << 24;
 pub(crate) struct Reader<'a> {
     pub(crate) root: &'a json::Root,
     pub(crate) buffers: &'a [Vec<u8>],
+    /// Every accessor's values are counted here before they are read.
+    pub(crate) budget: &'a Budget,
 }
 
 fn comp_size(c: ComponentType) -> usize {
@@ -166,12 +169,19 @@ impl Reader<'_> {
         let cs = comp_size(ct);
         let elem = n * cs;
         let count = a.count.0;
+        // The raw f64 values and the f32 (or u32) copy made of them.
+        let values = count.saturating_mul(n as u64);
+        self.budget
+            .charge_items(format!("{what}: {count} elements of {ty:?}"), values, 8 + 4)
+            .map_err(|e| data(e.to_string()))?;
+        let mut out: Vec<f64> = Vec::new();
+        out.try_reserve_exact(usize::try_from(values).unwrap_or(usize::MAX))
+            .map_err(|_| data(format!("{what}: cannot allocate {count} elements")))?;
         let mut out: Vec<f64> = match a.buffer_view {
             Some(v) => {
                 let (bytes, stride) = self.view(v.value(), &what)?;
                 let offset = a.byte_offset.map_or(0, |o| o.0);
                 let it = Self::elements(bytes, stride, offset, count, elem, &what)?;
-                let mut out = Vec::with_capacity(count as usize * n);
                 for e in it {
                     out.extend(e.chunks_exact(cs).map(|c| component(c, ct)));
                 }
@@ -183,7 +193,8 @@ impl Reader<'_> {
                         "{what}: {count} elements without a buffer view (more than {MAX_ZERO_FILLED})"
                     )));
                 }
-                vec![0.0; count as usize * n]
+                out.resize(values as usize, 0.0);
+                out
             }
         };
         if let Some(s) = &a.sparse {
@@ -291,7 +302,9 @@ mod tests {
         }"#);
         let bytes = vec![0, 255, 9, 9, 51, 102, 9, 9, 255, 0, 9, 9, 1, 255, 0, 0];
         let buffers = vec![bytes];
+        let budget = Budget::unlimited();
         let r = Reader {
+            budget: &budget,
             root: &root,
             buffers: &buffers,
         };

@@ -9,6 +9,7 @@ use glam::Quat;
 use gltf::json;
 use json::validation::Checked;
 use lumen_light::{Attenuation, Light, Materials, Spot};
+use lumen_math::budget::Budget;
 use lumen_math::{Color, Mat4, Mesh, Vec2, Vec3};
 use lumen_render::shade::{AlphaMode, Texture};
 use lumen_render::{Camera, Object, Projection, Scene};
@@ -54,6 +55,7 @@ pub(crate) struct Builder<'a> {
     materials: HashMap<Option<usize>, DrawMaterial>,
     textures: HashMap<usize, Arc<Texture>>,
     means: HashMap<(usize, bool), [f32; 3]>,
+    budget: &'a Budget,
 }
 
 /// The local matrix of a node: `matrix` (column-major) or `T * R * S`
@@ -196,10 +198,16 @@ impl<'a> Builder<'a> {
         base: Option<&'a Path>,
         opts: &'a LoadOptions,
         warnings: Vec<String>,
+        budget: &'a Budget,
     ) -> Self {
         Self {
             root,
-            reader: Reader { root, buffers },
+            budget,
+            reader: Reader {
+                root,
+                buffers,
+                budget,
+            },
             base,
             opts,
             warnings,
@@ -229,10 +237,21 @@ impl<'a> Builder<'a> {
             (None, Some(v)) => self.reader.view_bytes(v.value(), &what)?.to_vec(),
             (None, None) => return Err(data(format!("{what} has neither uri nor bufferView"))),
         };
-        let decoded = image::load_from_memory(&bytes).map_err(|e| ErrorKind::Image {
+        let image_error = |e: image::ImageError| ErrorKind::Image {
             index: img_index,
             message: e.to_string(),
-        })?;
+        };
+        // The header's size is counted before any pixel is decoded: the
+        // decoded image, its RGBA8 copy and the float texture made of it.
+        let reader = image::ImageReader::new(std::io::Cursor::new(&bytes))
+            .with_guessed_format()
+            .map_err(|e| image_error(e.into()))?;
+        let (w, h) = reader.into_dimensions().map_err(image_error)?;
+        let texels = u64::from(w) * u64::from(h);
+        self.budget
+            .charge_items(format!("{what} ({w} x {h} texels)"), texels, 4 + 4 + 16)
+            .map_err(|e| data(e.to_string()))?;
+        let decoded = image::load_from_memory(&bytes).map_err(image_error)?;
         Ok((decoded.to_rgba8(), img_index))
     }
 
@@ -485,6 +504,14 @@ impl<'a> Builder<'a> {
         let mut stack: Vec<(usize, Mat4)> =
             roots.iter().rev().map(|&n| (n, Mat4::IDENTITY)).collect();
         let mut skinned = false;
+        let mut triangles = 0usize;
+        if root.nodes.len() > self.opts.max_nodes {
+            return Err(ErrorKind::Scene(format!(
+                "{} nodes, more than the limit of {}",
+                root.nodes.len(),
+                self.opts.max_nodes
+            )));
+        }
         // Depth-first, in document order of the children.
         while let Some((ni, parent)) = stack.pop() {
             let node = root.nodes.get(ni).ok_or_else(|| {
@@ -518,7 +545,27 @@ impl<'a> Builder<'a> {
                     // A mirroring transform: bake it into a copy of the mesh
                     // (Mesh::transform flips the winding), so the renderer
                     // sees counter-clockwise fronts and a proper rotation.
+                    if scene.objects.len() >= self.opts.max_objects {
+                        return Err(ErrorKind::Scene(format!(
+                            "node {ni}: more than {} objects (instances of primitives)",
+                            self.opts.max_objects
+                        )));
+                    }
+                    triangles = triangles.saturating_add(m.triangle_count());
+                    if triangles > self.opts.max_triangles {
+                        return Err(ErrorKind::Scene(format!(
+                            "node {ni}: the scene has more than {} triangles with its instances",
+                            self.opts.max_triangles
+                        )));
+                    }
                     let (m, transform) = if world.determinant() < 0.0 {
+                        self.budget
+                            .charge_items(
+                                format!("node {ni}: a mirrored copy of mesh {mi}"),
+                                m.vertex_count() as u64 + m.indices.len() as u64,
+                                48,
+                            )
+                            .map_err(|e| data(e.to_string()))?;
                         (Arc::new(m.transformed(&world)), Mat4::IDENTITY)
                     } else {
                         (m, world)
@@ -593,6 +640,12 @@ impl<'a> Builder<'a> {
                                 "directional" => light_counts.directional += 1,
                                 "point" => light_counts.point += 1,
                                 _ => light_counts.spot += 1,
+                            }
+                            if scene.lights.len() >= self.opts.max_lights {
+                                return Err(ErrorKind::Scene(format!(
+                                    "node {ni}: more than {} lights",
+                                    self.opts.max_lights
+                                )));
                             }
                             scene.add_light(light);
                         }

@@ -143,6 +143,7 @@ mod source;
 use std::path::Path;
 
 use gltf::json;
+use lumen_render::math::budget::Budget;
 use lumen_render::{Camera, Scene};
 
 pub use build::{
@@ -188,7 +189,31 @@ pub struct LoadOptions {
     /// `(shininess + 8) / 8` (see [`PbrMaterial::to_material`]). Default
     /// `true`.
     pub normalize_specular: bool,
+    /// The memory budget in bytes for [`load`] and [`load_slice`] (which
+    /// make their own [`Budget`]; [`load_with_budget`] takes the caller's).
+    /// Default [`lumen_render::math::budget::default_limit`]:
+    /// `min(2 GiB, half of physical memory)`.
+    pub max_memory: u64,
+    /// The most nodes a file may have. Default [`MAX_NODES`].
+    pub max_nodes: usize,
+    /// The most objects (primitive instances) a scene may have. Default
+    /// [`MAX_OBJECTS`].
+    pub max_objects: usize,
+    /// The most triangles over all instances. Default [`MAX_TRIANGLES`].
+    pub max_triangles: usize,
+    /// The most lights. Default [`MAX_LIGHTS`].
+    pub max_lights: usize,
 }
+
+/// The default [`LoadOptions::max_nodes`]: 2^20.
+pub const MAX_NODES: usize = 1 << 20;
+/// The default [`LoadOptions::max_objects`]: 2^16 (65 536).
+pub const MAX_OBJECTS: usize = 1 << 16;
+/// The default [`LoadOptions::max_triangles`]: 2^24 (about 16.8 million).
+pub const MAX_TRIANGLES: usize = 1 << 24;
+/// The default [`LoadOptions::max_lights`]: 256 (every light is evaluated
+/// at every shaded point).
+pub const MAX_LIGHTS: usize = 256;
 
 impl Default for LoadOptions {
     fn default() -> Self {
@@ -199,6 +224,11 @@ impl Default for LoadOptions {
             default_lights: true,
             validate: true,
             normalize_specular: true,
+            max_memory: lumen_render::math::budget::default_limit(),
+            max_nodes: MAX_NODES,
+            max_objects: MAX_OBJECTS,
+            max_triangles: MAX_TRIANGLES,
+            max_lights: MAX_LIGHTS,
         }
     }
 }
@@ -239,14 +269,31 @@ impl Loaded {
 /// Any problem with the file or the files it refers to (see the crate
 /// docs, "Bad input").
 pub fn load(path: &Path, opts: &LoadOptions) -> Result<Loaded, GltfError> {
+    load_with_budget(path, opts, &Budget::new(opts.max_memory))
+}
+
+/// [`load`] counting every allocation whose size comes from the file
+/// against `budget` (shared with the render that follows). Only a regular
+/// file is read: a FIFO, device or directory is refused before it is
+/// opened.
+///
+/// # Errors
+/// As [`load`]; the budget's refusal names what asked for how much.
+pub fn load_with_budget(
+    path: &Path,
+    opts: &LoadOptions,
+    budget: &Budget,
+) -> Result<Loaded, GltfError> {
     let name = path.display().to_string();
-    let bytes = std::fs::read(path).map_err(|source| {
-        ErrorKind::Io {
+    if let Err(source) = std::fs::metadata(path) {
+        return Err(ErrorKind::Io {
             path: path.to_owned(),
             source,
         }
-        .in_file(&name)
-    })?;
+        .in_file(&name));
+    }
+    let bytes = lumen_render::input::read_file(path, budget, &format!("reading {name}"))
+        .map_err(|m| ErrorKind::Data(m).in_file(&name))?;
     let base = path.parent().map(|p| {
         if p.as_os_str().is_empty() {
             Path::new(".")
@@ -254,7 +301,7 @@ pub fn load(path: &Path, opts: &LoadOptions) -> Result<Loaded, GltfError> {
             p
         }
     });
-    load_slice(&bytes, base, &name, opts)
+    load_inner(&bytes, base, &name, opts, budget).map_err(|k| k.in_file(&name))
 }
 
 /// Loads glTF (JSON) or GLB bytes. External files are resolved in
@@ -270,7 +317,8 @@ pub fn load_slice(
     name: &str,
     opts: &LoadOptions,
 ) -> Result<Loaded, GltfError> {
-    load_inner(bytes, base_dir, name, opts).map_err(|k| k.in_file(name))
+    load_inner(bytes, base_dir, name, opts, &Budget::new(opts.max_memory))
+        .map_err(|k| k.in_file(name))
 }
 
 fn load_inner(
@@ -278,6 +326,7 @@ fn load_inner(
     base: Option<&Path>,
     name: &str,
     opts: &LoadOptions,
+    budget: &Budget,
 ) -> Result<Loaded, ErrorKind> {
     let (json_bytes, blob) = if glb::is_glb(bytes) {
         glb::split(bytes)?
@@ -319,7 +368,7 @@ fn load_inner(
             }
         }
     }
-    build::Builder::new(&root, &buffers, base, opts, warnings).build(name)
+    build::Builder::new(&root, &buffers, base, opts, warnings, budget).build(name)
 }
 
 /// Runs the `gltf` crate's validator. Its `POSITION` check indexes the

@@ -144,6 +144,19 @@ pub(crate) fn build(
             (0..u32::try_from(n).map_err(|_| data(format!("{here}: too many vertices")))?).collect()
         }
     };
+    if matches!(mode, Mode::TriangleStrip | Mode::TriangleFan) {
+        // Every index after the first two becomes a triangle of three.
+        r.budget
+            .charge_items(
+                format!(
+                    "{here}: {mode:?} of {} indices as a triangle list",
+                    raw.len()
+                ),
+                raw.len() as u64,
+                12,
+            )
+            .map_err(|e| data(e.to_string()))?;
+    }
     let mut indices = match mode {
         Mode::TriangleStrip => strip_to_list(&raw),
         Mode::TriangleFan => fan_to_list(&raw),
@@ -170,6 +183,14 @@ pub(crate) fn build(
         error,
     })?;
     if m.normals.is_none() {
+        // Flat shading unshares every corner (position, normal, colour, uv).
+        r.budget
+            .charge_items(
+                format!("{here}: normals for {} corners", m.indices.len()),
+                m.indices.len() as u64,
+                48,
+            )
+            .map_err(|e| data(e.to_string()))?;
         if smooth_normals {
             m.compute_normals(&NormalOptions::new(NormalWeighting::Area));
         } else {

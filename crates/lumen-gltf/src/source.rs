@@ -147,6 +147,9 @@ pub(crate) fn read_file_uri(
             ),
         });
     }
+    // A FIFO or device named as a buffer or image would block or never end.
+    lumen_render::input::check_regular_file(&canonical)
+        .map_err(|m| data(format!("{what} {uri:?}: {m}")))?;
     std::fs::read(&canonical).map_err(|source| ErrorKind::Io {
         path: path.clone(),
         source,

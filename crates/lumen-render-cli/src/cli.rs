@@ -441,12 +441,13 @@ fn load_scene_file(path: &Path, budget: &Budget) -> Result<Input, CliError> {
                 ));
             }
         }
-        let loaded = lumen_gltf::load(
+        let loaded = lumen_gltf::load_with_budget(
             model,
             &lumen_gltf::LoadOptions {
                 default_lights: false,
                 ..lumen_gltf::LoadOptions::default()
             },
+            budget,
         )
         .map_err(|e| e.to_string())?;
         warnings.extend(
@@ -474,8 +475,8 @@ fn load_scene_file(path: &Path, budget: &Budget) -> Result<Input, CliError> {
     })
 }
 
-fn load_gltf(path: &Path) -> Result<Input, CliError> {
-    let loaded = lumen_gltf::load(path, &lumen_gltf::LoadOptions::default())?;
+fn load_gltf(path: &Path, budget: &Budget) -> Result<Input, CliError> {
+    let loaded = lumen_gltf::load_with_budget(path, &lumen_gltf::LoadOptions::default(), budget)?;
     let options = RenderOptions {
         encoding: Encoding::Srgb,
         ..RenderOptions::default().with_size(800, 600)
@@ -509,7 +510,7 @@ fn load_input(path: &Path, budget: &Budget) -> Result<Input, CliError> {
     lumen_render::input::check_regular_file(path).map_err(|m| CliError::file(path, m))?;
     match kind {
         InputKind::SceneFile => load_scene_file(path, budget),
-        InputKind::Gltf => load_gltf(path),
+        InputKind::Gltf => load_gltf(path, budget),
         InputKind::Mesh(_) => {
             let loaded = lumen_meshio::load_with_budget(
                 path,
@@ -643,12 +644,12 @@ fn run_render(rep: &Reporter, args: &RenderArgs, budget: &Budget) -> Result<(), 
     } else {
         ProgressBar::hidden()
     };
-    let img = lumen_render::render(&input.scene, &camera, &options).map_err(|source| {
-        CliError::Render {
+    let img = lumen_render::render_with_budget(&input.scene, &camera, &options, budget).map_err(
+        |source| CliError::Render {
             path: args.scene.clone(),
             source,
-        }
-    })?;
+        },
+    )?;
     spinner.finish_and_clear();
     save_png(&img, &args.output)?;
     rep.info(format!(

@@ -205,9 +205,9 @@ fn a_missing_file_is_named() {
     }
     let err = assert_fails(&lumen(
         dir.path(),
-        &["render", "model.obj", "-o", "out.png"],
+        &["render", "model.xyz", "-o", "out.png"],
     ));
-    assert!(err.contains("model.obj") && err.contains(".toml"), "{err}");
+    assert!(err.contains("model.xyz") && err.contains(".toml"), "{err}");
     // Outputs are PNG files, named so.
     std::fs::write(dir.path().join("scene.toml"), SCENE).unwrap();
     let err = assert_fails(&lumen(

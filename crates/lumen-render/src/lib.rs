@@ -53,7 +53,7 @@ pub mod scene_file;
 pub use camera::{Camera, Projection, look_at, mat4_from_rows_f64};
 pub use framing::{HEADLIGHT, KEY_DIRECTION, KEY_LIGHT, default_lights, framing_camera};
 pub use options::{Culling, MAX_SIZE, RenderOptions};
-pub use render::{Error, FrameRenderer, render, resolve};
+pub use render::{Error, FrameRenderer, charge_render, render, render_with_budget, resolve};
 pub use scene::{Object, Scene};
 
 pub use lumen_light as light;

@@ -2,6 +2,7 @@
 //! options into draw calls of `lumen-shade`, and resolves supersampling.
 
 use image::RgbaImage;
+use lumen_math::budget::{Budget, BudgetError};
 use lumen_math::{Color, linear_to_srgb, quantize, srgb_to_linear};
 use lumen_raster::{
     Clear, CullMode, DepthFunc, DrawStats, RasterError, RasterState, Renderer, Target,
@@ -27,6 +28,63 @@ pub enum Error {
     /// The rasterizer refused the target.
     #[error(transparent)]
     Raster(#[from] RasterError),
+    /// The render's buffers do not fit in the memory budget.
+    #[error(transparent)]
+    Memory(#[from] BudgetError),
+}
+
+/// Counts a render's buffers against `budget` before any is allocated:
+/// the supersampled colour and depth target (8 bytes a sample), the
+/// resolved image (4 bytes a pixel), and the largest object's vertex stage
+/// (96 bytes a vertex) and binned triangles (64 bytes each), which the
+/// frame renderer reuses from object to object.
+///
+/// # Errors
+/// [`Error::Memory`] naming the buffer that does not fit.
+pub fn charge_render(scene: &Scene, options: &RenderOptions, budget: &Budget) -> Result<(), Error> {
+    let (w, h) = (u64::from(options.width), u64::from(options.height));
+    let s = u64::from(options.ssaa.clamp(1, 4));
+    let (iw, ih) = (w * s, h * s);
+    budget.charge_items(format!("the {iw}x{ih} colour and depth target"), iw * ih, 8)?;
+    budget.charge_items(format!("the {w}x{h} output image"), w * h, 4)?;
+    let vertices = scene
+        .objects
+        .iter()
+        .map(|o| o.mesh.vertex_count())
+        .max()
+        .unwrap_or(0);
+    let triangles = scene
+        .objects
+        .iter()
+        .map(|o| o.mesh.triangle_count())
+        .max()
+        .unwrap_or(0);
+    budget.charge_items(
+        format!("the vertex stage of {vertices} vertices"),
+        vertices as u64,
+        96,
+    )?;
+    budget.charge_items(
+        format!("binning {triangles} triangles"),
+        triangles as u64,
+        64,
+    )?;
+    Ok(())
+}
+
+/// [`render`] with its buffers counted against `budget` first
+/// ([`charge_render`]), which the loader of the scene may share.
+///
+/// # Errors
+/// As [`render`], and [`Error::Memory`].
+pub fn render_with_budget(
+    scene: &Scene,
+    camera: &Camera,
+    options: &RenderOptions,
+    budget: &Budget,
+) -> Result<RgbaImage, Error> {
+    charge_render(scene, options, budget)?;
+    render(scene, camera, options)
 }
 
 /// A reusable frame renderer: keeps the rasterizer's buffers, thread pool
