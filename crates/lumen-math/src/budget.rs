@@ -206,7 +206,7 @@ impl Budget {
         count: u64,
         size: u64,
     ) -> Result<(), BudgetError> {
-        self.charge(what, count.checked_mul(size).unwrap_or(u64::MAX))
+        self.charge(what, count.saturating_mul(size))
     }
 
     /// Counts `count` values of `T` against the budget.

@@ -128,7 +128,6 @@ pub(crate) fn parse(
         single_index: true,
         ignore_points: true,
         ignore_lines: true,
-        ..Default::default()
     };
     let result = tobj::load_obj_buf(&mut Cursor::new(text.as_bytes()), &load_opts, load_mtl);
     let (models, materials) = match result {
@@ -391,13 +390,15 @@ mod tests {
 
     #[test]
     fn mtl_maps_directly() {
-        let mut m = tobj::Material::default();
-        m.ambient = Some([0.1, 0.2, 0.3]);
-        m.diffuse = Some([0.5, 0.5, f32::NAN]);
-        m.specular = Some([1.0, 1.0, 1.0]);
-        m.shininess = Some(5000.0);
-        m.dissolve = Some(0.5);
-        m.emissive = Some([0.0, 0.1, 0.0]);
+        let m = tobj::Material {
+            ambient: Some([0.1, 0.2, 0.3]),
+            diffuse: Some([0.5, 0.5, f32::NAN]),
+            specular: Some([1.0, 1.0, 1.0]),
+            shininess: Some(5000.0),
+            dissolve: Some(0.5),
+            emissive: Some([0.0, 0.1, 0.0]),
+            ..Default::default()
+        };
         let out = material(&m);
         assert_eq!(out.ambient, Color::new(0.1, 0.2, 0.3));
         assert_eq!(out.diffuse, Color::splat(0.8));

@@ -15,8 +15,10 @@ pub(crate) fn load_model(
     path: &Path,
     budget: &Budget,
 ) -> Result<(Vec<Object>, Vec<String>), String> {
-    let mut opts = lumen_meshio::LoadOptions::default();
-    opts.default_lights = false;
+    let opts = lumen_meshio::LoadOptions {
+        default_lights: false,
+        ..lumen_meshio::LoadOptions::default()
+    };
     let loaded = lumen_meshio::load_with_budget(path, &opts, budget).map_err(|e| e.to_string())?;
     let warnings = loaded
         .warnings
