@@ -478,7 +478,8 @@ fn load_scene_file(path: &Path, budget: &Budget) -> Result<Input, CliError> {
             }
         }
         let load_options = lumen_gltf::LoadOptions::default().with_default_lights(false);
-        let loaded = lumen_gltf::load(model, &load_options).map_err(|e| e.to_string())?;
+        let loaded = lumen_gltf::load_with_budget(model, &load_options, budget)
+            .map_err(|e| e.to_string())?;
         warnings.extend(
             loaded
                 .warnings
@@ -504,8 +505,8 @@ fn load_scene_file(path: &Path, budget: &Budget) -> Result<Input, CliError> {
     })
 }
 
-fn load_gltf(path: &Path) -> Result<Input, CliError> {
-    let loaded = lumen_gltf::load(path, &lumen_gltf::LoadOptions::default())?;
+fn load_gltf(path: &Path, budget: &Budget) -> Result<Input, CliError> {
+    let loaded = lumen_gltf::load_with_budget(path, &lumen_gltf::LoadOptions::default(), budget)?;
     let mut options = RenderOptions::default()
         .with_size(800, 600)
         .with_encoding(Encoding::Srgb);
@@ -550,7 +551,7 @@ pub fn load_input(path: &Path, budget: &Budget) -> Result<Input, CliError> {
     lumen_render::input::check_regular_file(path).map_err(|m| CliError::file(path, m))?;
     match kind {
         InputKind::SceneFile => load_scene_file(path, budget),
-        InputKind::Gltf => load_gltf(path),
+        InputKind::Gltf => load_gltf(path, budget),
         InputKind::Mesh(_) => {
             let loaded = lumen_meshio::load_with_budget(
                 path,
@@ -687,6 +688,12 @@ fn run_render(rep: &Reporter, args: &RenderArgs, budget: &Budget) -> Result<(), 
     } else {
         ProgressBar::hidden()
     };
+    lumen_render::charge_render(&input.scene, &options, budget).map_err(|source| {
+        CliError::Render {
+            path: args.scene.clone(),
+            source,
+        }
+    })?;
     let bar = crate::traced::progress_bar(&options, || rep.bar(u64::from(options.height)));
     let progress = |done: usize, _total: usize| bar.set_position(done as u64);
     let img = lumen_render::render_with_progress(&input.scene, &camera, &options, &progress)
