@@ -305,10 +305,10 @@ impl Light {
         color: (f32, f32, f32),
     ) -> Self {
         Self {
-            light: LLight::spot(
+            light: LLight::spot_cutoff(
                 vec3(position),
                 vec3(direction),
-                cutoff,
+                lumen_render::math::Degrees(cutoff),
                 exponent,
                 color3(color),
             ),
@@ -678,7 +678,9 @@ fn render_scene<'py>(
 /// models, by extension) as a Scene.
 #[pyfunction]
 fn load(py: Python<'_>, path: PathBuf) -> PyResult<Scene> {
-    let input = py.detach(|| load_input(&path, &lumen_render::math::budget::Budget::default())).map_err(lumen_err)?;
+    let input = py
+        .detach(|| load_input(&path, &lumen_render::math::budget::Budget::default()))
+        .map_err(lumen_err)?;
     let cameras = match &input.gltf {
         Some(g) => (0..input.cameras)
             .filter_map(|i| g.camera(i).copied())

@@ -11,9 +11,7 @@ use lumen_shade::{
     AlphaMode, DebugView, DrawCall, Encoding, PbrDraw, ShadeCache, Shading, draw_pbr, draw_with,
 };
 
-use crate::{
-    Camera, Culling, MAX_SIZE, MaterialModel, Object, RenderMethod, RenderOptions, Scene,
-};
+use crate::{Camera, Culling, MAX_SIZE, MaterialModel, Object, RenderMethod, RenderOptions, Scene};
 
 /// Why a scene could not be rendered.
 #[derive(Debug, thiserror::Error)]

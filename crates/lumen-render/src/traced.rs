@@ -18,7 +18,7 @@ use std::sync::Arc;
 use glam::{DMat3, DMat4, Vec2, Vec3};
 use lumen_light::Material;
 use lumen_math::{Color, Mesh, NormalWeighting};
-use lumen_shade::{Texture};
+use lumen_shade::Texture;
 use lumen_trace::BuildOptions;
 use lumen_trace::whitted::{PixelCamera, TraceOptions, TraceScene, Tracer};
 

@@ -38,8 +38,8 @@ use std::sync::Arc;
 use glam::{Mat3, Vec2, Vec3, Vec4};
 use lumen_light::{MetallicRoughness, PbrLights};
 use lumen_math::Color;
-use lumen_raster::{DrawStats, Renderer, Target};
 use lumen_raster::par::prelude::*;
+use lumen_raster::{DrawStats, Renderer, Target};
 
 use crate::draw::{Context, FragInfo, LaneShader, Output, VertexBatch, rasterize, set_blend};
 use crate::mip::{Decode, MipImage, MipSampler};
@@ -228,7 +228,14 @@ pub fn draw_pbr(
         target,
         cache,
     };
-    rasterize::<LANES, _>(&mut output, &ctx, &state, &|_: &mut VertexBatch| {}, &build, &shader)
+    rasterize::<LANES, _>(
+        &mut output,
+        &ctx,
+        &state,
+        &|_: &mut VertexBatch| {},
+        &build,
+        &shader,
+    )
 }
 
 /// `0.5 log2(uv area / pixel area)` per triangle (see the module docs),

@@ -41,7 +41,13 @@ fn light() -> impl Strategy<Value = Light> {
             let p = Vec3::new(x, y, z);
             match kind {
                 0 => Light::point(p, Color::WHITE),
-                1 => Light::spot(p, Vec3::new(0.0, -1.0, 0.0), cutoff, 2.0, Color::WHITE),
+                1 => Light::spot_cutoff(
+                    p,
+                    Vec3::new(0.0, -1.0, 0.0),
+                    lumen_math::Degrees(cutoff),
+                    2.0,
+                    Color::WHITE,
+                ),
                 _ => Light::directional(Vec3::new(x, y, z + 8.0), Color::WHITE),
             }
         })
@@ -247,10 +253,10 @@ fn spheres_scene() -> TraceScene {
     }
     s.lights
         .push(Light::point(Vec3::new(2.0, 4.0, -2.0), Color::WHITE));
-    s.lights.push(Light::spot(
+    s.lights.push(Light::spot_cutoff(
         Vec3::new(-3.0, 3.0, -5.0),
         Vec3::new(1.0, -1.0, 0.0),
-        30.0,
+        lumen_math::Degrees(30.0),
         4.0,
         Color::splat(0.5),
     ));
