@@ -67,11 +67,14 @@
 //!   reports it (two-sided lighting). A piece of a triangle whose snapped area
 //!   is zero or has the other sign (a sliver flipped by snapping) is dropped.
 //! - **Clipping**: triangles wholly outside one plane of the view volume are
-//!   rejected early. Triangles reaching beyond the near plane (`z < -w`), the
-//!   far plane (`z > w`), `w <= 1e-30` or the guard band are clipped in
-//!   homogeneous space (no division by `w <= 0`) and cut into a fan; all
-//!   others, the usual case, are rasterized as they are, so x/y clipping is
-//!   exact (the guard band is far outside any target).
+//!   rejected early. Triangles reaching beyond any plane of the view volume
+//!   (`x, y, z` outside `[-w, w]`) are clipped in homogeneous space (no
+//!   division by `w <= 0`) exactly as Mesa's llvmpipe clips them (its draw
+//!   module, no guard band: plane order, `f32` interpolation from the end
+//!   nearer the plane, unfused window transform of the new vertices), and
+//!   cut into a fan; the new vertices are snapped like any other, so the
+//!   pixels along a clipped edge are llvmpipe's. All others, the usual case,
+//!   are rasterized as they are.
 //! - **Interpolation**: per triangle, plane equations of `f_i = b_i / w`
 //!   are set up once from the clip positions (see the setup module); per pixel
 //!   they give `1/w = sum f_i`, the perspective-correct barycentrics
@@ -133,6 +136,7 @@
 //! reference: it covers exactly the same pixels and gives the same values up
 //! to f32 rounding.
 
+mod clip;
 mod fragment;
 #[cfg(target_arch = "x86_64")]
 mod kernels;

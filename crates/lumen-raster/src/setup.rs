@@ -2,6 +2,7 @@
 //! clipping, projection, 1/256-pixel snapping, bounding boxes, integer edge
 //! functions and the interpolation planes.
 
+use crate::clip::{MESA_MAX_POLY, MesaVert, clip_mask, clip_plane, window_unfused};
 use crate::fragment::Vertex;
 use crate::state::CullMode;
 use glam::Vec4;
@@ -15,9 +16,11 @@ const ONE: i64 = 1 << SUBPIXEL_BITS;
 /// Half a pixel in fixed-point units (pixel centres are at +0.5).
 const HALF: i64 = ONE / 2;
 
-/// The guard band: after clipping, window coordinates lie in
-/// `[-GUARD_BAND, GUARD_BAND]` pixels. Triangles whose vertices all lie
-/// inside (the usual case) are rasterized exactly, without x/y clipping.
+/// The bound of window coordinates: after clipping they lie in
+/// `[-GUARD_BAND, GUARD_BAND]` pixels. (Triangles are clipped at the sides
+/// of the view volume, as llvmpipe clips them, see the `clip` module; the
+/// bound matters only for targets of more than `2^20` pixels a side, which
+/// [`Target`](crate::Target) refuses.)
 ///
 /// With 8 sub-pixel bits a coordinate is at most `2^28` fixed-point units, an
 /// edge vector component at most `2^29`, and a product of two at most `2^58`,
@@ -66,8 +69,11 @@ impl Viewport {
             height,
             half_w: width as f32 * 0.5,
             half_h: height as f32 * 0.5,
-            gx: (g / width as f64 - 1.0) as f32,
-            gy: (g / height as f64 - 1.0) as f32,
+            // No guard band, as llvmpipe: a triangle crossing a side of
+            // the view volume is clipped (see the `clip` module). `g`
+            // still bounds what the fixed-point arithmetic can take.
+            gx: (g / width as f64 - 1.0).min(1.0) as f32,
+            gy: (g / height as f64 - 1.0).min(1.0) as f32,
             snap_err,
             det_margin,
         }
@@ -430,58 +436,6 @@ fn outcode(vp: &Viewport, c: Vec4) -> u32 {
 
 /// Largest `w` of a near vertex (its `1 / w` is a normal f32).
 const NEAR_W_MAX: f32 = 18_446_744_073_709_551_616.0; // 2^64
-
-/// The signed distance of a homogeneous point to a clip plane, given the
-/// guard band `(gx, gy)` in NDC.
-type PlaneDist = fn(&[f64; 4], f64, f64) -> f64;
-
-/// A clip-polygon vertex: homogeneous position and barycentrics.
-#[derive(Clone, Copy, Debug, Default)]
-struct ClipVert {
-    p: [f64; 4],
-    b: [f64; 3],
-}
-
-/// Most vertices a triangle clipped by 7 planes can have.
-const MAX_POLY: usize = 10;
-
-/// Sutherland-Hodgman against `dist(v) >= 0`. Intersections are computed from
-/// the inside vertex towards the outside one, so an edge shared by two
-/// triangles is cut at the same point whichever way it is walked.
-fn clip_poly(
-    src: &[ClipVert],
-    dst: &mut [ClipVert; MAX_POLY],
-    dist: impl Fn(&[f64; 4]) -> f64,
-) -> usize {
-    let mut n = 0;
-    let count = src.len();
-    for i in 0..count {
-        let a = &src[i];
-        let b = &src[(i + 1) % count];
-        let da = dist(&a.p);
-        let db = dist(&b.p);
-        let a_in = da >= 0.0;
-        let b_in = db >= 0.0;
-        if a_in && n < MAX_POLY {
-            dst[n] = *a;
-            n += 1;
-        }
-        if a_in != b_in && n < MAX_POLY {
-            let (inside, outside, di, do_) = if a_in { (a, b, da, db) } else { (b, a, db, da) };
-            let t = di / (di - do_);
-            let mut v = ClipVert::default();
-            for k in 0..4 {
-                v.p[k] = inside.p[k] + t * (outside.p[k] - inside.p[k]);
-            }
-            for k in 0..3 {
-                v.b[k] = inside.b[k] + t * (outside.b[k] - inside.b[k]);
-            }
-            dst[n] = v;
-            n += 1;
-        }
-    }
-    n
-}
 
 /// What a piece with a nonzero snapped area covers.
 enum Cover {
@@ -1088,49 +1042,56 @@ pub(crate) fn setup_triangle(
         );
     }
 
-    // The clipper: only the planes some vertex violates.
-    let mut a = [ClipVert::default(); MAX_POLY];
-    let mut b = [ClipVert::default(); MAX_POLY];
+    // The clipper: Mesa's draw module (see the `clip` module), only the
+    // planes some vertex is outside of.
+    let mut a = [MesaVert::default(); MESA_MAX_POLY];
+    let mut b = [MesaVert::default(); MESA_MAX_POLY];
+    let c32 = c.map(|v| v.to_array());
     for i in 0..3 {
-        a[i] = ClipVert {
-            p: [c[i].x as f64, c[i].y as f64, c[i].z as f64, c[i].w as f64],
+        a[i] = MesaVert {
+            p: c32[i],
             b: ID[i],
+            // An original vertex keeps the position the draw module gave
+            // it (only vertices inside every plane survive clipping).
+            fixed: Some(if pre[i].code & NEEDS_CLIP == 0 {
+                pre[i].fixed
+            } else {
+                vp.snap(c32[i])
+            }),
         };
     }
     let mut n = 3;
-    let gx = vp.gx as f64;
-    let gy = vp.gy as f64;
-    let planes_list: [(u32, PlaneDist); 7] = [
-        (NEAR, |p, _, _| p[2] + p[3]),
-        (FAR, |p, _, _| p[3] - p[2]),
-        (W_LOW, |p, _, _| p[3] - W_EPSILON),
-        (GUARD_X_LO, |p, gx, _| gx * p[3] + p[0]),
-        (GUARD_X_HI, |p, gx, _| gx * p[3] - p[0]),
-        (GUARD_Y_LO, |p, _, gy| gy * p[3] + p[1]),
-        (GUARD_Y_HI, |p, _, gy| gy * p[3] - p[1]),
-    ];
-    // After near and far, w >= |z| >= 0; the guard planes also need w > 0
-    // to bound x / w, so W_LOW is always applied once the clipper runs.
-    let any = any | W_LOW;
-    for (bit, dist) in planes_list {
-        if any & bit == 0 {
-            continue;
+    let mut mask = clip_mask(&c32);
+    while mask != 0 {
+        let k = mask.trailing_zeros() as usize;
+        mask &= mask - 1;
+        match clip_plane(&a[..n], &mut b, k) {
+            Some(m) => n = m,
+            None => return (Outcome::Invalid, true),
         }
-        n = clip_poly(&a[..n], &mut b, |p| dist(p, gx, gy));
         std::mem::swap(&mut a, &mut b);
         if n < 3 {
             return (Outcome::Empty, true);
         }
     }
-    let to_clip = |v: &ClipVert| -> [f32; 4] {
-        let w = (v.p[3] as f32).max(W_EPSILON as f32);
-        [v.p[0] as f32, v.p[1] as f32, v.p[2] as f32, w]
+    // Inside every plane `w >= |z| >= 0`; a polygon reaching `w = 0` (the
+    // eye) has no area there and is left out rather than divided by 0.
+    if a[..n].iter().any(|v| f64::from(v.p[3]) <= W_EPSILON) {
+        return (Outcome::Empty, true);
+    }
+    let to_clip = |v: &MesaVert| -> [f32; 4] { v.p };
+    let snap_of = |v: &MesaVert| -> [i32; 2] {
+        v.fixed.unwrap_or_else(|| {
+            let [x, y] = window_unfused(&v.p, vp.half_w, vp.half_h);
+            let q = |t: f32| (round_even(t * ONE as f32) as i32).clamp(-FIXED_LIMIT, FIXED_LIMIT);
+            [q(x), q(y)]
+        })
     };
     let mut drawn = false;
     for k in 1..n - 1 {
         let clip = [to_clip(&a[0]), to_clip(&a[k]), to_clip(&a[k + 1])];
         let bary = [a[0].b, a[k].b, a[k + 1].b];
-        let snapped = clip.map(|c| vp.snap(c));
+        let snapped = [snap_of(&a[0]), snap_of(&a[k]), snap_of(&a[k + 1])];
         drawn |= emit_piece(
             vp,
             &mut planes,
@@ -1420,8 +1381,10 @@ mod tests {
                 }
             }
         }
-        // Most triangles take the fast path, many of them with pixels.
-        assert!(fast > 100_000 && records > 20_000, "{fast} {records}");
+        // Most triangles take the fast path, many of them with pixels (the
+        // rest, many of this generator's, cross a side of the view volume
+        // and are clipped).
+        assert!(fast > 80_000 && records > 20_000, "{fast} {records}");
     }
 
     #[test]

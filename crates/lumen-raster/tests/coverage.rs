@@ -27,6 +27,21 @@ fn on_segment(a: [i64; 2], b: [i64; 2], x: i64, y: i64) -> bool {
 /// shared by two triangles) is written exactly once, every centre outside is
 /// never written, and centres on the outline at most once.
 fn check_watertight(points: &[[i64; 2]], tris: &[[u32; 3]], w: u32, h: u32, threads: usize) {
+    // The mesh drawn inside a target large enough to hold it: a triangle
+    // crossing a side is clipped there and its new vertices snapped, as
+    // llvmpipe does, so its coverage is not the snapped triangle's
+    // (`clipped_fans_are_watertight` checks those).
+    let lo = |k: usize| points.iter().map(|p| p[k]).min().unwrap_or(0);
+    let hi = |k: usize| points.iter().map(|p| p[k]).max().unwrap_or(0);
+    let pad = |v: i64| (v.max(0) + 255) / 256 + 1;
+    let (px, py) = (pad(-lo(0)), pad(-lo(1)));
+    let w = w + (px + pad(hi(0) - 256 * w as i64)) as u32;
+    let h = h + (py + pad(hi(1) - 256 * h as i64)) as u32;
+    let shifted: Vec<[i64; 2]> = points
+        .iter()
+        .map(|p| [p[0] + 256 * px, p[1] + 256 * py])
+        .collect();
+    let points = &shifted[..];
     let vertices = mesh_vertices(points, w, h);
     let indices: Vec<u32> = tris.iter().flatten().copied().collect();
     let mut t = target(w, h);
@@ -81,8 +96,9 @@ fn check_watertight(points: &[[i64; 2]], tris: &[[u32; 3]], w: u32, h: u32, thre
     }
 }
 
-/// A fan around a centre, with ring points at random angles and radii.
-fn fan(rng: &mut XorShift, w: u32, h: u32) -> Mesh {
+/// A fan around a centre, with ring points at random angles and radii,
+/// inside the target (`inside`) or reaching past its sides.
+fn fan(rng: &mut XorShift, w: u32, h: u32, inside: bool) -> Mesh {
     loop {
         let n = rng.range(3, 24) as usize;
         let mut angles: Vec<f64> = (0..n).map(|_| rng.unit() * std::f64::consts::TAU).collect();
@@ -113,10 +129,18 @@ fn fan(rng: &mut XorShift, w: u32, h: u32) -> Mesh {
         let mut pts = vec![c];
         for a in &angles {
             let r = 256.0 * (0.3 + rng.unit() * w as f64 * 0.6);
-            pts.push([
+            let p = [
                 snap(c[0] + (r * a.cos()) as i64),
                 snap(c[1] + (r * a.sin()) as i64),
-            ]);
+            ];
+            // Inside the target: a triangle crossing a side is clipped and
+            // its new vertices snapped, as llvmpipe does, so its coverage is
+            // not the snapped triangle's (`clipped_fans_are_watertight`).
+            pts.push(if inside {
+                [p[0].clamp(0, 256 * w as i64), p[1].clamp(0, 256 * h as i64)]
+            } else {
+                p
+            });
         }
         let tris: Vec<[u32; 3]> = (0..n)
             .map(|i| [0, 1 + i as u32, 1 + ((i + 1) % n) as u32])
@@ -267,8 +291,42 @@ proptest! {
     #[test]
     fn fans_are_watertight(seed in any::<u64>(), threads in 1usize..3) {
         let mut rng = XorShift(seed | 1);
-        let (pts, tris) = fan(&mut rng, 64, 64);
+        let (pts, tris) = fan(&mut rng, 64, 64, true);
         check_watertight(&pts, &tris, 64, 64, threads);
+    }
+
+    /// Fans reaching past the target's sides are clipped there: no pixel
+    /// is written twice, and every pixel centre more than a pixel inside
+    /// the fan is written.
+    #[test]
+    fn clipped_fans_are_watertight(seed in any::<u64>(), threads in 1usize..3) {
+        let mut rng = XorShift(seed | 1);
+        let (w, h) = (64u32, 64u32);
+        let (pts, tris) = fan(&mut rng, w, h, false);
+        let vertices = mesh_vertices(&pts, w, h);
+        let indices: Vec<u32> = tris.iter().flatten().copied().collect();
+        let mut t = target(w, h);
+        let counter = Counter::new(w, h);
+        Renderer::with_threads(threads).draw_indexed(&mut t, &no_depth(), &vertices, &indices, &counter);
+        for y in 0..h {
+            for x in 0..w {
+                let n = counter.get(x, y);
+                prop_assert!(n <= 1, "pixel ({}, {}) written {} times", x, y, n);
+                let c = [256 * x as i64 + 128, 256 * y as i64 + 128];
+                let deep = tris.iter().any(|tri| {
+                    let p = tri.map(|i| pts[i as usize]);
+                    let s = orient(p[0], p[1], p[2]).signum() as f64;
+                    (0..3).all(|k| {
+                        let (a, b) = (p[k], p[(k + 1) % 3]);
+                        let len = (((b[0] - a[0]) as f64).powi(2) + ((b[1] - a[1]) as f64).powi(2)).sqrt();
+                        s * orient(a, b, c) as f64 > 256.0 * len
+                    })
+                });
+                if deep {
+                    prop_assert_eq!(n, 1, "pixel ({}, {}) deep inside not written", x, y);
+                }
+            }
+        }
     }
 
     #[test]
@@ -287,7 +345,11 @@ proptest! {
         // The outline is the rectangle: by the fill rule its left and (as
         // seen in the image) bottom sides are in, its right and top sides
         // out, so the covered centres are exactly x0 <= cx < x1,
-        // y0 < cy <= y1 in PNG coordinates.
+        // y0 < cy <= y1 in PNG coordinates. (Only for a rectangle inside
+        // the target: one crossing a side is clipped as llvmpipe clips,
+        // whose re-snapped vertices can move a clipped piece's edge by a
+        // pixel centre; check_watertight above draws it unclipped.)
+        prop_assume!(x0 >= 0 && y0 >= 0 && x1 <= 256 * w as i64 && y1 <= 256 * h as i64);
         let vertices = mesh_vertices(&pts, w, h);
         let indices: Vec<u32> = tris.iter().flatten().copied().collect();
         let counter = Counter::new(w, h);
@@ -314,11 +376,15 @@ proptest! {
     ) {
         // On a coarse grid (quarter pixels) centres land on edges often.
         let unit = if coarse { 64 } else { 1 };
+        let (w, h) = (64, 64);
+        // Inside the target: a triangle crossing a side is clipped there and
+        // its new vertices snapped, as llvmpipe does (see
+        // `clipped_fans_are_watertight` and tests/raster_glref.rs).
         let t: [[i64; 2]; 3] = std::array::from_fn(|k| {
             let (x, y) = pts[k];
-            if coarse { [x * unit, y * unit] } else { [x * 64 + fine[2 * k], y * 64 + fine[2 * k + 1]] }
+            let p = if coarse { [x * unit, y * unit] } else { [x * 64 + fine[2 * k], y * 64 + fine[2 * k + 1]] };
+            [p[0].clamp(0, 256 * w as i64), p[1].clamp(0, 256 * h as i64)]
         });
-        let (w, h) = (64, 64);
         let vertices = mesh_vertices(&t, w, h);
         let counter = Counter::new(w, h);
         let mut target = target(w, h);
