@@ -115,8 +115,8 @@ fn run_one_covered(
 ) -> (Option<(FailureKind, String)>, f64) {
     let o = compare_scene(glref, dir, &case.name, &case.scene, &case.mesh);
     let covered = o.as_ref().map_or(0.0, |o| o.covered_share());
-    if std::env::var_os("LUMEN_GL_KEEP").is_some() {
-        if let Ok(o) = &o {
+    if let (Some(_), Ok(o)) = (std::env::var_os("LUMEN_GL_KEEP"), &o) {
+        {
             let keep = out_dir().join("cases");
             let _ = std::fs::create_dir_all(&keep);
             let _ = o.glref.save(keep.join(format!("{}-glref.png", case.name)));
@@ -215,7 +215,7 @@ fn lumen_matches_mesa_on_random_gl_states() {
                 let _ = std::fs::remove_file(work.path().join(format!("{}.{ext}", case.name)));
             }
             let k = done.fetch_add(1, Ordering::Relaxed) + 1;
-            if k % 500 == 0 {
+            if k.is_multiple_of(500) {
                 eprintln!("gl_fuzz: {k} of {total} cases");
             }
             Ran {
