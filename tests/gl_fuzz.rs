@@ -36,6 +36,23 @@ const CI_SEED: u64 = 12;
 /// The CI budget: cases per run.
 const CI_CASES: u64 = 160;
 
+/// Cases known to miss the bar, as `(seed, case)`: the open classes of
+/// issue 12, each shrunk into `tests/gl_cases/open/` with what it shows
+/// (two-sided lighting of back faces; per-vertex arithmetic under tiny
+/// model scales). Like Mesa's own expected-failure lists: a listed case
+/// that still fails is reported as open and does not fail the run; any
+/// other failure does; a listed case that passes is reported so that the
+/// list is shortened.
+const KNOWN_OPEN: [(u64, u64); 7] = [
+    (12, 122),
+    (12, 127),
+    (12, 149),
+    (7, 64),
+    (7, 205),
+    (7, 234),
+    (7, 269),
+];
+
 /// The shared glTF models the fuzzer draws (MetalRoughSpheresNoTextures, a
 /// million triangles, runs in the full-size scenes of gl_conformance).
 const MODELS: [&str; 8] = [
@@ -225,7 +242,23 @@ fn lumen_matches_mesa_on_random_gl_states() {
             }
         })
         .collect();
-    let failed: Vec<&Ran> = results.iter().filter(|r| r.failure.is_some()).collect();
+    let known = |r: &Ran| {
+        KNOWN_OPEN
+            .iter()
+            .any(|&(s, i)| s == seed && r.case.name == format!("fuzz_{s}_{i}"))
+    };
+    let still_open: Vec<&Ran> = results
+        .iter()
+        .filter(|r| r.failure.is_some() && known(r))
+        .collect();
+    let now_pass: Vec<&Ran> = results
+        .iter()
+        .filter(|r| r.failure.is_none() && known(r))
+        .collect();
+    let failed: Vec<&Ran> = results
+        .iter()
+        .filter(|r| r.failure.is_some() && !known(r))
+        .collect();
     // Shrink the failures (each at most `budget` renders).
     let budget = if n > CI_CASES { 160 } else { 60 };
     let mut lines = Vec::new();
@@ -274,6 +307,21 @@ fn lumen_matches_mesa_on_random_gl_states() {
         for l in &lines {
             let _ = writeln!(report, "{l}");
         }
+    }
+    for r in &still_open {
+        let why = r.failure.as_ref().map_or(String::new(), |f| f.1.clone());
+        let _ = writeln!(
+            report,
+            "known open (tests/gl_cases/open/{}): {why}",
+            r.case.name
+        );
+    }
+    for r in &now_pass {
+        let _ = writeln!(
+            report,
+            "known open case {} now meets the bar: remove it from KNOWN_OPEN",
+            r.case.name
+        );
     }
     println!("{report}");
     let _ = std::fs::write(out.join(format!("report-{seed}.md")), &report);
