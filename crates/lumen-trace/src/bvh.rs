@@ -330,7 +330,7 @@ fn bin_of(c: f32, lo: f32, scale: f32) -> usize {
 /// two bins.
 fn best_split(refs: &[PrimRef], bb: &Aabb, cb: &Aabb, axis: usize) -> Option<(f32, usize, f32)> {
     let extent = cb.hi[axis] - cb.lo[axis];
-    if !(extent > 0.0) || !extent.is_finite() {
+    if extent.is_nan() || extent <= 0.0 || !extent.is_finite() {
         return None;
     }
     let scale = BINS as f32 * (1.0 - 1e-6) / extent;

@@ -85,9 +85,7 @@ impl Bvh {
         let mut stack = [0u32; STACK];
         let mut sp = 0usize;
         let mut idx = 0u32;
-        if slabs.enter(&self.nodes[0], ray.t_min, t_max).is_none() {
-            return None;
-        }
+        slabs.enter(&self.nodes[0], ray.t_min, t_max)?;
         loop {
             let node = &self.nodes[idx as usize];
             let count = node.count();

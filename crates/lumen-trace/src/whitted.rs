@@ -435,7 +435,7 @@ impl<'a> Tracer<'a> {
         } else {
             let d = pl.position - p;
             let dist = d.length();
-            if !(dist > 0.0) {
+            if dist.is_nan() || dist <= 0.0 {
                 return true;
             }
             (d / dist, dist)
