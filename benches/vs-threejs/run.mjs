@@ -9,7 +9,7 @@
 //   node run.mjs [--lumen PATH] [--assets DIR] [--size WxH] [MODEL...]
 import { spawnSync } from 'node:child_process';
 import { createServer } from 'node:http';
-import { readFileSync, writeFileSync, mkdirSync, existsSync, statSync } from 'node:fs';
+import { readFileSync, writeFileSync, mkdirSync, existsSync, statSync, readdirSync } from 'node:fs';
 import { dirname, join, resolve, extname, relative } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
@@ -27,7 +27,9 @@ const MODELS = args.length ? args : ['Avocado', 'Duck', 'NormalTangentTest', 'Sp
 function modelFile(name) {
   const dir = join(assets, name);
   for (const ext of ['.glb', '.gltf']) if (existsSync(join(dir, name + ext))) return join(dir, name + ext);
-  return null;
+  if (!existsSync(dir)) return null;
+  const any = readdirSync(dir).filter(f => /\.(gltf|glb)$/.test(f)).sort();
+  return any.length ? join(dir, any[0]) : null;
 }
 
 // A static server for the page, three.js and the models (127.0.0.1 only).

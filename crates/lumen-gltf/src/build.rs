@@ -374,22 +374,6 @@ impl<'a> Builder<'a> {
             emissive: m.emissive_factor.0,
             ..PbrMaterial::default()
         };
-        let surface = Arc::new(self.pbr_surface(i, m, &p)?);
-        let tangent_set = surface.normal_texture.as_ref().map(|(t, _)| t.set);
-        // Textures the Phong mapping cannot apply per pixel scale their factors by
-        // their mean texel: metallic is blue, roughness green (linear);
-        // emission is sRGB.
-        if let Some(info) = &pbr.metallic_roughness_texture {
-            let [_, g, b] = self.texture_mean(info.index.value(), false)?;
-            p.roughness *= g;
-            p.metallic *= b;
-        }
-        if let Some(info) = &m.emissive_texture {
-            let mean = self.texture_mean(info.index.value(), true)?;
-            for (e, t) in p.emissive.iter_mut().zip(mean) {
-                *e *= t;
-            }
-        }
         if let Some(ext) = &m.extensions {
             if let Some(s) = &ext.emissive_strength {
                 p.emissive_strength = s.emissive_strength.0;
@@ -405,6 +389,22 @@ impl<'a> Builder<'a> {
                 .and_then(serde_json_f64)
             {
                 p.ior = ior as f32;
+            }
+        }
+        let surface = Arc::new(self.pbr_surface(i, m, &p)?);
+        let tangent_set = surface.normal_texture.as_ref().map(|(t, _)| t.set);
+        // Textures the Phong mapping cannot apply per pixel scale their factors by
+        // their mean texel: metallic is blue, roughness green (linear);
+        // emission is sRGB.
+        if let Some(info) = &pbr.metallic_roughness_texture {
+            let [_, g, b] = self.texture_mean(info.index.value(), false)?;
+            p.roughness *= g;
+            p.metallic *= b;
+        }
+        if let Some(info) = &m.emissive_texture {
+            let mean = self.texture_mean(info.index.value(), true)?;
+            for (e, t) in p.emissive.iter_mut().zip(mean) {
+                *e *= t;
             }
         }
         let (texture, uv) = match &pbr.base_color_texture {

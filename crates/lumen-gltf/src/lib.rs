@@ -89,7 +89,7 @@
 //! coordinate sets 0 and 1, `KHR_texture_transform` on each texture, the
 //! samplers' wrap modes, `magFilter` and `minFilter` with mipmaps
 //! (trilinear by default), `KHR_materials_ior` and the factors of
-//! `KHR_materials_specular` (not its textures). Each image is decoded once
+//! `KHR_materials_specular` (factors and textures). Each image is decoded once
 //! however many textures use it, its size read from its header and checked
 //! before decoding, and kept as RGBA8 with its mip chain. A primitive
 //! without a material gets glTF's default material (white, metallic 1,

@@ -225,6 +225,14 @@ impl Builder<'_> {
         if let Some(info) = &m.emissive_texture {
             s.emissive_texture = Some(self.info_ref(info, &what)?);
         }
+        if let Some(sp) = m.extensions.as_ref().and_then(|e| e.specular.as_ref()) {
+            if let Some(info) = &sp.specular_texture {
+                s.specular_texture = Some(self.info_ref(info, &what)?);
+            }
+            if let Some(info) = &sp.specular_color_texture {
+                s.specular_color_texture = Some(self.info_ref(info, &what)?);
+            }
+        }
         if let Some(n) = &m.normal_texture {
             let tt = n
                 .extensions
@@ -319,8 +327,9 @@ pub(crate) fn gather(v: &PbrVertices, indices: &[u32]) -> PbrVertices {
 
 /// MikkTSpace tangents of `mesh` (its normals) for texture coordinates
 /// `uv`, through the `bevy_mikktspace` crate (a safe port of Mikkelsen's
-/// reference implementation, byte-identical to it on x86). `None` when the
-/// mesh has no normals or the lengths disagree.
+/// reference implementation, byte-identical to it on x86), with the
+/// bitangent sign `w` negated because glTF's texture `v` axis points down
+/// the image. `None` when the mesh has no normals or the lengths disagree.
 pub(crate) fn mikktspace(mesh: &Mesh, uv: &[Vec2]) -> Option<Vec<Vec4>> {
     struct Geo<'a> {
         mesh: &'a Mesh,
@@ -357,7 +366,11 @@ pub(crate) fn mikktspace(mesh: &Mesh, uv: &[Vec2]) -> Option<Vec<Vec4>> {
         ) {
             if let Some(ts) = ts {
                 let i = self.at(face, vert);
-                self.out[i] = Vec4::from_array(ts.tangent_encoded());
+                // glTF's v runs down the image, MikkTSpace's bitangent
+                // along +v: the sign is negated (as three.js's
+                // computeMikkTSpaceTangents does for glTF).
+                let [x, y, z, w] = ts.tangent_encoded();
+                self.out[i] = Vec4::new(x, y, z, -w);
             }
         }
     }

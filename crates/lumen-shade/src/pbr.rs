@@ -10,6 +10,7 @@
 //!
 //! ```text
 //! baseColor = baseColorFactor * texture(baseColorTexture) * COLOR_0
+//! specularFactor *= texture(specularTexture).a;  specularColor *= texture(specularColorTexture).rgb
 //! roughness = roughnessFactor * texture(mr).g;  metallic = metallicFactor * texture(mr).b
 //! normal:   tn = normalize((2 texture(normalTexture).rgb - 1) * (scale, scale, 1))
 //!           b = (n x t) w;  n' = normalize(tn.x t + tn.y b + tn.z n)
@@ -104,6 +105,12 @@ pub struct PbrSurface {
     pub occlusion_texture: Option<(TextureRef, f32)>,
     /// `emissiveTexture` (sRGB).
     pub emissive_texture: Option<TextureRef>,
+    /// `KHR_materials_specular.specularTexture` (linear; its alpha
+    /// multiplies `specularFactor`).
+    pub specular_texture: Option<TextureRef>,
+    /// `KHR_materials_specular.specularColorTexture` (sRGB; multiplies
+    /// `specularColorFactor`).
+    pub specular_color_texture: Option<TextureRef>,
 }
 
 impl Default for PbrSurface {
@@ -118,6 +125,8 @@ impl Default for PbrSurface {
             normal_texture: None,
             occlusion_texture: None,
             emissive_texture: None,
+            specular_texture: None,
+            specular_color_texture: None,
         }
     }
 }
@@ -329,6 +338,13 @@ impl LaneShader for PbrShader<'_> {
             let c = self.sample(t, lanes, prim, false);
             mr.roughness *= c.y;
             mr.metallic *= c.z;
+        }
+        if let (Some(t), true) = (&s.specular_texture, textured) {
+            mr.specular_factor *= self.sample(t, lanes, prim, false).w;
+        }
+        if let (Some(t), true) = (&s.specular_color_texture, textured) {
+            let c = self.sample(t, lanes, prim, true);
+            mr.specular_color *= Color::new(c.x, c.y, c.z);
         }
         let mr = mr.sanitized();
         if let (Some((t, scale)), true, true) = (&s.normal_texture, textured, self.has_tangents) {
