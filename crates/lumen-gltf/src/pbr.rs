@@ -181,6 +181,9 @@ impl Builder<'_> {
 
     /// The material `m` (index `i`) as authored, from its factors `p`
     /// (before any Phong-mapping adjustment) and its textures.
+    // `PbrSurface` is another crate's struct: built from its default, never
+    // with struct-literal syntax.
+    #[allow(clippy::field_reassign_with_default)]
     pub(crate) fn pbr_surface(
         &mut self,
         i: usize,

@@ -94,6 +94,7 @@ fn shared_models_in_both_material_models() {
             Projection::Perspective { aspect, .. } | Projection::Orthographic { aspect, .. } => {
                 *aspect = None;
             }
+            _ => {}
         }
         for pbr in [true, false] {
             let mut o = RenderOptions::default().with_size(160, 120);

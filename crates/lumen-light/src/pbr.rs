@@ -64,8 +64,10 @@ impl Default for MetallicRoughness {
 }
 
 /// The smallest `alpha` used: a perfect mirror (`alpha = 0`) is a delta
-/// function that point lights would never hit; the Sample Viewer clamps
-/// the same way.
+/// function (the specification's `D` is 0 everywhere but at `n.h = 1`,
+/// where it is `0 / 0`); lumen keeps a lobe of `alpha = 0.001`, far
+/// narrower than a pixel at usual sizes (three.js clamps the roughness to
+/// 0.0525 instead, a visibly wider highlight).
 pub const MIN_ALPHA: f32 = 1.0e-3;
 
 /// Trowbridge-Reitz (GGX) normal distribution

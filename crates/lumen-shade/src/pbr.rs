@@ -261,7 +261,7 @@ fn triangle_lods(call: &DrawCall<'_>, t: &Transforms, uv: &[Vec2], w: u32, h: u3
             let mut s = [Vec2::ZERO; 3];
             for (k, &i) in ids.iter().enumerate() {
                 let c = t.mvp * mesh.positions[i].extend(1.0);
-                if !(c.w > 1e-6) {
+                if c.w.is_nan() || c.w <= 1e-6 {
                     return f32::NEG_INFINITY;
                 }
                 s[k] = Vec2::new(c.x / c.w, c.y / c.w) * half;
@@ -374,16 +374,16 @@ impl LaneShader for PbrShader<'_> {
             rgb += self.ambient * mr.ambient_albedo(n.dot(v)) * ao;
         }
         let mut e = s.emissive;
-        if let (Some(t), true) = (&s.emissive_texture, textured) {
-            if e != Color::BLACK {
-                let c = self.sample(t, lanes, prim, true);
-                e *= Color::new(c.x, c.y, c.z);
-            }
+        if let (Some(t), true) = (&s.emissive_texture, textured)
+            && e != Color::BLACK
+        {
+            let c = self.sample(t, lanes, prim, true);
+            e *= Color::new(c.x, c.y, c.z);
         }
         rgb += e;
         let c = self.exposure.apply(Vec3::new(rgb.r, rgb.g, rgb.b));
         let a = match self.alpha_mode {
-            AlphaMode::Blend => alpha.max(0.0).min(1.0),
+            AlphaMode::Blend => lumen_math::clamp01(alpha),
             _ => 1.0,
         };
         Some(match self.encoding {

@@ -2,6 +2,7 @@
 //! in `[0, 1]`, applied before the sRGB encoding.
 
 use glam::{Mat3, Vec3};
+use lumen_math::clamp01;
 
 /// The tone mapping operator.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -47,11 +48,6 @@ impl Exposure {
         };
         Vec3::new(clamp01(t.x), clamp01(t.y), clamp01(t.z))
     }
-}
-
-fn clamp01(v: f32) -> f32 {
-    // `max` first: NaN becomes 0.
-    v.max(0.0).min(1.0)
 }
 
 /// Khronos PBR Neutral (Khronos 3D Commerce, 2024):
