@@ -78,7 +78,7 @@ fn with_light(glb: &[u8]) -> Vec<u8> {
     ))
     .unwrap();
     let mut j = gltf::json::serialize::to_vec(&json).unwrap();
-    while j.len() % 4 != 0 {
+    while !j.len().is_multiple_of(4) {
         j.push(b' ');
     }
     let total = 12 + 8 + j.len() + bin.len();
@@ -199,15 +199,15 @@ fn metal_rough_spheres_match_appendix_b() {
             let v = (eye - p).normalize();
             let px_val = img.get_pixel(px, py).0;
             let g = &mut stats[usize::from(s.4 > 0.0)];
-            for k in 0..3 {
-                let e = appendix_b(s.2[k], s.3, s.4, n.to_array(), l.to_array(), v.to_array());
+            for (k, (&got, &c)) in px_val.iter().zip(&s.2).enumerate() {
+                let e = appendix_b(c, s.3, s.4, n.to_array(), l.to_array(), v.to_array());
                 let expected = (e.clamp(0.0, 1.0) * 255.0).round() as i32;
-                let diff = (i32::from(px_val[k]) - expected).abs();
+                let diff = (i32::from(got) - expected).abs();
                 if diff > g.2 {
                     g.2 = diff;
                     g.3 = format!(
                         "pixel ({px}, {py}) channel {k}: lumen {} vs {expected}, metallic {} roughness {}",
-                        px_val[k], s.3, s.4
+                        got, s.3, s.4
                     );
                 }
                 g.0 += 1;
