@@ -10,6 +10,7 @@
 //!
 //! ```text
 //! baseColor = baseColorFactor * texture(baseColorTexture) * COLOR_0
+//! specularFactor *= texture(specularTexture).a;  specularColor *= texture(specularColorTexture).rgb
 //! roughness = roughnessFactor * texture(mr).g;  metallic = metallicFactor * texture(mr).b
 //! normal:   tn = normalize((2 texture(normalTexture).rgb - 1) * (scale, scale, 1))
 //!           b = (n x t) w;  n' = normalize(tn.x t + tn.y b + tn.z n)
@@ -104,6 +105,12 @@ pub struct PbrSurface {
     pub occlusion_texture: Option<(TextureRef, f32)>,
     /// `emissiveTexture` (sRGB).
     pub emissive_texture: Option<TextureRef>,
+    /// `KHR_materials_specular.specularTexture` (linear; its alpha
+    /// multiplies `specularFactor`).
+    pub specular_texture: Option<TextureRef>,
+    /// `KHR_materials_specular.specularColorTexture` (sRGB; multiplies
+    /// `specularColorFactor`).
+    pub specular_color_texture: Option<TextureRef>,
 }
 
 impl Default for PbrSurface {
@@ -118,6 +125,8 @@ impl Default for PbrSurface {
             normal_texture: None,
             occlusion_texture: None,
             emissive_texture: None,
+            specular_texture: None,
+            specular_color_texture: None,
         }
     }
 }
@@ -259,7 +268,7 @@ fn triangle_lods(call: &DrawCall<'_>, t: &Transforms, uv: &[Vec2], w: u32, h: u3
             let mut s = [Vec2::ZERO; 3];
             for (k, &i) in ids.iter().enumerate() {
                 let c = t.mvp * mesh.positions[i].extend(1.0);
-                if !(c.w > 1e-6) {
+                if c.w.is_nan() || c.w <= 1e-6 {
                     return f32::NEG_INFINITY;
                 }
                 s[k] = Vec2::new(c.x / c.w, c.y / c.w) * half;
@@ -337,6 +346,13 @@ impl LaneShader for PbrShader<'_> {
             mr.roughness *= c.y;
             mr.metallic *= c.z;
         }
+        if let (Some(t), true) = (&s.specular_texture, textured) {
+            mr.specular_factor *= self.sample(t, lanes, prim, false).w;
+        }
+        if let (Some(t), true) = (&s.specular_color_texture, textured) {
+            let c = self.sample(t, lanes, prim, true);
+            mr.specular_color *= Color::new(c.x, c.y, c.z);
+        }
         let mr = mr.sanitized();
         if let (Some((t, scale)), true, true) = (&s.normal_texture, textured, self.has_tangents) {
             let tl = Vec4::from_slice(&lanes[10..14]);
@@ -365,16 +381,16 @@ impl LaneShader for PbrShader<'_> {
             rgb += self.ambient * mr.ambient_albedo(n.dot(v)) * ao;
         }
         let mut e = s.emissive;
-        if let (Some(t), true) = (&s.emissive_texture, textured) {
-            if e != Color::BLACK {
-                let c = self.sample(t, lanes, prim, true);
-                e *= Color::new(c.x, c.y, c.z);
-            }
+        if let (Some(t), true) = (&s.emissive_texture, textured)
+            && e != Color::BLACK
+        {
+            let c = self.sample(t, lanes, prim, true);
+            e *= Color::new(c.x, c.y, c.z);
         }
         rgb += e;
         let c = self.exposure.apply(Vec3::new(rgb.r, rgb.g, rgb.b));
         let a = match self.alpha_mode {
-            AlphaMode::Blend => alpha.max(0.0).min(1.0),
+            AlphaMode::Blend => lumen_math::clamp01(alpha),
             _ => 1.0,
         };
         Some(match self.encoding {
