@@ -382,7 +382,7 @@ fn gallery_writes_every_figure_and_an_index() {
     assert_ok(&o);
     assert!(stdout(&o).is_empty());
     let files = entries(&dir.path().join("g"));
-    assert_eq!(files.len(), 14, "{files:?}");
+    assert_eq!(files.len(), 19, "{files:?}");
     let index = std::fs::read_to_string(dir.path().join("g/README.md")).unwrap();
     for f in files.iter().filter(|f| f.ends_with(".png")) {
         assert!(index.contains(f.as_str()), "{f} is not in the index");
