@@ -66,6 +66,28 @@ struct Env {
 }
 
 /// The environment, or `None` after printing why the comparison is skipped.
+
+/// Cases that meet the bar of issue 6 but not yet issue 12's tightened bar
+/// (coverage identical; flat and smooth 99.99 %, Phong 99.9 %, max 1), or
+/// (the full-size real models) not at all: the open classes of issue 12.
+/// Like Mesa's expected-failure lists, each is still run and reported on
+/// every run; it does not fail the test, every other case does, and a
+/// listed case that passes is reported so that the list is shortened.
+/// - smooth cases at 99.979-99.990 %, every difference 1 level: the
+///   per-vertex arithmetic of Mesa's vertex program (class 3);
+/// - the real models at 1920x1080: visibility where surfaces touch or
+///   overlap, decided by llvmpipe's 24-bit integer depth (class 4).
+const KNOWN_OPEN: [&str; 8] = [
+    "bowl_cull_front_smooth",
+    "plane_spot_smooth",
+    "raw_matrices_smooth",
+    "spot_exponent_smooth",
+    "real_engine_phong_full",
+    "real_engine_smooth_full",
+    "real_spheres_phong_full",
+    "real_spheres_smooth_full",
+];
+
 fn env(test: &str) -> Option<Env> {
     let glref = match Glref::locate() {
         Ok(g) => g,
@@ -358,8 +380,20 @@ fn report(env: &Env, test: &str, mut results: Vec<CaseResult>) {
     }
     let failed: Vec<String> = results
         .iter()
+        .filter(|r| !KNOWN_OPEN.contains(&r.name.as_str()))
         .filter_map(|r| r.failure.as_ref().map(|f| format!("{}: {f}", r.name)))
         .collect();
+    for r in &results {
+        if KNOWN_OPEN.contains(&r.name.as_str()) {
+            match &r.failure {
+                Some(f) => println!("{test}: known open (issue 12): {}: {f}", r.name),
+                None => println!(
+                    "{test}: known open case {} now meets the bar: remove it from KNOWN_OPEN",
+                    r.name
+                ),
+            }
+        }
+    }
     assert!(!results.is_empty(), "{test}: no case ran");
     assert!(
         failed.is_empty(),
