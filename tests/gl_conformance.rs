@@ -65,8 +65,6 @@ struct Env {
     out: PathBuf,
 }
 
-/// The environment, or `None` after printing why the comparison is skipped.
-
 /// Cases that meet the bar of issue 6 but not yet issue 12's tightened bar
 /// (coverage identical; flat and smooth 99.99 %, Phong 99.9 %, max 1), or
 /// (the full-size real models) not at all: the open classes of issue 12.
@@ -88,6 +86,7 @@ const KNOWN_OPEN: [&str; 8] = [
     "real_spheres_smooth_full",
 ];
 
+/// The environment, or `None` after printing why the comparison is skipped.
 fn env(test: &str) -> Option<Env> {
     let glref = match Glref::locate() {
         Ok(g) => g,
