@@ -26,6 +26,7 @@ pub enum Culling {
 }
 
 /// Which renderer draws the image.
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum RenderMethod {
     /// The rasterizer with the chosen shading strategy (the lecture's local
@@ -44,6 +45,7 @@ pub const MAX_DEPTH: u32 = lumen_trace::whitted::MAX_DEPTH;
 
 /// How objects that carry a glTF metallic-roughness material
 /// ([`Object::pbr`](crate::Object::pbr)) are shaded.
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum MaterialModel {
     /// The lecture's Phong model with each object's mapped

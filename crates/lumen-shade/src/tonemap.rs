@@ -5,6 +5,7 @@ use glam::{Mat3, Vec3};
 use lumen_math::clamp01;
 
 /// The tone mapping operator.
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum ToneMap {
     /// None: values are clamped to `[0, 1]` (OpenGL's behaviour; the
@@ -22,6 +23,7 @@ pub enum ToneMap {
 }
 
 /// Exposure and tone mapping.
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Exposure {
     /// Exposure value: colours are multiplied by `2^ev` first (0: none).
