@@ -11,6 +11,7 @@
 use glam::{Vec2, Vec4};
 use lumen_math::srgb_to_linear;
 
+use crate::texture::wrap_index;
 use crate::{Filter, Wrap};
 
 /// The largest image accepted, in texels (its width times height): 64
@@ -203,19 +204,6 @@ impl Decode {
             lut: std::array::from_fn(|i| srgb_to_linear(i as f32 / 255.0)),
         }
     }
-}
-
-fn wrap_index(i: i64, n: u32, wrap: Wrap) -> usize {
-    let n = i64::from(n);
-    let r = match wrap {
-        Wrap::Repeat => i.rem_euclid(n),
-        Wrap::ClampToEdge => i.clamp(0, n - 1),
-        Wrap::MirroredRepeat => {
-            let m = i.rem_euclid(2 * n);
-            if m < n { m } else { 2 * n - 1 - m }
-        }
-    };
-    r as usize
 }
 
 impl MipImage {

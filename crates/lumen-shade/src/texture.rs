@@ -153,7 +153,7 @@ impl Texture {
     }
 }
 
-fn wrap_index(i: i64, n: u32, wrap: Wrap) -> usize {
+pub(crate) fn wrap_index(i: i64, n: u32, wrap: Wrap) -> usize {
     let n = i64::from(n);
     let r = match wrap {
         Wrap::Repeat => i.rem_euclid(n),
