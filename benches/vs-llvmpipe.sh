@@ -12,8 +12,11 @@
 # 2. generates the meshes with mkmesh.py into target/vs-llvmpipe/ if missing;
 # 3. builds lumen's timing program (examples/glref_frame.rs) in release;
 # 4. for each case runs glref (llvmpipe, LP_NUM_THREADS=2) and lumen
-#    (2 threads), FRAMES timed frames after one warm-up each, and lumen with
-#    1 thread (warm-up frame only) for the thread-equivalence check;
+#    (2 threads), FRAMES timed frames after one warm-up each, under
+#    /usr/bin/time for the peak resident memory (whole process: mesh,
+#    buffers, libraries), and lumen with 1 thread (warm-up frame only) for
+#    the thread-equivalence check; with LUMEN_NO_AVX512=1 lumen runs its
+#    AVX2 kernels on an AVX-512 CPU (the AVX2-only figure);
 # 5. prints a markdown table (also written to target/vs-llvmpipe/table.md):
 #    medians, ratio lumen/llvmpipe, pixels identical and max difference
 #    against llvmpipe's PNG, the conformance bar of tests/gl_conformance.rs,
@@ -53,10 +56,17 @@ GLREF=target/glref/glref
 echo "== meshes" >&2
 [ -f "$OUT/uvsphere_1M.mesh" ] || python3 "$SHARED/glref/mkmesh.py" uvsphere 1000 501 "$OUT/uvsphere_1M.mesh" >&2
 [ -f "$OUT/uvsphere_20k.mesh" ] || python3 "$SHARED/glref/mkmesh.py" uvsphere 100 101 "$OUT/uvsphere_20k.mesh" >&2
+# The real models of glref's scenes (Khronos samples in ../shared/assets).
+for m in 2CylinderEngine MetalRoughSpheresNoTextures; do
+    [ -f "$OUT/$m.mesh" ] || python3 "$SHARED/glref/mkmesh.py" gltf "$SHARED/assets/gltf/$m/$m.glb" "$OUT/$m.mesh" >&2
+done
 
 echo "== building lumen's timing program (release)" >&2
 cargo build --release -p lumen-suite --example glref_frame >&2
 LUMEN=$TARGET/release/examples/glref_frame
+LUMEN_FLAGS=
+[ "${LUMEN_NO_AVX512:-0}" = 1 ] && LUMEN_FLAGS=--no-avx512
+[ -x /usr/bin/time ] || { echo "vs-llvmpipe: /usr/bin/time is needed for peak memory (apt-get install time)" >&2; exit 1; }
 
 # field NAME LINE: the value of NAME= in a RESULT line.
 field() {
@@ -66,6 +76,11 @@ field() {
 # lowest A B: the smaller number (B when A is empty).
 lowest() {
     awk -v a="$1" -v b="$2" 'BEGIN { if (a == "" || b + 0 < a + 0) print b; else print a }'
+}
+
+# peak_kb FILE: the "MAXRSS n" line /usr/bin/time wrote (KiB).
+peak_kb() {
+    sed -n 's/^MAXRSS //p' "$1" | tail -n 1
 }
 
 # compare A.png B.png SHADE: "identical% maxdiff bar" (bar: tests/gl_conformance.rs,
@@ -127,40 +142,46 @@ LOG=$OUT/results.log
     echo "Pixels: lumen's PNG against llvmpipe's (bar of tests/gl_conformance.rs without the coverage check:"
     echo "smooth >= 99.9% identical and max diff <= 1, phong >= 99% and <= 2); 1t = 2t: lumen's 1- and 2-thread PNGs."
     echo
-    echo "| case | llvmpipe ms | lumen ms | lumen/llvmpipe | llvmpipe min ms | lumen min ms | identical px % | max diff | bar | 1t = 2t | llvmpipe clear ms |"
-    echo "|---|---|---|---|---|---|---|---|---|---|---|"
+    echo "| case | llvmpipe ms | lumen ms | lumen/llvmpipe | llvmpipe min ms | lumen min ms | identical px % | max diff | bar | 1t = 2t | llvmpipe clear ms | llvmpipe peak MiB | lumen peak MiB |"
+    echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 } > "$TABLE"
 
 for c in "bench1m smooth uvsphere_1M" "bench1m phong uvsphere_1M" \
-         "fill8 smooth uvsphere_20k" "fill8 phong uvsphere_20k"; do
+         "fill8 smooth uvsphere_20k" "fill8 phong uvsphere_20k" \
+         "real_engine smooth 2CylinderEngine" "real_engine phong 2CylinderEngine" \
+         "real_spheres smooth MetalRoughSpheresNoTextures" "real_spheres phong MetalRoughSpheresNoTextures"; do
     set -- $c
     name="$1 $2"
     scene="$SHARED/glref/scenes/$1.scene"
     mesh="$OUT/$3.mesh"
     tag="$1_$2"
     # ROUNDS alternating runs; each side keeps its lowest median (and min).
-    gm=; gn=; gc=; lm=; ln=
+    gm=; gn=; gc=; lm=; ln=; gp=; lp=
     r=0
     while [ "$r" -lt "$ROUNDS" ]; do
         r=$((r + 1))
         echo "== $name (round $r of $ROUNDS)" >&2
-        g=$(env GALLIUM_DRIVER=llvmpipe LP_NUM_THREADS=2 "$GLREF" -q -D "shade $2" -D "frames $FRAMES" \
+        g=$(env GALLIUM_DRIVER=llvmpipe LP_NUM_THREADS=2 /usr/bin/time -f 'MAXRSS %M' -o "$OUT/rss_g" \
+            "$GLREF" -q -D "shade $2" -D "frames $FRAMES" \
             "$scene" "$mesh" "$OUT/${tag}_llvmpipe.png" | grep '^RESULT')
         echo "llvmpipe $name round=$r $g" | tee -a "$LOG" >&2
-        l=$("$LUMEN" -q --threads 2 -D "shade $2" -D "frames $FRAMES" \
+        l=$(/usr/bin/time -f 'MAXRSS %M' -o "$OUT/rss_l" \
+            "$LUMEN" -q --threads 2 $LUMEN_FLAGS -D "shade $2" -D "frames $FRAMES" \
             "$scene" "$mesh" "$OUT/${tag}_lumen.png" | grep '^RESULT')
         echo "lumen    $name round=$r $l" | tee -a "$LOG" >&2
         gm=$(lowest "$gm" "$(field median_ms "$g")"); gn=$(lowest "$gn" "$(field min_ms "$g")")
         gc=$(lowest "$gc" "$(field clear_ms "$g")")
         lm=$(lowest "$lm" "$(field median_ms "$l")"); ln=$(lowest "$ln" "$(field min_ms "$l")")
+        gp=$(lowest "$gp" "$(peak_kb "$OUT/rss_g")"); lp=$(lowest "$lp" "$(peak_kb "$OUT/rss_l")")
     done
-    "$LUMEN" -q --threads 1 --frames 0 -D "shade $2" "$scene" "$mesh" "$OUT/${tag}_lumen_t1.png" >/dev/null
+    "$LUMEN" -q --threads 1 --frames 0 $LUMEN_FLAGS -D "shade $2" "$scene" "$mesh" "$OUT/${tag}_lumen_t1.png" >/dev/null
     ratio=$(awk -v a="$lm" -v b="$gm" 'BEGIN { if (b > 0) printf "%.2f", a / b; else print "-" }')
     set -- $(compare "$OUT/${tag}_lumen.png" "$OUT/${tag}_llvmpipe.png" "$2")
     same=$1; mx=$2; bar=$3
     thr=$(identical "$OUT/${tag}_lumen.png" "$OUT/${tag}_lumen_t1.png")
-    printf '| %s | %.1f | %.1f | %s | %.1f | %.1f | %s | %s | %s | %s | %.1f |\n' \
-        "$name" "$gm" "$lm" "$ratio" "$gn" "$ln" "$same" "$mx" "$bar" "$thr" "$gc" >> "$TABLE"
+    printf '| %s | %.1f | %.1f | %s | %.1f | %.1f | %s | %s | %s | %s | %.1f | %.1f | %.1f |\n' \
+        "$name" "$gm" "$lm" "$ratio" "$gn" "$ln" "$same" "$mx" "$bar" "$thr" "$gc" \
+        "$(awk -v k="$gp" 'BEGIN { print k / 1024 }')" "$(awk -v k="$lp" 'BEGIN { print k / 1024 }')" >> "$TABLE"
 done
 echo >&2
 echo >> "$TABLE"

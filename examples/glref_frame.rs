@@ -3,14 +3,15 @@
 //!
 //! ```text
 //! cargo run --release --example glref_frame -- \
-//!     [-D "key values"]... [--threads N] [--frames N] [-q] SCENE MESH [OUT.png|-]
+//!     [-D "key values"]... [--threads N] [--frames N] [--no-avx512] [-q] SCENE MESH [OUT.png|-]
 //! ```
 //!
 //! The scene and mesh are read with `lumen_suite::glscene` (the same reader
 //! the conformance suite uses) and converted with `GlScene::to_lumen`. Each
 //! `-D` line is applied after the scene file, as glref does; `--frames N`
-//! overrides the scene's `frames` (glref's default is 10) and `--threads N`
-//! sets lumen's rasterizer threads (default: all cores).
+//! overrides the scene's `frames` (glref's default is 10), `--threads N`
+//! sets lumen's rasterizer threads (default: all cores) and `--no-avx512`
+//! keeps the rasterizer to its AVX2 kernels on an AVX-512 CPU.
 //!
 //! Timing works like glref's: one warm-up frame, then N frames, each timed
 //! with a monotonic clock around one [`lumen_render::FrameRenderer::render`] call,
@@ -42,21 +43,23 @@ struct Args {
     threads: Option<usize>,
     frames: Option<u32>,
     quiet: bool,
+    no_avx512: bool,
     scene: PathBuf,
     mesh: PathBuf,
     out: Option<PathBuf>,
 }
 
-const USAGE: &str = "usage: glref_frame [-D \"key values\"]... [--threads N] [--frames N] [-q] \
+const USAGE: &str = "usage: glref_frame [-D \"key values\"]... [--threads N] [--frames N] [--no-avx512] [-q] \
                      SCENE MESH [OUT.png|-]\n  \
                      -D LINE      extra scene line, applied after SCENE (repeatable)\n  \
                      --threads N  rasterizer threads (default: all cores)\n  \
                      --frames N   timed frames after one warm-up (default: the scene's `frames`)\n  \
+                     --no-avx512  the AVX2 kernels even on an AVX-512 CPU\n  \
                      -q           only print the RESULT line";
 
 fn parse_args(argv: &[String]) -> Result<Args, String> {
     let mut overrides = Vec::new();
-    let (mut threads, mut frames, mut quiet) = (None, None, false);
+    let (mut threads, mut frames, mut quiet, mut no_avx512) = (None, None, false, false);
     let mut positional = Vec::new();
     let mut it = argv.iter();
     while let Some(a) = it.next() {
@@ -84,6 +87,7 @@ fn parse_args(argv: &[String]) -> Result<Args, String> {
                 );
             }
             "-q" => quiet = true,
+            "--no-avx512" => no_avx512 = true,
             "-h" | "--help" => return Err(String::new()),
             s if s.starts_with('-') && s != "-" => return Err(format!("unknown option '{s}'")),
             _ => positional.push(PathBuf::from(a)),
@@ -102,6 +106,7 @@ fn parse_args(argv: &[String]) -> Result<Args, String> {
         threads,
         frames,
         quiet,
+        no_avx512,
         scene,
         mesh,
         out,
@@ -174,7 +179,7 @@ fn run(args: &Args) -> Result<(), String> {
     // timed), resolved after its time is taken.
     let want_png = args.out.is_some();
     let mut image = None;
-    let mut frame = FrameRenderer::new();
+    let mut frame = FrameRenderer::new().with_avx512(!args.no_avx512);
     let t = Instant::now();
     let target = frame
         .render(&setup.scene, &setup.camera, &setup.options)
@@ -238,7 +243,7 @@ fn run(args: &Args) -> Result<(), String> {
         }
     }
     // The kernels a default renderer picks on this CPU (as the timed one).
-    let probe = lumen_render::raster::Renderer::with_threads(1);
+    let probe = lumen_render::raster::Renderer::with_threads(1).with_avx512(!args.no_avx512);
     let simd = match (probe.simd(), probe.avx512()) {
         (true, true) => "avx512",
         (true, false) => "avx2",

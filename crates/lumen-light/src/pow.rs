@@ -70,6 +70,67 @@ fn exp2_approx(z: f32) -> f32 {
     p * scale
 }
 
+/// The largest whole exponent [`pow`] computes by repeated multiplication
+/// (OpenGL's largest shininess and spot exponent).
+pub(crate) const MAX_CHAIN: u32 = 128;
+
+/// `Some(n)` when `y` is a whole number `n` in `1..=`[`MAX_CHAIN`]: the
+/// exponents of nearly every scene (shininess 20 or 32, spot exponent 4).
+#[inline(always)]
+pub(crate) fn chain_exponent(y: f32) -> Option<u32> {
+    if (1.0..=MAX_CHAIN as f32).contains(&y) && (y as u32) as f32 == y {
+        Some(y as u32)
+    } else {
+        None
+    }
+}
+
+/// The base below which [`pow_chain`]`(x, n)` is 0: `t = 2^-ceil(126 / n)`,
+/// so that `x < t` gives `x^n < 2^-126` (and the chain never multiplies
+/// subnormal numbers there).
+#[inline(always)]
+pub(crate) fn chain_floor(n: u32) -> f32 {
+    f32::from_bits((127 - 126u32.div_ceil(n.max(1))) << 23)
+}
+
+/// `x^n` for a whole `n` in `1..=128` and `x >= 0` (or NaN), by binary
+/// exponentiation: `x^n = prod_{bit k of n set} x^(2^k)`, the squares
+/// `x^(2^k)` made by repeated squaring, multiplied into the product from
+/// the lowest set bit up (the same operations in the same order on every
+/// path, so the same bits). At most 13 multiplications for `n <= 128`
+/// instead of a `log2` (with a division) and an `exp2`. Each squaring
+/// doubles the relative error of its base and each product adds one
+/// rounding, so the relative error is at most about `(n + 1) 2^-24`
+/// (`1.3e-6` for `n = 20`; tested with a tenth of margin), against
+/// `1e-6 (1 + |n log2 x|)` for the polynomials.
+///
+/// Defined results: `x < 2^-ceil(126/n)` ([`chain_floor`]: `0`, subnormal
+/// and tiny bases) and any result below `2^-126` give 0, as for the
+/// general exponents; `1^n = 1` exactly; results past `f32::MAX` are
+/// `+inf`; NaN stays NaN.
+#[inline(always)]
+pub(crate) fn pow_chain(x: f32, n: u32) -> f32 {
+    let small = x < chain_floor(n);
+    let mut base = if small { 1.0 } else { x };
+    let mut r = 1.0f32;
+    let mut k = n;
+    loop {
+        if k & 1 == 1 {
+            r *= base;
+        }
+        k >>= 1;
+        if k == 0 {
+            break;
+        }
+        base *= base;
+    }
+    if small || r < f32::MIN_POSITIVE {
+        0.0
+    } else {
+        r
+    }
+}
+
 /// `x^y` as the lighting equation uses it (the specular factor
 /// `max(n . h, 0)^shininess` and the spot factor `sd^exponent`), computed
 /// as `2^(y log2 x)` with the polynomial approximations of `log2` and
@@ -87,7 +148,14 @@ fn exp2_approx(z: f32) -> f32 {
 /// `x`, or a NaN `y`, gives NaN; results beyond `2^127` or below `2^-126`
 /// (after rounding `y log2 x`) become `+inf` and 0.
 ///
-/// Written without branches (only selects) so that a loop over eight lanes
+/// A whole exponent `y = n` in `1..=128` (shininess 20, spot exponent 4:
+/// nearly every scene) is computed as the product of repeated squares
+/// instead (see `pow_chain` in this file's source: a third of the
+/// operations, relative error about `(n + 1) 2^-24` at most), with the same
+/// defined results.
+///
+/// Written without branches on `x` (only selects; the one branch is on
+/// `y`, the same for every lane) so that a loop over eight lanes
 /// vectorises; the scalar and vector paths run the same operations and give
 /// identical bits.
 ///
@@ -100,6 +168,10 @@ fn exp2_approx(z: f32) -> f32 {
 #[must_use]
 #[inline(always)]
 pub fn pow(x: f32, y: f32) -> f32 {
+    if let Some(n) = chain_exponent(y) {
+        let r = pow_chain(x, n);
+        return if x < 0.0 || x.is_nan() { f32::NAN } else { r };
+    }
     let z = y * log2_approx(x);
     let r = exp2_approx(z);
     let r = if z > 127.0 { f32::INFINITY } else { r };
@@ -165,6 +237,48 @@ mod tests {
         assert_eq!(pow(0.25, 0.5), 0.5);
         assert_eq!(pow(1e-20, 10.0), 0.0);
         assert_eq!(pow(2.0, 200.0), f32::INFINITY);
+    }
+
+    /// Whole exponents take the multiplication chain: within
+    /// `1.1 (n + 1) 2^-24` relative of the exact power wherever the result is a normal number,
+    /// 0 where it would be below `2^-126`, exact at 1.
+    #[test]
+    fn whole_exponents_by_repeated_squaring() {
+        for n in 1..=MAX_CHAIN {
+            let y = n as f32;
+            assert_eq!(chain_exponent(y), Some(n));
+            assert_eq!(pow(1.0, y), 1.0);
+            for i in 0..=4000 {
+                let x = i as f32 / 4000.0 * 1.001;
+                let got = f64::from(pow(x, y));
+                let want = exact(x, y);
+                if want < f64::from(f32::MIN_POSITIVE) {
+                    assert!(got < f64::from(f32::MIN_POSITIVE) * 2.0, "{x}^{n} = {got}");
+                    continue;
+                }
+                if got == 0.0 {
+                    // Flushed: only just above the normal range.
+                    assert!(
+                        want < f64::from(f32::MIN_POSITIVE) * 4.0,
+                        "{x}^{n}: 0 for {want}"
+                    );
+                    continue;
+                }
+                let bound = (f64::from(n) + 1.0) * 1.1 * f64::from(f32::EPSILON) / 2.0;
+                assert!(
+                    ((got - want) / want).abs() <= bound,
+                    "{x}^{n} = {got}, want {want}"
+                );
+            }
+        }
+        assert_eq!(chain_exponent(0.0), None);
+        assert_eq!(chain_exponent(20.5), None);
+        assert_eq!(chain_exponent(129.0), None);
+        assert_eq!(chain_exponent(f32::NAN), None);
+        assert!(pow(f32::NAN, 4.0).is_nan());
+        assert!(pow(-0.5, 4.0).is_nan());
+        assert_eq!(pow(f32::INFINITY, 4.0), f32::INFINITY);
+        assert_eq!(pow(1e-30, 4.0), 0.0);
     }
 
     /// The fitted polynomials keep the documented bounds: `log2` within

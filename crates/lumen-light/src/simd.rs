@@ -592,6 +592,12 @@ mod avx2 {
             // SAFETY: AVX is present (see `Y8`).
             Y8(unsafe { _mm256_min_ps(a.0, b.0) })
         }
+        /// The lanes of either mask.
+        #[inline(always)]
+        fn or_mask(a: __m256, b: __m256) -> __m256 {
+            // SAFETY: AVX is present (see `Y8`).
+            unsafe { _mm256_or_ps(a, b) }
+        }
         #[inline(always)]
         fn blend(m: __m256, a: Y8, b: Y8) -> Y8 {
             // SAFETY: AVX is present (see `Y8`).
@@ -740,6 +746,25 @@ mod avx2 {
                 return Y8::splat(f32::NAN);
             }
             let x = self;
+            if let Some(n) = crate::pow::chain_exponent(y) {
+                // `pow_chain`, lane for lane.
+                let small = x.cmp::<_CMP_LT_OQ>(Y8::splat(crate::pow::chain_floor(n)));
+                let mut base = Y8::blend(small, Y8::splat(1.0), x);
+                let mut r = Y8::splat(1.0);
+                let mut k = n;
+                loop {
+                    if k & 1 == 1 {
+                        r = r * base;
+                    }
+                    k >>= 1;
+                    if k == 0 {
+                        break;
+                    }
+                    base = base * base;
+                }
+                let tiny = r.cmp::<_CMP_LT_OQ>(Y8::splat(f32::MIN_POSITIVE));
+                return Y8::blend(Y8::or_mask(small, tiny), Y8::splat(0.0), r);
+            }
             let z = Y8::splat(y) * x.log2();
             let r = z.exp2();
             let r = Y8::blend(

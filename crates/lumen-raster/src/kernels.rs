@@ -527,16 +527,34 @@ impl Wide for Avx2 {
         packed: __m256i,
         z: __m256,
     ) {
+        // Not `vpmaskmovd`: its 256-bit store is microcoded on AMD's Zen
+        // (about a fifth of the whole fill time of a full-screen Gouraud
+        // frame, measured with perf on a Zen 3). A full chunk is a plain
+        // store; a partial one loads the 8 pixels, blends and stores them
+        // back, which is the same memory afterwards: the band's buffers
+        // belong to this thread alone.
         let color = &mut color[..8];
         unsafe {
+            let cp = color.as_mut_ptr().cast::<__m256i>();
+            if bits & 0xFF == 0xFF {
+                _mm256_storeu_si256(cp, packed);
+                if let Some(depth) = depth {
+                    let depth = &mut depth[..8];
+                    _mm256_storeu_ps(depth.as_mut_ptr(), z);
+                }
+                return;
+            }
             // The lane mask from the bits: lane i all-ones where bit i is set.
             let lane_bit = _mm256_setr_epi32(1, 2, 4, 8, 16, 32, 64, 128);
             let sel = _mm256_and_si256(_mm256_set1_epi32(bits as i32), lane_bit);
             let m = _mm256_cmpeq_epi32(sel, lane_bit);
-            _mm256_maskstore_epi32(color.as_mut_ptr().cast::<i32>(), m, packed);
+            let old = _mm256_loadu_si256(cp);
+            _mm256_storeu_si256(cp, _mm256_blendv_epi8(old, packed, m));
             if let Some(depth) = depth {
                 let depth = &mut depth[..8];
-                _mm256_maskstore_ps(depth.as_mut_ptr(), m, z);
+                let dp = depth.as_mut_ptr();
+                let old = _mm256_loadu_ps(dp);
+                _mm256_storeu_ps(dp, _mm256_blendv_ps(old, z, _mm256_castsi256_ps(m)));
             }
         }
     }

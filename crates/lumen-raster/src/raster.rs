@@ -229,40 +229,6 @@ fn pack_rgb(r: &[f32; L], g: &[f32; L], b: &[f32; L]) -> [u32; L] {
     })
 }
 
-/// Fills `dst`, a slice of 4-byte values, with `value`, whose bit pattern
-/// `bits` is (the callers pass both). On x86-64 with a fast-string `rep stosd`: for a band of tens of
-/// kilobytes upwards the CPU writes whole cache lines without reading them
-/// first, which measured about a tenth faster on glref's fill8 frame than
-/// vector stores (the clear is memory-bound).
-#[inline]
-fn fill_words<T: Copy>(dst: &mut [T], value: T, bits: u32) {
-    const { assert!(std::mem::size_of::<T>() == 4) };
-    #[cfg(target_arch = "x86_64")]
-    {
-        let _ = value;
-        // SAFETY: `dst` is `dst.len()` exclusively borrowed, writable
-        // elements of 4 bytes each (asserted above), and `bits` is a valid
-        // value of `T` (`value`'s own bits); `rep stosd` stores exactly that
-        // many 4-byte words from its start (the direction flag is clear, as
-        // the ABI guarantees); no alignment is required.
-        #[allow(unsafe_code)]
-        unsafe {
-            std::arch::asm!(
-                "rep stosd",
-                inout("rcx") dst.len() => _,
-                inout("rdi") dst.as_mut_ptr() => _,
-                in("eax") bits,
-                options(nostack, preserves_flags)
-            );
-        }
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    {
-        let _ = bits;
-        dst.fill(value);
-    }
-}
-
 /// One pixel of a small triangle's coverage mask ([`Setup::mask`], bit
 /// `8 dy + dx`): its position, buffer index within the band and clamped
 /// window depth, evaluated at the offsets `(dx, dy)` from the bounding box
@@ -334,7 +300,7 @@ pub(crate) struct Band<'a, const N: usize, S> {
     pub simd: bool,
     /// Use the AVX-512 kernels (only set when the CPU has AVX-512F).
     pub avx512: bool,
-    /// The colour and depth [`Band::clear_rect`] writes, if any.
+    /// The colour and depth [`Band::clear_columns`] writes, if any.
     pub clear: Option<([u8; 4], f32)>,
 }
 
@@ -371,13 +337,29 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
         }
     }
 
-    /// Clears the whole band to [`Band::clear`], if set; called before its
-    /// first tile is drawn.
+    /// Clears columns `x0..=x1` of every row of the band to
+    /// [`Band::clear`], if set; called just before the tile of those
+    /// columns is drawn, so that the tile's colour and depth (16 KiB each
+    /// for a 64x64 tile) are in the first-level cache when its triangles
+    /// write them. (Clearing the whole band first, 1 MiB at 1920 pixels a
+    /// row, left the start of the band out of cache by the time it was
+    /// drawn: the clear was a fifth of a full-screen Gouraud frame.)
     #[inline(always)]
-    pub fn clear_band(&mut self) {
-        if let Some((rgba, d)) = self.clear {
-            fill_words(self.color, rgba, u32::from_le_bytes(rgba));
-            fill_words(self.depth, d, d.to_bits());
+    pub fn clear_columns(&mut self, x0: u32, x1: u32) {
+        let Some((rgba, d)) = self.clear else {
+            return;
+        };
+        let (x0, x1) = (x0 as usize, x1 as usize);
+        if x0 > x1 || x1 >= self.width {
+            return;
+        }
+        for (c, z) in self
+            .color
+            .chunks_exact_mut(self.width)
+            .zip(self.depth.chunks_exact_mut(self.width))
+        {
+            c[x0..=x1].fill(rgba);
+            z[x0..=x1].fill(d);
         }
     }
 

@@ -478,10 +478,10 @@ fn raster_band_body<const N: usize, S: FragmentShader<N>>(
     job: &BandJob<'_>,
 ) {
     let y0 = job.y0;
-    band.clear_band();
     for tx in 0..job.tiles_x {
         let x0 = tx as u32 * TILE;
         let rect = [x0, y0, (x0 + TILE - 1).min(job.width - 1), job.y1];
+        band.clear_columns(rect[0], rect[2]);
         let tile = job.ty * job.tiles_x + tx;
         for chunk in job.chunks {
             for &ri in &chunk.bins[tile] {

@@ -106,6 +106,9 @@ pub struct FrameRenderer {
     /// The vertex stage's buffers, reused by every draw.
     cache: ShadeCache,
     stats: DrawStats,
+    /// The rasterizer's AVX-512 kernels are not to be used (see
+    /// [`FrameRenderer::with_avx512`]).
+    no_avx512: bool,
 }
 
 impl FrameRenderer {
@@ -113,6 +116,18 @@ impl FrameRenderer {
     #[must_use]
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// This frame renderer with the rasterizer's AVX-512 kernels allowed
+    /// (`true`, the default: used where the CPU has AVX-512F) or not
+    /// (`false`: AVX2 only), as [`Renderer::with_avx512`]. The pixels are
+    /// the same bits either way; this shows the AVX2 figure on an AVX-512
+    /// machine.
+    #[must_use]
+    pub fn with_avx512(mut self, allowed: bool) -> Self {
+        self.no_avx512 = !allowed;
+        self.renderer = None;
+        self
     }
 
     /// The statistics of the last frame, summed over its draw calls.
@@ -188,7 +203,8 @@ impl FrameRenderer {
                 let r = match options.threads {
                     None => Renderer::new(),
                     Some(n) => Renderer::with_threads(n.max(1)),
-                };
+                }
+                .with_avx512(!self.no_avx512);
                 &mut slot.insert((options.threads, r)).1
             }
         };
