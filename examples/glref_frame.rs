@@ -25,17 +25,70 @@
 //!
 //! The output ends with a machine-readable line shaped like glref's:
 //! `RESULT renderer="lumen" w= h= tris= shade= lights= cull= threads=
-//! frames= median_ms= min_ms= mean_ms= max_ms= tri_per_s= simd=` (`simd`:
-//! the kernels this CPU runs, `avx512`, `avx2` or `portable`). The PNG of the
+//! frames= median_ms= min_ms= mean_ms= max_ms= tri_per_s= simd=
+//! allocs_per_frame= alloc_bytes_per_frame=` (`simd`: the kernels this CPU
+//! runs, `avx512`, `avx2` or `portable`; the allocations, counted by a
+//! counting global allocator over all threads, are the most any timed
+//! frame made, reallocations included). The PNG of the
 //! last frame is written as 8-bit RGB, row 0 at the top, like glref's; `-`
 //! or no OUT skips it.
 
+use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
 use lumen_render::{FrameRenderer, Scene};
 use lumen_suite::glscene::{GlScene, load_mesh};
+
+/// The system allocator, counting the allocations (and reallocations) and
+/// their bytes of every thread, so that the RESULT line can say what a
+/// frame allocates after the first one (`allocs_per_frame=`: the most any
+/// timed frame made).
+struct Counting;
+
+static ALLOCS: AtomicU64 = AtomicU64::new(0);
+static ALLOC_BYTES: AtomicU64 = AtomicU64::new(0);
+
+// SAFETY: every method forwards to `System` with the caller's arguments
+// unchanged; the counters are only statistics.
+#[allow(unsafe_code)]
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        ALLOC_BYTES.fetch_add(layout.size() as u64, Ordering::Relaxed);
+        // SAFETY: as `GlobalAlloc::alloc`, forwarded.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        ALLOC_BYTES.fetch_add(layout.size() as u64, Ordering::Relaxed);
+        // SAFETY: as `GlobalAlloc::alloc_zeroed`, forwarded.
+        unsafe { System.alloc_zeroed(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: as `GlobalAlloc::dealloc`, forwarded.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        ALLOC_BYTES.fetch_add(new_size as u64, Ordering::Relaxed);
+        // SAFETY: as `GlobalAlloc::realloc`, forwarded.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// The allocation counters now: (allocations, bytes).
+fn allocated() -> (u64, u64) {
+    (
+        ALLOCS.load(Ordering::Relaxed),
+        ALLOC_BYTES.load(Ordering::Relaxed),
+    )
+}
 
 /// The command line, parsed.
 struct Args {
@@ -193,13 +246,18 @@ fn run(args: &Args) -> Result<(), String> {
         ));
     }
     let mut times = Vec::with_capacity(frames);
+    let (mut frame_allocs, mut frame_bytes) = (0u64, 0u64);
     for i in 0..frames {
+        let before = allocated();
         let t = Instant::now();
         let target = frame
             .render(&setup.scene, &setup.camera, &setup.options)
             .map_err(|e| e.to_string())?;
         let target = std::hint::black_box(target);
         times.push(ms_since(t));
+        let after = allocated();
+        frame_allocs = frame_allocs.max(after.0 - before.0);
+        frame_bytes = frame_bytes.max(after.1 - before.1);
         if want_png && i + 1 == frames {
             image = Some(lumen_render::resolve(
                 target,
@@ -252,7 +310,8 @@ fn run(args: &Args) -> Result<(), String> {
     println!(
         "RESULT renderer=\"lumen\" w={w} h={h} tris={tris} shade={shade} lights={lights} \
          cull={cull} threads={threads} frames={frames} median_ms={median:.3} min_ms={min:.3} \
-         mean_ms={mean:.3} max_ms={max:.3} tri_per_s={tri_per_s:.4e} simd={simd}"
+         mean_ms={mean:.3} max_ms={max:.3} tri_per_s={tri_per_s:.4e} simd={simd} \
+         allocs_per_frame={frame_allocs} alloc_bytes_per_frame={frame_bytes}"
     );
     if let (Some(out), Some(image)) = (&args.out, image) {
         let rgb = image::DynamicImage::ImageRgba8(image).into_rgb8();

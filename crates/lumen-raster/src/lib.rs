@@ -147,6 +147,7 @@ pub mod par;
 mod raster;
 mod renderer;
 mod scanline;
+mod scratch;
 mod setup;
 mod state;
 mod target;

@@ -281,10 +281,12 @@ pub(crate) struct Band<'a, const N: usize, S> {
     pub color: &'a mut [[u8; 4]],
     pub depth: &'a mut [f32],
     pub shaded: u64,
-    block: Box<FragmentBlock<N>>,
-    out: Box<BlockOutput>,
+    /// The fragment buffers, lent by this thread's pool
+    /// ([`crate::scratch`]).
+    block: &'a mut FragmentBlock<N>,
+    out: &'a mut BlockOutput,
     /// `pos[i]`: the buffer index (within the band) of block entry `i`.
-    pos: Box<[u32; BATCH]>,
+    pos: &'a mut [u32; BATCH],
     /// Block entries that start a full row: 8 entries of 8 adjacent pixels
     /// (`runs[..nruns]`), written 8 lanes at a time; `in_run` has their bits.
     runs: [u8; L],
@@ -305,6 +307,9 @@ pub(crate) struct Band<'a, const N: usize, S> {
 }
 
 impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
+    // Eight borrowed pieces of one band: a struct of them would only
+    // rename the arguments of this one internal constructor.
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         state: &'a RasterState,
         vertices: &'a [Vertex<N>],
@@ -313,6 +318,7 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
         y0: u32,
         color: &'a mut [[u8; 4]],
         depth: &'a mut [f32],
+        scratch: &'a mut crate::scratch::Scratch<N>,
     ) -> Self {
         Self {
             state,
@@ -323,9 +329,9 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             color,
             depth,
             shaded: 0,
-            block: Box::default(),
-            out: Box::default(),
-            pos: Box::new([0; BATCH]),
+            block: &mut scratch.block,
+            out: &mut scratch.out,
+            pos: &mut scratch.pos,
             runs: [0; L],
             nruns: 0,
             in_run: 0,
@@ -398,7 +404,7 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             return;
         }
         self.shaded += n as u64;
-        self.shader.shade_block(&self.block, &mut self.out);
+        self.shader.shade_block(self.block, self.out);
         let (b, o, pos) = (&*self.block, &*self.out, &*self.pos);
         match self.state.blend {
             BlendMode::Replace => {

@@ -414,21 +414,23 @@ impl Renderer {
             let y0 = bi as u32 * band_rows;
             let y1 = y0 + (color.len() / width) as u32 - 1;
             let ty = (y0 / TILE) as usize;
-            let mut band = Band::new(state, vertices, shader, width, y0, color, depth);
-            band.simd = simd;
-            band.avx512 = avx512;
-            // The band is cleared just before it is drawn (still in cache).
-            band.clear = clear;
-            let job = BandJob {
-                chunks,
-                ty,
-                tiles_x,
-                width: w,
-                y0,
-                y1,
-            };
-            raster_band(&mut band, &job, simd);
-            band.shaded
+            crate::scratch::with::<N, _>(|scratch| {
+                let mut band = Band::new(state, vertices, shader, width, y0, color, depth, scratch);
+                band.simd = simd;
+                band.avx512 = avx512;
+                // Each tile is cleared just before it is drawn (then in cache).
+                band.clear = clear;
+                let job = BandJob {
+                    chunks,
+                    ty,
+                    tiles_x,
+                    width: w,
+                    y0,
+                    y1,
+                };
+                raster_band(&mut band, &job, simd);
+                band.shaded
+            })
         };
         let shaded: u64 = if parallel {
             color

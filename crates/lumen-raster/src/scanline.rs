@@ -69,7 +69,18 @@ pub fn draw_indexed_scanline<const N: usize, S: FragmentShader<N>>(
     let vp = Viewport::new(w, h);
     let width = w as usize;
     let (color, depth) = target.buffers_mut();
-    let mut band = Band::new(state, vertices, shader, width, 0, color, depth);
+    // The reference path: its own buffers, not the pool's.
+    let mut scratch = crate::scratch::Scratch::<N>::boxed();
+    let mut band = Band::new(
+        state,
+        vertices,
+        shader,
+        width,
+        0,
+        color,
+        depth,
+        &mut scratch,
+    );
     let mut stats = DrawStats {
         triangles_in: (indices.len() / 3) as u64,
         ..DrawStats::default()

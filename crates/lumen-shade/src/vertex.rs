@@ -121,18 +121,22 @@ impl ShadeCache {
         Self::default()
     }
 
-    /// The kept vertex buffer if it has `N` lanes, else an empty one.
-    pub(crate) fn take_vertices<const N: usize>(&mut self) -> Vec<Vertex<N>> {
+    /// The kept vertex buffer if it has `N` lanes, else an empty one (boxed:
+    /// the box goes back with [`ShadeCache::keep_vertices`], so that a
+    /// frame like the last allocates nothing here).
+    // The box is the cache's type-erased slot, lent out and given back.
+    #[allow(clippy::box_collection)]
+    pub(crate) fn take_vertices<const N: usize>(&mut self) -> Box<Vec<Vertex<N>>> {
         self.vertices
             .take()
             .and_then(|b| b.downcast::<Vec<Vertex<N>>>().ok())
-            .map(|b| *b)
             .unwrap_or_default()
     }
 
     /// Keeps `v` for the next draw.
-    pub(crate) fn keep_vertices<const N: usize>(&mut self, v: Vec<Vertex<N>>) {
-        self.vertices = Some(Box::new(v));
+    #[allow(clippy::box_collection)]
+    pub(crate) fn keep_vertices<const N: usize>(&mut self, v: Box<Vec<Vertex<N>>>) {
+        self.vertices = Some(v);
     }
 }
 
