@@ -157,6 +157,44 @@ pub(crate) fn block_avx2(b: DirectBlock<'_>) -> Option<u32> {
     Some(written)
 }
 
+/// The coverage of the rows of one 8x8 block, for the shaded (not direct)
+/// triangles of [`Band::block`](crate::raster): bit `i` of byte `y` is set
+/// when lane `i` of row `y` has `w_0 | w_1 | w_2 >= 0` and `i <= last_col`,
+/// with `w_k = start[k] + i step_x[k] + y step_y[k]` (wrapping i32), the
+/// portable loop's values: three adds, an or and a compare per row instead
+/// of 8 lanes one at a time (which LLVM does not vectorise: the bits are
+/// gathered lane by lane). Rows `rows..8` are 0.
+///
+/// Callers outside AVX2 code must ensure that the CPU supports AVX2.
+#[target_feature(enable = "avx2")]
+pub(crate) fn block_cover_avx2(
+    start: [i32; 3],
+    step_x: [i32; 3],
+    step_y: [i32; 3],
+    last_col: u32,
+    rows: u32,
+) -> u64 {
+    type W = Avx2;
+    let idx = W::index();
+    let mut e: [__m256i; 3] = std::array::from_fn(|k| {
+        W::add_i(W::splat_i(start[k]), W::mul_i(W::splat_i(step_x[k]), idx))
+    });
+    let sy: [__m256i; 3] = std::array::from_fn(|k| W::splat_i(step_y[k]));
+    let inside = if last_col >= 7 {
+        0xFF
+    } else {
+        (1u64 << (last_col + 1)) - 1
+    };
+    let mut cover = 0u64;
+    for y in 0..rows.min(8) {
+        cover |= (u64::from(W::covered(&e)) & inside) << (8 * y);
+        for k in 0..3 {
+            e[k] = W::add_i(e[k], sy[k]);
+        }
+    }
+    cover
+}
+
 /// The packed colour at the plane values `f` of a chunk: the
 /// perspective-correct weights, the colour lanes `base + b1 d1 + b2 d2` (as
 /// `Lanes::eval`), quantised, alpha 255.

@@ -229,13 +229,46 @@ fn pack_rgb(r: &[f32; L], g: &[f32; L], b: &[f32; L]) -> [u32; L] {
     })
 }
 
+/// The coverage of the rows of one block of [`Band::block`]: bit `i` of
+/// byte `y` is lane `i` of row `y` (`y < rows <= 8`), set where
+/// `w_0 | w_1 | w_2 >= 0` with `w_k = start[k] + i step_x[k] + y step_y[k]`
+/// (wrapping i32: lanes past the rectangle may wrap, so lanes past
+/// `last_col` are masked), i.e. every `E_k >= 1`. The portable form of
+/// `kernels::block_cover_avx2` (same bits, tested).
+#[inline(always)]
+pub(crate) fn block_cover(
+    start: [i32; 3],
+    step_x: [i32; 3],
+    step_y: [i32; 3],
+    last_col: i64,
+    rows: u32,
+) -> u64 {
+    let mut w: [[i32; L]; 3] = std::array::from_fn(|k| {
+        std::array::from_fn(|i| start[k].wrapping_add(step_x[k].wrapping_mul(i as i32)))
+    });
+    let col: [i32; L] = std::array::from_fn(|i| if i as i64 <= last_col { 0 } else { -1 });
+    let mut covers = 0u64;
+    for y in 0..rows.min(8) {
+        let mut cover = 0u64;
+        for i in 0..L {
+            let v = w[0][i] | w[1][i] | w[2][i] | col[i];
+            cover |= u64::from(v >= 0) << i;
+        }
+        covers |= cover << (8 * y);
+        for k in 0..3 {
+            for wi in w[k].iter_mut() {
+                *wi = wi.wrapping_add(step_y[k]);
+            }
+        }
+    }
+    covers
+}
+
 /// One pixel of a small triangle's coverage mask ([`Setup::mask`], bit
 /// `8 dy + dx`): its position, buffer index within the band and clamped
 /// window depth, evaluated at the offsets `(dx, dy)` from the bounding box
 /// corner as [`Band::block`] evaluates them.
 struct SmallPixel {
-    x: u32,
-    y: u32,
     p: usize,
     fx: f32,
     fy: f32,
@@ -249,8 +282,6 @@ impl SmallPixel {
         let (x, y) = (s.bbox[0] as u32 + dx, s.bbox[1] as u32 + dy);
         let (fx, fy) = (dx as f32, dy as f32);
         Self {
-            x,
-            y,
             p: (y - band_y0) as usize * width + x as usize,
             fx,
             fy,
@@ -584,29 +615,68 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
         let func = self.state.depth_func;
         let blk = &mut *self.block;
         let mut n = blk.len;
+        let (bx, by) = (s.bbox[0] as u32, s.bbox[1] as u32);
+        // Eight pixels of the mask at a time, in bit order: their depths,
+        // weights and varyings in lane loops (vectorised in the AVX2 build
+        // of the traversal), the same operations on the same offsets as
+        // `SmallPixel` and `Band::block`, so the same bits; then the
+        // passing ones appended to the block. The pixels of one triangle
+        // are distinct, so testing a group before writing its depths is
+        // the same as one at a time.
         while m != 0 {
-            let bit = m.trailing_zeros();
-            m &= m - 1;
-            let px = SmallPixel::new(s, bit, self.y0, self.width);
-            let (x, y, p, z) = (px.x, px.y, px.p, px.z);
-            if !func.test(z, self.depth[p]) {
+            let mut bits = [0u32; L];
+            let mut count = 0;
+            while m != 0 && count < L {
+                bits[count] = m.trailing_zeros();
+                m &= m - 1;
+                count += 1;
+            }
+            let fx: [f32; L] = std::array::from_fn(|i| (bits[i] & 7) as f32);
+            let fy: [f32; L] = std::array::from_fn(|i| (bits[i] >> 3) as f32);
+            let z: [f32; L] =
+                std::array::from_fn(|i| clamp_depth((s.z[0] + s.z[2] * fy[i]) + s.z[1] * fx[i]));
+            let p: [usize; L] = std::array::from_fn(|i| {
+                (by + (bits[i] >> 3) - self.y0) as usize * self.width
+                    + (bx + (bits[i] & 7)) as usize
+            });
+            let mut pass = 0u32;
+            for i in 0..count {
+                pass |= u32::from(func.test(z[i], self.depth[p[i]])) << i;
+            }
+            if pass == 0 {
                 continue;
             }
-            if early {
-                self.depth[p] = z;
+            let f: [[f32; L]; 3] = std::array::from_fn(|j| {
+                std::array::from_fn(|i| (s.f[j][0] + s.f[j][2] * fy[i]) + s.f[j][1] * fx[i])
+            });
+            let mut b = [[0.0f32; L]; 3];
+            for i in 0..L {
+                let w = perspective_weights(f[0][i], f[1][i], f[2][i]);
+                (b[0][i], b[1][i], b[2][i]) = (w[0], w[1], w[2]);
             }
-            let b = px.weights(s);
-            blk.x[n] = x;
-            blk.y[n] = y;
-            blk.depth[n] = z;
-            for k in 0..N {
-                blk.varyings[k][n] = lanes.base[k] + b[1] * lanes.d1[k] + b[2] * lanes.d2[k];
+            let v: [[f32; L]; N] = std::array::from_fn(|k| {
+                std::array::from_fn(|i| {
+                    lanes.base[k] + b[1][i] * lanes.d1[k] + b[2][i] * lanes.d2[k]
+                })
+            });
+            while pass != 0 {
+                let i = pass.trailing_zeros() as usize;
+                pass &= pass - 1;
+                if early {
+                    self.depth[p[i]] = z[i];
+                }
+                blk.x[n] = bx + (bits[i] & 7);
+                blk.y[n] = by + (bits[i] >> 3);
+                blk.depth[n] = z[i];
+                for k in 0..N {
+                    blk.varyings[k][n] = v[k][i];
+                }
+                for j in 0..3 {
+                    blk.barycentric[j][n] = b[j][i];
+                }
+                self.pos[n] = p[i] as u32;
+                n += 1;
             }
-            for j in 0..3 {
-                blk.barycentric[j][n] = b[j];
-            }
-            self.pos[n] = p as u32;
-            n += 1;
         }
         blk.len = n;
         // (Only with gathered fragments: the flush resets it.)
@@ -725,27 +795,28 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
                 return;
             }
         }
-        // Lane i of a row: E - 1 at column r[0] + i. Lanes past the
-        // rectangle may wrap; the column mask (sign bit set) hides them.
-        let mut w: [[i32; L]; 3] = std::array::from_fn(|k| {
-            std::array::from_fn(|i| start[k].wrapping_add(step_x[k].wrapping_mul(i as i32)))
-        });
-        let col: [i32; L] = std::array::from_fn(|i| if i as i64 <= sx { 0 } else { -1 });
+        // The coverage of every row (byte y - r[1]), 8 lanes at a time in
+        // the AVX2 build.
+        let rows = r[3] - r[1] + 1;
+        #[cfg(target_arch = "x86_64")]
+        let covers = if self.simd {
+            // SAFETY: `simd` is only set when the CPU has AVX2 (see
+            // `Renderer::with_simd`).
+            #[allow(unsafe_code)]
+            unsafe {
+                crate::kernels::block_cover_avx2(start, step_x, step_y, sx as u32, rows)
+            }
+        } else {
+            block_cover(start, step_x, step_y, sx, rows)
+        };
+        #[cfg(not(target_arch = "x86_64"))]
+        let covers = block_cover(start, step_x, step_y, sx, rows);
         let func = self.state.depth_func;
         let (ox, oy) = (s.bbox[0] as u32, s.bbox[1] as u32);
         let fx: [f32; L] = std::array::from_fn(|i| (r[0] - ox + i as u32) as f32);
         let xs: [u32; L] = std::array::from_fn(|i| r[0] + i as u32);
         for y in r[1]..=r[3] {
-            let mut cover = 0u32;
-            for i in 0..L {
-                let v = w[0][i] | w[1][i] | w[2][i] | col[i];
-                cover |= ((v >= 0) as u32) << i;
-            }
-            for k in 0..3 {
-                for wi in w[k].iter_mut() {
-                    *wi = wi.wrapping_add(step_y[k]);
-                }
-            }
+            let cover = (covers >> (8 * (y - r[1]))) as u32 & 0xFF;
             if cover == 0 {
                 continue;
             }
@@ -1068,5 +1139,41 @@ mod tests {
             assert_eq!(clamp_depth(v).to_bits(), v.clamp(0.0, 1.0).to_bits());
         }
         assert!(clamp_depth(f32::NAN).is_nan());
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(2048))]
+
+        /// The AVX2 row coverage of a block is the portable one's, bit for
+        /// bit, for any edge values and steps (wrapping included), column
+        /// count and row count.
+        #[test]
+        fn block_cover_avx2_is_block_cover(
+            start in proptest::array::uniform3(proptest::prelude::any::<i32>()),
+            step_x in proptest::array::uniform3(-(1i32 << 29)..(1i32 << 29)),
+            step_y in proptest::array::uniform3(-(1i32 << 29)..(1i32 << 29)),
+            last_col in 0u32..8,
+            rows in 1u32..=8,
+        ) {
+            let portable = block_cover(start, step_x, step_y, i64::from(last_col), rows);
+            #[cfg(target_arch = "x86_64")]
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: AVX2 was detected just above.
+                #[allow(unsafe_code)]
+                let simd = unsafe {
+                    crate::kernels::block_cover_avx2(start, step_x, step_y, last_col, rows)
+                };
+                proptest::prop_assert_eq!(simd, portable);
+            }
+            // Rows past `rows` and lanes past `last_col` are never set.
+            let lanes = (1u64 << (last_col + 1)) - 1;
+            for y in 0..8 {
+                let row = (portable >> (8 * y)) & 0xFF;
+                proptest::prop_assert_eq!(row & !lanes, 0);
+                if y >= rows {
+                    proptest::prop_assert_eq!(row, 0);
+                }
+            }
+        }
     }
 }
