@@ -19,7 +19,9 @@
 //! light 0 on `[eps, dist]`, `eps = 1e-4 x` the world box diagonal, for
 //! every hit, the store of the flag), each timed on its own. Work is split
 //! into 8x8 tiles, in row-major order, shared dynamically by rayon on N
-//! threads.
+//! threads; each tile is traced as 8 packets of 4x2 rays
+//! ([`lumen_trace::Bvh::closest_hit8`], [`lumen_trace::Bvh::any_hit8`],
+//! lane `k` = pixel `(k mod 4, k div 4)`, as traceref's `rtcIntersect8`).
 //!
 //! Output: `RESULT renderer="lumen-trace" w= h= tris= build_ms= primary_ms=
 //! primary_mrays= shadow_ms= shadow_mrays= threads= frames= build_min_ms=
@@ -266,13 +268,30 @@ fn run(args: &Args) -> Result<(), String> {
                 .enumerate()
                 .for_each(|(i, out)| {
                     let (bx, by) = ((i as u32 % tiles_x) * TILE, (i as u32 / tiles_x) * TILE);
-                    for dy in 0..TILE.min(h - by) {
-                        for dx in 0..TILE.min(w - bx) {
-                            let ray = cam.ray(bx + dx, by + dy);
-                            out[(dy * TILE + dx) as usize] = match bvh.closest_hit(&ray) {
-                                Some(hit) => (hit.t, hit.prim),
-                                None => (f32::NAN, u32::MAX),
-                            };
+                    // 8 packets of 4x2 pixels, lane k = (k % 4, k / 4), as
+                    // traceref's rtcIntersect8; lanes outside the image
+                    // repeat the tile's first pixel and are not stored.
+                    for p in 0..8 {
+                        let (px, py) = (bx + (p % 2) * 4, by + (p / 2) * 2);
+                        let pix = |k: u32| (px + k % 4, py + k / 4);
+                        let inside = |k: u32| pix(k).0 < w && pix(k).1 < h;
+                        let rays: [Ray; 8] = core::array::from_fn(|k| {
+                            let (x, y) = pix(k as u32);
+                            if inside(k as u32) {
+                                cam.ray(x, y)
+                            } else {
+                                cam.ray(bx, by)
+                            }
+                        });
+                        let hits = bvh.closest_hit8(&rays);
+                        for (k, hit) in hits.iter().enumerate() {
+                            if inside(k as u32) {
+                                let (x, y) = pix(k as u32);
+                                out[((y - by) * TILE + x - bx) as usize] = match hit {
+                                    Some(hit) => (hit.t, hit.prim),
+                                    None => (f32::NAN, u32::MAX),
+                                };
+                            }
                         }
                     }
                 });
@@ -287,26 +306,49 @@ fn run(args: &Args) -> Result<(), String> {
                 .enumerate()
                 .for_each(|(i, (occ, hit))| {
                     let (bx, by) = ((i as u32 % tiles_x) * TILE, (i as u32 / tiles_x) * TILE);
-                    for dy in 0..TILE.min(h - by) {
-                        for dx in 0..TILE.min(w - bx) {
-                            let k = (dy * TILE + dx) as usize;
-                            let (th, _) = hit[k];
-                            if th.is_nan() {
-                                occ[k] = false;
-                                continue;
+                    let shadow_ray = |x: u32, y: u32, th: f32| {
+                        let r = cam.ray(x, y);
+                        let p = r.origin + th * r.direction;
+                        let (d, t_far) = if light[3] == 0.0 {
+                            (
+                                Vec3::new(light[0], light[1], light[2]).normalize(),
+                                f32::INFINITY,
+                            )
+                        } else {
+                            let d = Vec3::new(light[0], light[1], light[2]) - p;
+                            (d.normalize(), d.length())
+                        };
+                        Ray::new(p, d).with_range(eps, t_far)
+                    };
+                    // The same 4x2 packets, with only the lanes that hit;
+                    // the others repeat a lane that hit and are not stored.
+                    for p in 0..8 {
+                        let (px, py) = (bx + (p % 2) * 4, by + (p / 2) * 2);
+                        let slot = |k: u32| {
+                            let (x, y) = (px + k % 4, py + k / 4);
+                            let s = ((y - by) * TILE + x - bx) as usize;
+                            (x < w && y < h && !hit[s].0.is_nan()).then_some((x, y, s))
+                        };
+                        let Some(first) = (0..8).find_map(slot) else {
+                            for k in 0..8 {
+                                let (x, y) = (px + k % 4, py + k / 4);
+                                if x < w && y < h {
+                                    occ[((y - by) * TILE + x - bx) as usize] = false;
+                                }
                             }
-                            let r = cam.ray(bx + dx, by + dy);
-                            let p = r.origin + th * r.direction;
-                            let (d, t_far) = if light[3] == 0.0 {
-                                (
-                                    Vec3::new(light[0], light[1], light[2]).normalize(),
-                                    f32::INFINITY,
-                                )
-                            } else {
-                                let d = Vec3::new(light[0], light[1], light[2]) - p;
-                                (d.normalize(), d.length())
-                            };
-                            occ[k] = bvh.any_hit(&Ray::new(p, d).with_range(eps, t_far));
+                            continue;
+                        };
+                        let rays: [Ray; 8] = core::array::from_fn(|k| {
+                            let (x, y, s) = slot(k as u32).unwrap_or(first);
+                            shadow_ray(x, y, hit[s].0)
+                        });
+                        let mask = bvh.any_hit8(&rays);
+                        for k in 0..8u32 {
+                            let (x, y) = (px + k % 4, py + k / 4);
+                            if x < w && y < h {
+                                let s = ((y - by) * TILE + x - bx) as usize;
+                                occ[s] = slot(k).is_some() && mask & (1 << k) != 0;
+                            }
                         }
                     }
                 });
@@ -350,11 +392,12 @@ fn run(args: &Args) -> Result<(), String> {
     println!(
         "RESULT renderer=\"lumen-trace\" w={w} h={h} tris={} build_ms={bm:.2} primary_ms={pm:.2} primary_mrays={:.2} \
          shadow_ms={sm:.2} shadow_mrays={:.2} threads={} frames={frames} build_min_ms={bmin:.2} primary_min_ms={pmin:.2} \
-         shadow_min_ms={smin:.2} hits={n_hits} occluded={n_occ} simd=scalar",
+         shadow_min_ms={smin:.2} hits={n_hits} occluded={n_occ} simd={}",
         tris.len(),
         mr(rays, pm),
         mr(n_hits as f64, sm),
         args.threads,
+        bvh.simd().name(),
     );
     Ok(())
 }

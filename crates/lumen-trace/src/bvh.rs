@@ -1,5 +1,7 @@
-//! The bounding volume hierarchy: a binned SAH build (parallel with rayon)
-//! into compact 32-byte nodes.
+//! The binary bounding volume hierarchy: a binned SAH build (parallel with
+//! rayon) into compact 32-byte nodes. [`crate::Bvh`] is collapsed from it
+//! into 8-wide nodes; its own traversal (`traverse.rs`) is kept as the
+//! reference the wide one is tested against.
 
 use glam::Vec3;
 
@@ -9,7 +11,7 @@ pub enum BuildError {
     /// The estimated memory of the build exceeds the limit; nothing was
     /// allocated.
     TooLarge {
-        /// Estimated bytes for this many triangles ([`Bvh::estimate_bytes`]).
+        /// Estimated bytes for this many triangles ([`crate::Bvh::estimate_bytes`]).
         needed: u64,
         /// The limit ([`BuildOptions::max_bytes`]).
         limit: u64,
@@ -29,7 +31,7 @@ impl core::fmt::Display for BuildError {
 
 impl std::error::Error for BuildError {}
 
-/// Options of [`Bvh::build_with`].
+/// Options of [`crate::Bvh::build_with`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct BuildOptions {
     /// The largest estimated build memory accepted, in bytes (default 8 GiB).
@@ -80,15 +82,19 @@ const MAX_SAH_DEPTH: usize = 64;
 /// The traversal stack's size (enough for the deepest tree).
 pub(crate) const STACK: usize = 128;
 
-/// A bounding volume hierarchy over triangles (either facing).
+/// The binary bounding volume hierarchy over triangles (either facing) that
+/// [`crate::Bvh`] is collapsed from. Its traversal ([`BinaryBvh::closest_hit`],
+/// [`BinaryBvh::any_hit`]) is the simple reference the wide one is tested
+/// and benchmarked against; renderers use [`crate::Bvh`].
 ///
 /// Built by binned SAH: at each node the triangles' centroids are sorted
 /// into 16 bins along the longest axis of their bounds, and the split
 /// between bins with the least surface-area cost
-/// `C = C_t + (A_L N_L + A_R N_R) / A` is taken (`A` the surface area of a
-/// box, `N` a triangle count, `C_t = 1` the cost of a traversal step against
-/// 1 per triangle), or a leaf when that is not cheaper than `N` (at most
-/// [`MAX_LEAF`] triangles). Subtrees of 4096 triangles and more are built in
+/// `C = C_t + (A_L B(N_L) + A_R B(N_R)) / A` is taken (`A` the surface area
+/// of a box, `N` a triangle count, `B(N) = ceil(N / 4)` the number of
+/// 4-triangle blocks the wide BVH tests them in, `C_t = 1` the cost of a
+/// traversal step against 1 per block), or a leaf when that is not cheaper
+/// than `B(N)` (at most [`MAX_LEAF`] triangles). Subtrees of 4096 triangles and more are built in
 /// parallel (`rayon::join`); the tree depends only on the triangles, never
 /// on the thread count. Triangles with a non-finite vertex are left out
 /// (no ray hits them). Nodes are 32 bytes (box and two `u32`s), in depth
@@ -98,7 +104,7 @@ pub(crate) const STACK: usize = 128;
 /// the traversal order and the tie rules are ours to keep bit-identical
 /// across threads and SIMD levels.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Bvh {
+pub struct BinaryBvh {
     pub(crate) nodes: Vec<Node>,
     /// The triangles in leaf order.
     pub(crate) tris: Vec<[Vec3; 3]>,
@@ -151,7 +157,7 @@ enum Tmp {
     },
 }
 
-impl Bvh {
+impl BinaryBvh {
     /// The estimated peak memory of building over `triangles` triangles:
     /// 40 bytes per triangle reference during the build, 40 for the stored
     /// triangle and its index, and up to two nodes (32 bytes each, plus the
@@ -172,11 +178,20 @@ impl Bvh {
     /// Builds a BVH over `triangles`; hits report indices into it.
     ///
     /// # Errors
-    /// [`BuildError::TooLarge`] when [`Bvh::estimate_bytes`] exceeds
+    /// [`BuildError::TooLarge`] when [`BinaryBvh::estimate_bytes`] exceeds
     /// `options.max_bytes` (or the count exceeds `u32`), checked before
     /// anything is allocated.
     pub fn build_with(triangles: &[[Vec3; 3]], options: &BuildOptions) -> Result<Self, BuildError> {
-        let needed = Self::estimate_bytes(triangles.len());
+        Self::build_checked(triangles, Self::estimate_bytes(triangles.len()), options)
+    }
+
+    /// [`BinaryBvh::build_with`] with the estimate `needed` of the caller
+    /// (the wide BVH's, which also counts what it adds).
+    pub(crate) fn build_checked(
+        triangles: &[[Vec3; 3]],
+        needed: u64,
+        options: &BuildOptions,
+    ) -> Result<Self, BuildError> {
         if needed > options.max_bytes || triangles.len() >= COUNT_MASK as usize {
             return Err(BuildError::TooLarge {
                 needed,
@@ -204,7 +219,7 @@ impl Bvh {
                 })
             })
             .collect();
-        let mut bvh = Bvh {
+        let mut bvh = BinaryBvh {
             nodes: Vec::new(),
             tris: Vec::new(),
             ids: Vec::new(),
@@ -243,6 +258,24 @@ impl Bvh {
     #[must_use]
     pub fn memory_bytes(&self) -> usize {
         self.nodes.len() * size_of::<Node>() + self.tris.len() * (36 + 4)
+    }
+
+    /// The deepest leaf's depth (the root is at 0).
+    #[must_use]
+    pub fn depth(&self) -> usize {
+        fn walk(nodes: &[Node], i: usize) -> usize {
+            let n = &nodes[i];
+            if n.count() > 0 {
+                0
+            } else {
+                1 + walk(nodes, i + 1).max(walk(nodes, n.a as usize))
+            }
+        }
+        if self.nodes.is_empty() {
+            0
+        } else {
+            walk(&self.nodes, 0)
+        }
     }
 
     /// The world bounds `(lo, hi)` of the hittable triangles.
@@ -290,7 +323,7 @@ fn build_node(refs: &mut [PrimRef], start: usize, depth: usize) -> Tmp {
     };
     let mid = match split {
         Some((cost, bin, scale)) => {
-            if cost >= n as f32 && n <= MAX_LEAF {
+            if cost >= blocks(n as u32) && n <= MAX_LEAF {
                 return leaf(bb);
             }
             let lo = cb.lo[axis];
@@ -317,6 +350,13 @@ fn build_node(refs: &mut [PrimRef], start: usize, depth: usize) -> Tmp {
         axis: axis as u32,
         kids: Box::new((left, right)),
     }
+}
+
+/// `B(n) = ceil(n / 4)`: the 4-triangle blocks the wide BVH's leaves test
+/// `n` triangles in.
+#[inline]
+fn blocks(n: u32) -> f32 {
+    n.div_ceil(crate::wide::BLOCK as u32) as f32
 }
 
 #[inline]
@@ -363,7 +403,7 @@ fn best_split(refs: &[PrimRef], bb: &Aabb, cb: &Aabb, axis: usize) -> Option<(f3
             continue;
         }
         let cost = TRAVERSAL_COST
-            + (acc.area() * cnt as f32 + right_area[i] * right_count[i] as f32) / parent;
+            + (acc.area() * blocks(cnt) + right_area[i] * blocks(right_count[i])) / parent;
         if best.is_none_or(|(c, _)| cost < c) {
             best = Some((cost, i));
         }

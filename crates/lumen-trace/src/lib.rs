@@ -3,7 +3,10 @@
 //! and glass.
 //!
 //! * [`Bvh`]: a bounding volume hierarchy over triangles, built by binned
-//!   SAH in parallel (rayon), with closest-hit ([`Bvh::closest_hit`]) and
+//!   SAH in parallel (rayon, [`BinaryBvh`]) and collapsed into 8-wide
+//!   nodes whose boxes (and leaves of 4 triangles) are tested at once, with
+//!   AVX2 when the CPU has it ([`Simd`], chosen at run time; a portable
+//!   fallback gives the same bits), with closest-hit ([`Bvh::closest_hit`]) and
 //!   any-hit ([`Bvh::any_hit`]) queries through the watertight ray-triangle
 //!   test of Woop, Benthin and Wald ([`intersect_triangle`]): a ray through
 //!   an edge or vertex shared by two triangles hits one of them, never
@@ -42,14 +45,23 @@
 //! assert!(bvh.closest_hit(&Ray::new(Vec3::NAN, Vec3::Z)).is_none());
 //! ```
 
+#[cfg(target_arch = "x86_64")]
+mod avx2;
 mod bvh;
 pub mod optics;
+#[cfg(target_arch = "x86_64")]
+mod packet;
 mod ray;
+mod simd;
 mod traverse;
 mod triangle;
 pub mod whitted;
+mod wide;
+mod wide_traverse;
 
-pub use bvh::{BuildError, BuildOptions, Bvh, MAX_LEAF};
+pub use bvh::{BinaryBvh, BuildError, BuildOptions, MAX_LEAF};
 pub use ray::{Ray, offset_ray_origin};
+pub use simd::Simd;
 pub use traverse::{Hit, closest_hit_brute_force};
 pub use triangle::{intersect_reference, intersect_triangle};
+pub use wide::Bvh;

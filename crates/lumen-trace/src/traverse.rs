@@ -4,7 +4,7 @@ use glam::Vec3;
 
 use crate::bvh::{Node, STACK};
 use crate::triangle::ShearedRay;
-use crate::{Bvh, Ray};
+use crate::{BinaryBvh, Ray};
 
 /// A ray's nearest intersection.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -21,7 +21,57 @@ pub struct Hit {
 
 /// `1 + 2 gamma(3)`: widens a box's exit distance so rounding in the slab
 /// test never loses a hit (Ize, "Robust BVH Ray Traversal", JCGT 2013).
-const ROBUST: f32 = 1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
+pub(crate) const ROBUST: f32 =
+    1.0 + 2.0 * (3.0 * f32::EPSILON * 0.5) / (1.0 - 3.0 * f32::EPSILON * 0.5);
+
+/// Relative widening of the box tests' range (see [`Widen`]).
+const WIDEN_REL: f32 = 1.0 / 1024.0;
+
+/// How far the box tests widen a ray's range `[t_min, t_max]` beyond the
+/// triangle test's: the `t` of a hit and the entry distance of the box
+/// around its triangle are rounded differently, so a box whose computed
+/// entry lies a few ulps beyond the nearest hit so far may still hold a
+/// triangle hit at exactly that `t` (a tie, which goes to the smaller
+/// index). Boxes are tested on
+///
+/// ```text
+/// [t_min - |t_min| / 1024 - e, t_max + |t_max| / 1024 + e],
+/// e = 16 eps s / |d_kz|
+/// ```
+///
+/// with `s` the largest coordinate magnitude of the scene's bounds and the
+/// origin and `d_kz` the direction's largest component (`eps s` bounds the
+/// rounding of a coordinate, `1 / |d_kz|` turns it into `t`). Only boxes
+/// are widened; hits stay on the exact range.
+#[derive(Clone, Copy)]
+pub(crate) struct Widen {
+    abs: f32,
+}
+
+impl Widen {
+    pub fn new(ray: &Ray, bounds: Option<(Vec3, Vec3)>) -> Self {
+        let (lo, hi) = bounds.unwrap_or((Vec3::ZERO, Vec3::ZERO));
+        let s = lo.abs().max(hi.abs()).max(ray.origin.abs()).max_element();
+        let d = ray.direction.abs().max_element();
+        let abs = 16.0 * f32::EPSILON * s / d;
+        Self {
+            abs: if abs.is_nan() { f32::INFINITY } else { abs },
+        }
+    }
+    /// `e`.
+    #[inline(always)]
+    pub fn abs(self) -> f32 {
+        self.abs
+    }
+    #[inline(always)]
+    pub fn lo(self, t: f32) -> f32 {
+        t - t.abs() * WIDEN_REL - self.abs
+    }
+    #[inline(always)]
+    pub fn hi(self, t: f32) -> f32 {
+        t + t.abs() * WIDEN_REL + self.abs
+    }
+}
 
 /// The slab test's per-ray data: origin and the inverse direction, whose
 /// zero components are replaced by `±1 / f32::MIN_POSITIVE` so no NaN
@@ -62,11 +112,11 @@ impl Slabs {
     }
 }
 
-impl Bvh {
+impl BinaryBvh {
     /// The nearest triangle hit by `ray` on `[t_min, t_max]` (either facing),
     /// or `None`. Ties in `t` go to the smallest triangle index, so the
     /// answer is exactly that of testing every triangle
-    /// ([`Bvh::closest_hit_brute_force`]). Invalid rays ([`Ray::is_valid`]:
+    /// ([`closest_hit_brute_force`]). Invalid rays ([`Ray::is_valid`]:
     /// NaN or infinite components, a zero direction, an empty range) hit
     /// nothing.
     ///
@@ -80,12 +130,15 @@ impl Bvh {
         }
         let sr = ShearedRay::new(ray);
         let slabs = Slabs::new(ray);
+        let widen = Widen::new(ray, self.bounds());
+        let b_min = widen.lo(ray.t_min);
         let mut best: Option<Hit> = None;
         let mut t_max = ray.t_max;
+        let mut b_max = widen.hi(t_max);
         let mut stack = [0u32; STACK];
         let mut sp = 0usize;
         let mut idx = 0u32;
-        slabs.enter(&self.nodes[0], ray.t_min, t_max)?;
+        slabs.enter(&self.nodes[0], b_min, b_max)?;
         loop {
             let node = &self.nodes[idx as usize];
             let count = node.count();
@@ -97,6 +150,7 @@ impl Bvh {
                         let id = self.ids[k];
                         if t < t_max || best.is_none_or(|h| id < h.prim) {
                             t_max = t;
+                            b_max = widen.hi(t);
                             best = Some(Hit {
                                 t,
                                 prim: id,
@@ -111,8 +165,8 @@ impl Bvh {
                 if slabs.neg[node.axis()] {
                     core::mem::swap(&mut near, &mut far);
                 }
-                let tn = slabs.enter(&self.nodes[near as usize], ray.t_min, t_max);
-                let tf = slabs.enter(&self.nodes[far as usize], ray.t_min, t_max);
+                let tn = slabs.enter(&self.nodes[near as usize], b_min, b_max);
+                let tf = slabs.enter(&self.nodes[far as usize], b_min, b_max);
                 match (tn, tf) {
                     (Some(_), Some(_)) => {
                         stack[sp] = far;
@@ -139,7 +193,7 @@ impl Bvh {
                 sp -= 1;
                 idx = stack[sp];
                 if slabs
-                    .enter(&self.nodes[idx as usize], ray.t_min, t_max)
+                    .enter(&self.nodes[idx as usize], b_min, b_max)
                     .is_some()
                 {
                     break;
@@ -158,9 +212,11 @@ impl Bvh {
         let sr = ShearedRay::new(ray);
         let slabs = Slabs::new(ray);
         let (t_min, t_max) = (ray.t_min, ray.t_max);
+        let widen = Widen::new(ray, self.bounds());
+        let (b_min, b_max) = (widen.lo(t_min), widen.hi(t_max));
         let mut stack = [0u32; STACK];
         let mut sp = 0usize;
-        if slabs.enter(&self.nodes[0], t_min, t_max).is_none() {
+        if slabs.enter(&self.nodes[0], b_min, b_max).is_none() {
             return false;
         }
         stack[0] = 0;
@@ -184,14 +240,14 @@ impl Bvh {
                     core::mem::swap(&mut near, &mut far);
                 }
                 if slabs
-                    .enter(&self.nodes[far as usize], t_min, t_max)
+                    .enter(&self.nodes[far as usize], b_min, b_max)
                     .is_some()
                 {
                     stack[sp] = far;
                     sp += 1;
                 }
                 if slabs
-                    .enter(&self.nodes[near as usize], t_min, t_max)
+                    .enter(&self.nodes[near as usize], b_min, b_max)
                     .is_some()
                 {
                     stack[sp] = near;

@@ -10,12 +10,12 @@ use crate::Ray;
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct ShearedRay {
     pub origin: Vec3,
-    kx: usize,
-    ky: usize,
-    kz: usize,
-    sx: f32,
-    sy: f32,
-    sz: f32,
+    pub kx: usize,
+    pub ky: usize,
+    pub kz: usize,
+    pub sx: f32,
+    pub sy: f32,
+    pub sz: f32,
 }
 
 impl ShearedRay {

@@ -3,7 +3,7 @@
 //! refused before allocating when too large.
 
 use lumen_math::{Mat4, Mesh, Vec3, cube, icosphere, uv_sphere};
-use lumen_trace::{BuildError, BuildOptions, Bvh, Ray, closest_hit_brute_force};
+use lumen_trace::{BinaryBvh, BuildError, BuildOptions, Bvh, Ray, Simd, closest_hit_brute_force};
 use proptest::prelude::*;
 
 fn v3(r: f32) -> impl Strategy<Value = Vec3> {
@@ -62,18 +62,88 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(256))]
 
     /// 256 scenes of up to 300 triangles (degenerate, tiny, huge, NaN and
-    /// infinite ones among them), 64 rays each: the BVH's closest hit is
-    /// exactly the brute-force answer (t, triangle, barycentrics), and any
-    /// hit agrees with it.
+    /// infinite ones among them), 64 rays each: the wide BVH's closest hit,
+    /// at the best SIMD level of this CPU and with the portable kernel, and
+    /// the binary BVH's are exactly the brute-force answer (t, triangle,
+    /// barycentrics), and any hit agrees with it at every level.
     #[test]
     fn closest_hit_equals_brute_force(tris in scene(), rays in rays(64)) {
         let bvh = Bvh::build(&tris).unwrap();
+        let portable = bvh.clone().with_simd(Simd::Portable);
+        prop_assert_eq!(portable.simd(), Simd::Portable);
+        let binary = BinaryBvh::build(&tris).unwrap();
         for r in rays {
             let ray = make_ray(&tris, r);
-            let got = bvh.closest_hit(&ray);
             let want = closest_hit_brute_force(&tris, &ray);
-            prop_assert_eq!(got, want, "ray {:?}", ray);
+            prop_assert_eq!(bvh.closest_hit(&ray), want, "ray {:?} at {:?}", ray, bvh.simd());
+            prop_assert_eq!(portable.closest_hit(&ray), want, "ray {:?}, portable", ray);
+            prop_assert_eq!(binary.closest_hit(&ray), want, "ray {:?}, binary", ray);
             prop_assert_eq!(bvh.any_hit(&ray), want.is_some());
+            prop_assert_eq!(portable.any_hit(&ray), want.is_some());
+            prop_assert_eq!(binary.any_hit(&ray), want.is_some());
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// 64 meshes of 200 to 3000 triangles with coincident and shared
+    /// vertices (a jittered grid, so many rays cross edges and ties in t
+    /// occur), 256 rays each aimed at vertices and edges: the wide BVH at
+    /// each SIMD level, the binary BVH and brute force give the same bits
+    /// (t, triangle and barycentrics; `Hit` compares them exactly). So do
+    /// the 8-ray packets (`closest_hit8`, `any_hit8`): coherent ones from
+    /// one origin towards 8 points of one triangle, its corners and edges
+    /// among them (most take the AVX2 packet path; some on a range that
+    /// ends just before the surface), and the random rays in eights.
+    #[test]
+    fn wide_equals_binary_equals_brute_force_on_meshes(
+        n in 10usize..40, jitter in 0.0f32..0.3, seed in any::<u64>(), rays in rays(256),
+    ) {
+        let tris = grid(n, jitter, seed);
+        let bvh = Bvh::build(&tris).unwrap();
+        let portable = bvh.clone().with_simd(Simd::Portable);
+        let binary = BinaryBvh::build(&tris).unwrap();
+        for r in rays.clone() {
+            let ray = make_ray(&tris, r);
+            let want = closest_hit_brute_force(&tris, &ray);
+            let wide = bvh.closest_hit(&ray);
+            prop_assert_eq!(wide.map(|h| h.t.to_bits()), want.map(|h| h.t.to_bits()));
+            prop_assert_eq!(wide, want, "ray {:?} at {:?}", ray, bvh.simd());
+            prop_assert_eq!(portable.closest_hit(&ray), want);
+            prop_assert_eq!(binary.closest_hit(&ray), want);
+            prop_assert_eq!(bvh.any_hit(&ray), want.is_some());
+            prop_assert_eq!(portable.any_hit(&ray), want.is_some());
+        }
+        // Packets of 8 coherent rays (one origin, 8 neighbouring targets:
+        // the packet path) and of 8 random rays (mostly the fallback).
+        let o = Vec3::new(h_of(seed, 1), h_of(seed, 2), 100.0);
+        const AB: [(f32, f32); 8] = [(0.0, 0.0), (1.0, 0.0), (0.0, 1.0), (0.5, 0.0), (0.5, 0.5), (0.0, 0.5), (1.0 / 3.0, 1.0 / 3.0), (0.25, 0.25)];
+        let mut packets: Vec<[Ray; 8]> = (0..tris.len())
+            .step_by(7)
+            .map(|p| core::array::from_fn(|k| {
+                let t = tris[p];
+                let (a, b) = AB[k];
+                let target = t[0] + (t[1] - t[0]) * a + (t[2] - t[0]) * b;
+                Ray::new(o, target - o).with_range(0.0, if p % 5 == 0 { 0.99 } else { f32::INFINITY })
+            }))
+            .collect();
+        let coherent = packets.len();
+        let as_packets = packets.iter().filter(|p| bvh.traces_as_packet(p)).count();
+        prop_assert!(bvh.simd() == Simd::Portable || as_packets * 2 >= coherent, "{} of {}", as_packets, coherent);
+        packets.extend(rays.chunks_exact(8).map(|c| core::array::from_fn(|k| make_ray(&tris, c[k]))));
+        prop_assert!(!portable.traces_as_packet(&packets[0]));
+        for p in &packets {
+            let got = bvh.closest_hit8(p);
+            let any = bvh.any_hit8(p);
+            prop_assert_eq!(portable.closest_hit8(p), got);
+            prop_assert_eq!(portable.any_hit8(p), any);
+            for k in 0..8 {
+                let want = closest_hit_brute_force(&tris, &p[k]);
+                prop_assert_eq!(got[k], want, "packet lane {} ray {:?}", k, p[k]);
+                prop_assert_eq!(any & (1 << k) != 0, want.is_some());
+            }
         }
     }
 
@@ -109,6 +179,41 @@ proptest! {
             }
         }
     }
+}
+
+fn h_of(seed: u64, k: u64) -> f32 {
+    let x = (seed ^ k.wrapping_mul(0xA24B_AED4_963E_E407)).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    ((x >> 40) as f32 / (1u64 << 24) as f32 - 0.5) * 20.0
+}
+
+/// A folded `n x n` grid of quads (two triangles each) in a box of 20,
+/// its vertices jittered by a hash of `seed`; every triangle appears twice
+/// (once with reversed winding) so equal `t`s are common.
+fn grid(n: usize, jitter: f32, seed: u64) -> Vec<[Vec3; 3]> {
+    let h = |i: usize, k: u64| {
+        let x = (i as u64 ^ seed.rotate_left(k as u32 * 7)).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+        ((x >> 40) as f32 / (1u64 << 24) as f32 - 0.5) * jitter
+    };
+    let p = |i: usize, j: usize| {
+        let k = i * (n + 1) + j;
+        let (x, y) = (
+            i as f32 / n as f32 * 20.0 - 10.0,
+            j as f32 / n as f32 * 20.0 - 10.0,
+        );
+        Vec3::new(x + h(k, 1), y + h(k, 2), (x * 0.3).sin() * 4.0 + h(k, 3))
+    };
+    let mut tris = Vec::new();
+    for i in 0..n {
+        for j in 0..n {
+            let (a, b, c, d) = (p(i, j), p(i + 1, j), p(i + 1, j + 1), p(i, j + 1));
+            tris.push([a, b, c]);
+            tris.push([a, c, d]);
+            if (i + j) % 3 == 0 {
+                tris.push([a, c, b]);
+            }
+        }
+    }
+    tris
 }
 
 fn soup(mesh: &Mesh, m: Mat4) -> Vec<[Vec3; 3]> {
@@ -184,7 +289,7 @@ fn a_bvh_too_large_is_refused_before_allocating() {
 }
 
 /// The tree (nodes, triangle order) is the same on 1, 2 and 3 threads, for
-/// a mesh large enough to be built in parallel.
+/// a mesh large enough to be built in parallel, binary and wide.
 #[test]
 fn one_thread_builds_the_same_tree_as_many() {
     let tris = soup(&uv_sphere(256, 128), Mat4::IDENTITY);
@@ -199,4 +304,14 @@ fn one_thread_builds_the_same_tree_as_many() {
     assert!(one.node_count() > 1000);
     assert_eq!(one, build(2));
     assert_eq!(one, build(3));
+    let binary = |n: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap()
+            .install(|| BinaryBvh::build(&tris).unwrap())
+    };
+    let b1 = binary(1);
+    assert_eq!(b1, binary(2));
+    assert_eq!(Bvh::from_binary(&b1), one);
 }

@@ -1,0 +1,557 @@
+//! Packets of 8 coherent rays through the wide BVH with AVX2 (one ray per
+//! lane): each box and each triangle is loaded once for 8 rays.
+//!
+//! A packet runs here when its 8 rays are valid and share the direction's
+//! octant and the watertight test's axis permutation (neighbouring pixels
+//! nearly always do); otherwise, and on CPUs without AVX2, the 8 rays are
+//! traced one by one. Every lane's triangle test is the single ray's,
+//! operation for operation (no fused multiply-add, the division exact),
+//! and the lanes' hits are merged with the single ray's rule (nearest `t`,
+//! ties to the smallest index). A packet visits every box that one of its
+//! rays enters, a superset of each ray's own visit, so its answers are
+//! each ray's [`Bvh::closest_hit`] and [`Bvh::any_hit`], bit for bit.
+//!
+//! The `#[inline(always)]` helpers hold intrinsics in `unsafe` blocks: they
+//! are called only from this module's `#[target_feature(enable = "avx2")]`
+//! functions (reached only when AVX2 was detected), into which they are
+//! inlined, so every intrinsic runs on a CPU that has it.
+#![allow(unsafe_code)]
+#![allow(clippy::undocumented_unsafe_blocks)]
+
+use std::arch::x86_64::*;
+
+use crate::traverse::{Hit, ROBUST};
+use crate::wide::{BLOCK, Bvh, EMPTY, LEAF, WIDTH, leaf_blocks};
+use crate::wide_traverse::RayPre;
+
+/// True when the packet path can trace these rays (same octant and
+/// permutation).
+pub(crate) fn uniform(pre: &[RayPre; 8]) -> bool {
+    let p = &pre[0];
+    pre.iter()
+        .all(|q| q.near == p.near && q.sr.kx == p.sr.kx && q.sr.ky == p.sr.ky && q.sr.kz == p.sr.kz)
+}
+
+/// Per-lane ray data as vectors.
+struct Lanes {
+    o: [__m256; 3],
+    inv: [__m256; 3],
+    box_min: __m256,
+    t_min: __m256,
+    widen_abs: __m256,
+    // Sheared frame: origin along kx, ky, kz, and S.
+    okx: __m256,
+    oky: __m256,
+    okz: __m256,
+    sx: __m256,
+    sy: __m256,
+    sz: __m256,
+}
+
+#[target_feature(enable = "avx2,fma")]
+fn lanes(pre: &[RayPre; 8]) -> Lanes {
+    let (kx, ky, kz) = (pre[0].sr.kx, pre[0].sr.ky, pre[0].sr.kz);
+    let mut a = [[0.0f32; 8]; 14];
+    for (k, p) in pre.iter().enumerate() {
+        let row = [
+            p.o[0],
+            p.o[1],
+            p.o[2],
+            p.inv[0],
+            p.inv[1],
+            p.inv[2],
+            p.box_min,
+            p.t_min,
+            p.widen.abs(),
+            p.o[kx],
+            p.o[ky],
+            p.o[kz],
+            p.sr.sx,
+            p.sr.sy,
+        ];
+        for (r, x) in row.into_iter().enumerate() {
+            a[r][k] = x;
+        }
+    }
+    let sz: [f32; 8] = core::array::from_fn(|k| pre[k].sr.sz);
+    let v = |r: usize| unsafe_load(&a[r]);
+    Lanes {
+        o: [v(0), v(1), v(2)],
+        inv: [v(3), v(4), v(5)],
+        box_min: v(6),
+        t_min: v(7),
+        widen_abs: v(8),
+        okx: v(9),
+        oky: v(10),
+        okz: v(11),
+        sx: v(12),
+        sy: v(13),
+        sz: unsafe_load(&sz),
+    }
+}
+
+/// `Widen::hi` per lane: `t + |t| / 1024 + e`.
+#[inline(always)]
+fn widen_hi(l: &Lanes, t: __m256) -> __m256 {
+    unsafe {
+        let abs = _mm256_andnot_ps(_mm256_set1_ps(-0.0), t);
+        _mm256_add_ps(
+            _mm256_add_ps(t, _mm256_mul_ps(abs, _mm256_set1_ps(1.0 / 1024.0))),
+            l.widen_abs,
+        )
+    }
+}
+
+/// The largest lane of `v` among `mask`'s lanes (`-inf` when none).
+#[inline(always)]
+fn hmax(v: __m256, mask: u32) -> f32 {
+    let mut a = [0.0f32; 8];
+    // SAFETY: 8 floats.
+    unsafe { _mm256_storeu_ps(a.as_mut_ptr(), v) };
+    let mut m = f32::NEG_INFINITY;
+    for (k, x) in a.iter().enumerate() {
+        if mask & (1 << k) != 0 {
+            m = m.max(*x);
+        }
+    }
+    m
+}
+
+/// The smallest lane of `v` (masked lanes hold `+inf`).
+#[inline(always)]
+fn hmin(v: __m256) -> f32 {
+    unsafe {
+        let a = _mm_min_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps::<1>(v));
+        let b = _mm_min_ps(a, _mm_movehl_ps(a, a));
+        let c = _mm_min_ss(b, _mm_shuffle_ps::<1>(b, b));
+        _mm_cvtss_f32(c)
+    }
+}
+
+/// `(plane - o) inv` per lane.
+#[inline(always)]
+fn slab(plane: f32, o: __m256, inv: __m256) -> __m256 {
+    unsafe { _mm256_mul_ps(_mm256_sub_ps(_mm256_set1_ps(plane), o), inv) }
+}
+
+/// One child box against the 8 lanes: `(mask of lanes entering, their
+/// entry distances)`.
+#[inline(always)]
+fn child_box(
+    n: &crate::wide::WideNode,
+    i: usize,
+    l: &Lanes,
+    near: &[usize; 3],
+    far: &[usize; 3],
+    b_max: __m256,
+) -> (u32, __m256) {
+    unsafe {
+        let t_near = _mm256_max_ps(
+            _mm256_max_ps(
+                _mm256_max_ps(
+                    slab(n.b[near[0]][i], l.o[0], l.inv[0]),
+                    slab(n.b[near[1]][i], l.o[1], l.inv[1]),
+                ),
+                slab(n.b[near[2]][i], l.o[2], l.inv[2]),
+            ),
+            l.box_min,
+        );
+        let t_far = _mm256_min_ps(
+            _mm256_mul_ps(
+                _mm256_min_ps(
+                    _mm256_min_ps(
+                        slab(n.b[far[0]][i], l.o[0], l.inv[0]),
+                        slab(n.b[far[1]][i], l.o[1], l.inv[1]),
+                    ),
+                    slab(n.b[far[2]][i], l.o[2], l.inv[2]),
+                ),
+                _mm256_set1_ps(ROBUST),
+            ),
+            b_max,
+        );
+        let m = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(t_near, t_far)) as u32;
+        (m, t_near)
+    }
+}
+
+/// A vertex in each lane's sheared frame: `(x', y', S_z A_kz)`.
+#[inline(always)]
+fn sheared(p: [f32; 3], l: &Lanes, k: (usize, usize, usize)) -> (__m256, __m256, __m256) {
+    unsafe {
+        let ax = _mm256_sub_ps(_mm256_set1_ps(p[k.0]), l.okx);
+        let ay = _mm256_sub_ps(_mm256_set1_ps(p[k.1]), l.oky);
+        let az = _mm256_sub_ps(_mm256_set1_ps(p[k.2]), l.okz);
+        (
+            _mm256_sub_ps(ax, _mm256_mul_ps(l.sx, az)),
+            _mm256_sub_ps(ay, _mm256_mul_ps(l.sy, az)),
+            _mm256_mul_ps(l.sz, az),
+        )
+    }
+}
+
+/// One triangle against the 8 lanes, the watertight test of
+/// `ShearedRay::intersect` per lane: `(mask hit, mask with an exact 0
+/// among U V W (to redo in scalar), t, b1, b2)`.
+#[inline(always)]
+fn triangle(
+    v: [[f32; 3]; 3],
+    l: &Lanes,
+    k: (usize, usize, usize),
+    t_max: __m256,
+) -> (u32, u32, __m256, __m256, __m256) {
+    unsafe {
+        let (ax, ay, az) = sheared(v[0], l, k);
+        let (bx, by, bz) = sheared(v[1], l, k);
+        let (cx, cy, cz) = sheared(v[2], l, k);
+        let u = _mm256_sub_ps(_mm256_mul_ps(cx, by), _mm256_mul_ps(cy, bx));
+        let vv = _mm256_sub_ps(_mm256_mul_ps(ax, cy), _mm256_mul_ps(ay, cx));
+        let w = _mm256_sub_ps(_mm256_mul_ps(bx, ay), _mm256_mul_ps(by, ax));
+        let z = _mm256_setzero_ps();
+        let zero = _mm256_or_ps(
+            _mm256_or_ps(
+                _mm256_cmp_ps::<_CMP_EQ_OQ>(u, z),
+                _mm256_cmp_ps::<_CMP_EQ_OQ>(vv, z),
+            ),
+            _mm256_cmp_ps::<_CMP_EQ_OQ>(w, z),
+        );
+        let neg = _mm256_or_ps(
+            _mm256_or_ps(
+                _mm256_cmp_ps::<_CMP_LT_OQ>(u, z),
+                _mm256_cmp_ps::<_CMP_LT_OQ>(vv, z),
+            ),
+            _mm256_cmp_ps::<_CMP_LT_OQ>(w, z),
+        );
+        let pos = _mm256_or_ps(
+            _mm256_or_ps(
+                _mm256_cmp_ps::<_CMP_GT_OQ>(u, z),
+                _mm256_cmp_ps::<_CMP_GT_OQ>(vv, z),
+            ),
+            _mm256_cmp_ps::<_CMP_GT_OQ>(w, z),
+        );
+        let det = _mm256_add_ps(_mm256_add_ps(u, vv), w);
+        let bad = _mm256_or_ps(
+            _mm256_and_ps(neg, pos),
+            _mm256_or_ps(
+                _mm256_cmp_ps::<_CMP_EQ_OQ>(det, z),
+                _mm256_cmp_ps::<_CMP_UNORD_Q>(det, det),
+            ),
+        );
+        let tt = _mm256_add_ps(
+            _mm256_add_ps(_mm256_mul_ps(u, az), _mm256_mul_ps(vv, bz)),
+            _mm256_mul_ps(w, cz),
+        );
+        let inv = _mm256_div_ps(_mm256_set1_ps(1.0), det);
+        let t = _mm256_mul_ps(tt, inv);
+        let inside = _mm256_and_ps(
+            _mm256_cmp_ps::<_CMP_GE_OQ>(t, l.t_min),
+            _mm256_cmp_ps::<_CMP_LE_OQ>(t, t_max),
+        );
+        let ok = _mm256_andnot_ps(bad, inside);
+        let zero = _mm256_movemask_ps(zero) as u32;
+        (
+            _mm256_movemask_ps(ok) as u32 & !zero,
+            zero,
+            t,
+            _mm256_mul_ps(vv, inv),
+            _mm256_mul_ps(w, inv),
+        )
+    }
+}
+
+#[inline(always)]
+fn tri_of(b: &crate::wide::TriBlock, k: usize) -> [[f32; 3]; 3] {
+    let p = |i: usize| [b.v[i][0][k], b.v[i][1][k], b.v[i][2][k]];
+    [p(0), p(1), p(2)]
+}
+
+/// Deep enough for any tree (see `wide_traverse.rs`).
+const STACK: usize = 7 * 96 + WIDTH;
+
+/// The nearest hits of 8 rays (valid, [`uniform`]).
+#[target_feature(enable = "avx2,fma")]
+pub(crate) fn closest8(bvh: &Bvh, rays: &[crate::Ray; 8], pre: &[RayPre; 8]) -> [Option<Hit>; 8] {
+    let l = lanes(pre);
+    let (near, far) = (pre[0].near, pre[0].far);
+    let k = (pre[0].sr.kx, pre[0].sr.ky, pre[0].sr.kz);
+    let t0: [f32; 8] = core::array::from_fn(|i| rays[i].t_max);
+    // Per lane: nearest t so far, its triangle (i32::MAX = none) and
+    // barycentrics.
+    let mut t_max = unsafe_load(&t0);
+    let mut prim = _mm256_set1_epi32(i32::MAX);
+    let mut b1 = _mm256_setzero_ps();
+    let mut b2 = _mm256_setzero_ps();
+    let mut b_max = widen_hi(&l, t_max);
+    let mut b_max_hi = hmax(b_max, 0xff);
+    let mut stack = Stack::new();
+    let mut code = 0u32;
+    loop {
+        if code & LEAF == 0 {
+            let n = &bvh.nodes[code as usize];
+            let mut c = [(0u32, 0.0f32); WIDTH];
+            let mut len = 0;
+            for i in 0..WIDTH {
+                if n.child[i] == EMPTY {
+                    break;
+                }
+                let (m, tn) = child_box(n, i, &l, &near, &far, b_max);
+                if m == 0 {
+                    continue;
+                }
+                let key = hmin(_mm256_blendv_ps(
+                    _mm256_set1_ps(f32::INFINITY),
+                    tn,
+                    mask_of(m),
+                ));
+                let e = (n.child[i], key);
+                let mut j = len;
+                while j > 0 && c[j - 1].1 < e.1 {
+                    c[j] = c[j - 1];
+                    j -= 1;
+                }
+                c[j] = e;
+                len += 1;
+            }
+            if len > 0 {
+                for &e in &c[..len - 1] {
+                    stack.push(e);
+                }
+                code = c[len - 1].0;
+                continue;
+            }
+        } else {
+            let (first, count) = leaf_blocks(code);
+            for b in &bvh.blocks[first..first + count] {
+                for lane in 0..BLOCK {
+                    let id = b.id[lane];
+                    if id == u32::MAX {
+                        break;
+                    }
+                    let v = tri_of(b, lane);
+                    let (ok, zero, t, nb1, nb2) = triangle(v, &l, k, t_max);
+                    let mut accept = 0;
+                    if ok != 0 {
+                        {
+                            let idv = _mm256_set1_epi32(id as i32);
+                            let closer = _mm256_cmp_ps::<_CMP_LT_OQ>(t, t_max);
+                            let tie = _mm256_and_ps(
+                                _mm256_cmp_ps::<_CMP_EQ_OQ>(t, t_max),
+                                _mm256_castsi256_ps(_mm256_cmpgt_epi32(prim, idv)),
+                            );
+                            let acc = _mm256_and_ps(_mm256_or_ps(closer, tie), mask_of(ok));
+                            accept = _mm256_movemask_ps(acc) as u32;
+                            t_max = _mm256_blendv_ps(t_max, t, acc);
+                            b1 = _mm256_blendv_ps(b1, nb1, acc);
+                            b2 = _mm256_blendv_ps(b2, nb2, acc);
+                            prim = _mm256_castps_si256(_mm256_blendv_ps(
+                                _mm256_castsi256_ps(prim),
+                                _mm256_castsi256_ps(idv),
+                                acc,
+                            ));
+                        }
+                    }
+                    if zero != 0 {
+                        accept |=
+                            redo_scalar(zero, &v, id, pre, &mut t_max, &mut prim, &mut b1, &mut b2);
+                    }
+                    if accept != 0 {
+                        b_max = widen_hi(&l, t_max);
+                        b_max_hi = hmax(b_max, 0xff);
+                    }
+                }
+            }
+        }
+        loop {
+            match stack.pop() {
+                None => return finish(t_max, prim, b1, b2),
+                Some((c, t)) if t <= b_max_hi => {
+                    code = c;
+                    break;
+                }
+                Some(_) => {}
+            }
+        }
+    }
+}
+
+/// True per lane when the ray hits anything (valid, [`uniform`] rays).
+#[target_feature(enable = "avx2,fma")]
+pub(crate) fn any8(bvh: &Bvh, rays: &[crate::Ray; 8], pre: &[RayPre; 8]) -> u32 {
+    let l = lanes(pre);
+    let (near, far) = (pre[0].near, pre[0].far);
+    let k = (pre[0].sr.kx, pre[0].sr.ky, pre[0].sr.kz);
+    let t0: [f32; 8] = core::array::from_fn(|i| rays[i].t_max);
+    let t_max = unsafe_load(&t0);
+    let b_max = widen_hi(&l, t_max);
+    let mut done = 0u32;
+    let mut stack = Stack::new();
+    let mut code = 0u32;
+    loop {
+        if code & LEAF == 0 {
+            let n = &bvh.nodes[code as usize];
+            for i in 0..WIDTH {
+                if n.child[i] == EMPTY {
+                    break;
+                }
+                let (m, _) = child_box(n, i, &l, &near, &far, b_max);
+                if m & !done != 0 {
+                    stack.push((n.child[i], 0.0));
+                }
+            }
+        } else {
+            let (first, count) = leaf_blocks(code);
+            'blocks: for b in &bvh.blocks[first..first + count] {
+                for lane in 0..BLOCK {
+                    if b.id[lane] == u32::MAX {
+                        break;
+                    }
+                    let v = tri_of(b, lane);
+                    let (ok, zero, _, _, _) = triangle(v, &l, k, t_max);
+                    done |= ok;
+                    let mut z = zero & !done;
+                    while z != 0 {
+                        let r = z.trailing_zeros() as usize;
+                        z &= z - 1;
+                        let p = &pre[r];
+                        let [a, bb, c] = v.map(glam::Vec3::from_array);
+                        if p.sr.intersect(a, bb, c, p.t_min, rays[r].t_max).is_some() {
+                            done |= 1 << r;
+                        }
+                    }
+                    if done == 0xff {
+                        return done;
+                    }
+                }
+                if done == 0xff {
+                    break 'blocks;
+                }
+            }
+        }
+        match stack.pop() {
+            Some((c, _)) => code = c,
+            None => return done,
+        }
+    }
+}
+
+/// The lanes of `zero` redone by the scalar test (its `f64` path), merged
+/// with the same rule; returns the lanes accepted.
+#[allow(clippy::too_many_arguments)]
+#[inline(never)]
+#[target_feature(enable = "avx2,fma")]
+fn redo_scalar(
+    zero: u32,
+    v: &[[f32; 3]; 3],
+    id: u32,
+    pre: &[RayPre; 8],
+    t_max: &mut __m256,
+    prim: &mut __m256i,
+    b1: &mut __m256,
+    b2: &mut __m256,
+) -> u32 {
+    let mut tm = [0.0f32; 8];
+    let mut pr = [0i32; 8];
+    let mut x1 = [0.0f32; 8];
+    let mut x2 = [0.0f32; 8];
+    // SAFETY: 8 lanes each.
+    unsafe {
+        _mm256_storeu_ps(tm.as_mut_ptr(), *t_max);
+        _mm256_storeu_si256(pr.as_mut_ptr().cast(), *prim);
+        _mm256_storeu_ps(x1.as_mut_ptr(), *b1);
+        _mm256_storeu_ps(x2.as_mut_ptr(), *b2);
+    }
+    let [a, b, c] = v.map(glam::Vec3::from_array);
+    let mut accepted = 0;
+    let mut z = zero;
+    while z != 0 {
+        let r = z.trailing_zeros() as usize;
+        z &= z - 1;
+        let p = &pre[r];
+        if let Some((t, u1, u2)) = p.sr.intersect(a, b, c, p.t_min, tm[r])
+            && (t < tm[r] || (t == tm[r] && (id as i32) < pr[r]))
+        {
+            tm[r] = t;
+            pr[r] = id as i32;
+            x1[r] = u1;
+            x2[r] = u2;
+            accepted |= 1 << r;
+        }
+    }
+    // SAFETY: 8 lanes each.
+    unsafe {
+        *t_max = _mm256_loadu_ps(tm.as_ptr());
+        *prim = _mm256_loadu_si256(pr.as_ptr().cast());
+        *b1 = _mm256_loadu_ps(x1.as_ptr());
+        *b2 = _mm256_loadu_ps(x2.as_ptr());
+    }
+    accepted
+}
+
+#[inline(always)]
+fn unsafe_load(a: &[f32; 8]) -> __m256 {
+    // SAFETY: 8 floats; only called inside the AVX2 functions.
+    unsafe { _mm256_loadu_ps(a.as_ptr()) }
+}
+
+/// The lane mask `m` as a vector of all-ones / zero lanes.
+#[inline(always)]
+fn mask_of(m: u32) -> __m256 {
+    unsafe {
+        let bits = _mm256_set_epi32(128, 64, 32, 16, 8, 4, 2, 1);
+        let v = _mm256_and_si256(_mm256_set1_epi32(m as i32), bits);
+        _mm256_castsi256_ps(_mm256_cmpeq_epi32(v, bits))
+    }
+}
+
+/// A traversal stack of `(child code, entry key)`, never read before
+/// written.
+struct Stack {
+    e: [core::mem::MaybeUninit<(u32, f32)>; STACK],
+    sp: usize,
+}
+
+impl Stack {
+    #[inline(always)]
+    fn new() -> Self {
+        Self {
+            e: [const { core::mem::MaybeUninit::uninit() }; STACK],
+            sp: 0,
+        }
+    }
+    #[inline(always)]
+    fn push(&mut self, e: (u32, f32)) {
+        self.e[self.sp] = core::mem::MaybeUninit::new(e);
+        self.sp += 1;
+    }
+    #[inline(always)]
+    fn pop(&mut self) -> Option<(u32, f32)> {
+        if self.sp == 0 {
+            return None;
+        }
+        self.sp -= 1;
+        // SAFETY: entries below `sp` were written by `push`.
+        Some(unsafe { self.e[self.sp].assume_init() })
+    }
+}
+
+#[target_feature(enable = "avx2,fma")]
+fn finish(t: __m256, prim: __m256i, b1: __m256, b2: __m256) -> [Option<Hit>; 8] {
+    let mut tm = [0.0f32; 8];
+    let mut pr = [0i32; 8];
+    let mut x1 = [0.0f32; 8];
+    let mut x2 = [0.0f32; 8];
+    // SAFETY: 8 lanes each.
+    unsafe {
+        _mm256_storeu_ps(tm.as_mut_ptr(), t);
+        _mm256_storeu_si256(pr.as_mut_ptr().cast(), prim);
+        _mm256_storeu_ps(x1.as_mut_ptr(), b1);
+        _mm256_storeu_ps(x2.as_mut_ptr(), b2);
+    }
+    core::array::from_fn(|k| {
+        (pr[k] != i32::MAX).then_some(Hit {
+            t: tm[k],
+            prim: pr[k] as u32,
+            b1: x1[k],
+            b2: x2[k],
+        })
+    })
+}
