@@ -136,6 +136,12 @@ impl Aabb {
         self.lo = self.lo.min(lo);
         self.hi = self.hi.max(hi);
     }
+    fn union(&self, o: &Self) -> Self {
+        Self {
+            lo: self.lo.min(o.lo),
+            hi: self.hi.max(o.hi),
+        }
+    }
     /// Half the surface area (enough for cost ratios); 0 when empty.
     fn area(&self) -> f32 {
         let d = (self.hi - self.lo).max(Vec3::ZERO);
@@ -198,27 +204,22 @@ impl BinaryBvh {
                 limit: options.max_bytes,
             });
         }
-        use rayon::prelude::*;
-        let mut refs: Vec<PrimRef> = triangles
-            .par_iter()
-            .enumerate()
-            .filter_map(|(i, t)| {
-                if !(t[0].is_finite() && t[1].is_finite() && t[2].is_finite()) {
-                    return None;
-                }
-                let lo = t[0].min(t[1]).min(t[2]);
-                let hi = t[0].max(t[1]).max(t[2]);
-                // The centroid as the box centre; halve first so huge
-                // coordinates never overflow.
-                let c = lo * 0.5 + hi * 0.5;
-                Some(PrimRef {
-                    lo,
-                    hi,
-                    c,
-                    id: i as u32,
-                })
+        let mut refs: Vec<PrimRef> = crate::par::filter_map_collect(triangles, |i, t| {
+            if !(t[0].is_finite() && t[1].is_finite() && t[2].is_finite()) {
+                return None;
+            }
+            let lo = t[0].min(t[1]).min(t[2]);
+            let hi = t[0].max(t[1]).max(t[2]);
+            // The centroid as the box centre; halve first so huge
+            // coordinates never overflow.
+            let c = lo * 0.5 + hi * 0.5;
+            Some(PrimRef {
+                lo,
+                hi,
+                c,
+                id: i as u32,
             })
-            .collect();
+        });
         let mut bvh = BinaryBvh {
             nodes: Vec::new(),
             tris: Vec::new(),
@@ -285,7 +286,22 @@ impl BinaryBvh {
     }
 }
 
+/// Pieces of this many references are bounded and binned in parallel.
+const PAR_CHUNK: usize = 1 << 14;
+
+/// The bounds of the references' boxes and of their centroids (exact, so
+/// the same in any grouping: in parallel pieces for large nodes).
 fn bounds_of(refs: &[PrimRef]) -> (Aabb, Aabb) {
+    if refs.len() < 4 * PAR_CHUNK {
+        return bounds_seq(refs);
+    }
+    crate::par::map_reduce(refs, PAR_CHUNK, bounds_seq, |(a, b), (c, d)| {
+        (a.union(&c), b.union(&d))
+    })
+    .unwrap_or((Aabb::EMPTY, Aabb::EMPTY))
+}
+
+fn bounds_seq(refs: &[PrimRef]) -> (Aabb, Aabb) {
     let mut bb = Aabb::EMPTY;
     let mut cb = Aabb::EMPTY;
     for r in refs {
@@ -335,7 +351,7 @@ fn build_node(refs: &mut [PrimRef], start: usize, depth: usize) -> Tmp {
     };
     let (l, r) = refs.split_at_mut(mid);
     let (left, right) = if n >= PARALLEL_MIN {
-        rayon::join(
+        crate::par::join(
             || build_node(l, start, depth + 1),
             || build_node(r, start + mid, depth + 1),
         )
@@ -374,13 +390,28 @@ fn best_split(refs: &[PrimRef], bb: &Aabb, cb: &Aabb, axis: usize) -> Option<(f3
         return None;
     }
     let scale = BINS as f32 * (1.0 - 1e-6) / extent;
-    let mut boxes = [Aabb::EMPTY; BINS];
-    let mut counts = [0u32; BINS];
-    for r in refs {
-        let b = bin_of(r.c[axis], cb.lo[axis], scale);
-        boxes[b].grow(r.lo, r.hi);
-        counts[b] += 1;
-    }
+    let bin = |refs: &[PrimRef]| {
+        let mut boxes = [Aabb::EMPTY; BINS];
+        let mut counts = [0u32; BINS];
+        for r in refs {
+            let b = bin_of(r.c[axis], cb.lo[axis], scale);
+            boxes[b].grow(r.lo, r.hi);
+            counts[b] += 1;
+        }
+        (boxes, counts)
+    };
+    // Large nodes are binned in parallel pieces, merged exactly.
+    let (boxes, counts) = if refs.len() < 4 * PAR_CHUNK {
+        bin(refs)
+    } else {
+        crate::par::map_reduce(refs, PAR_CHUNK, bin, |(mut b, mut c), (b2, c2)| {
+            for i in 0..BINS {
+                b[i] = b[i].union(&b2[i]);
+                c[i] += c2[i];
+            }
+            (b, c)
+        })?
+    };
     // Right-side sweeps: area and count of bins i.. .
     let mut right_area = [0.0f32; BINS];
     let mut right_count = [0u32; BINS];

@@ -51,6 +51,7 @@ mod bvh;
 pub mod optics;
 #[cfg(target_arch = "x86_64")]
 mod packet;
+mod par;
 mod ray;
 mod simd;
 mod traverse;

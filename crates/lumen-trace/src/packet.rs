@@ -20,17 +20,11 @@
 
 use std::arch::x86_64::*;
 
+use crate::Ray;
 use crate::traverse::{Hit, ROBUST};
+use crate::triangle::ShearedRay;
 use crate::wide::{BLOCK, Bvh, EMPTY, LEAF, WIDTH, leaf_blocks};
-use crate::wide_traverse::RayPre;
-
-/// True when the packet path can trace these rays (same octant and
-/// permutation).
-pub(crate) fn uniform(pre: &[RayPre; 8]) -> bool {
-    let p = &pre[0];
-    pre.iter()
-        .all(|q| q.near == p.near && q.sr.kx == p.sr.kx && q.sr.ky == p.sr.ky && q.sr.kz == p.sr.kz)
-}
+use glam::Vec3;
 
 /// Per-lane ray data as vectors.
 struct Lanes {
@@ -48,46 +42,126 @@ struct Lanes {
     sz: __m256,
 }
 
+/// The packet's shared traversal order and permutation.
+struct Packet {
+    l: Lanes,
+    near: [usize; 3],
+    far: [usize; 3],
+    k: (usize, usize, usize),
+}
+
+/// The 8 rays' data as lanes, when they share the octant and the
+/// watertight permutation (else `None`: trace them one by one). The rays
+/// are valid. Each lane's values are those of `RayPre::new` (the same
+/// operations: `1 / safe(d)`, `S = (d_kx / d_kz, d_ky / d_kz, 1 / d_kz)`).
 #[target_feature(enable = "avx2,fma")]
-fn lanes(pre: &[RayPre; 8]) -> Lanes {
-    let (kx, ky, kz) = (pre[0].sr.kx, pre[0].sr.ky, pre[0].sr.kz);
-    let mut a = [[0.0f32; 8]; 14];
-    for (k, p) in pre.iter().enumerate() {
-        let row = [
-            p.o[0],
-            p.o[1],
-            p.o[2],
-            p.inv[0],
-            p.inv[1],
-            p.inv[2],
-            p.box_min,
-            p.t_min,
-            p.widen.abs(),
-            p.o[kx],
-            p.o[ky],
-            p.o[kz],
-            p.sr.sx,
-            p.sr.sy,
+fn setup(rays: &[Ray; 8], bounds: Option<(Vec3, Vec3)>) -> Option<Packet> {
+    // Transpose: row r = field r of the 8 rays.
+    let mut a = [[0.0f32; 8]; 8];
+    for (k, r) in rays.iter().enumerate() {
+        let f = [
+            r.origin.x,
+            r.origin.y,
+            r.origin.z,
+            r.direction.x,
+            r.direction.y,
+            r.direction.z,
+            r.t_min,
+            r.t_max,
         ];
-        for (r, x) in row.into_iter().enumerate() {
-            a[r][k] = x;
+        for (row, x) in f.into_iter().enumerate() {
+            a[row][k] = x;
         }
     }
-    let sz: [f32; 8] = core::array::from_fn(|k| pre[k].sr.sz);
     let v = |r: usize| unsafe_load(&a[r]);
-    Lanes {
-        o: [v(0), v(1), v(2)],
-        inv: [v(3), v(4), v(5)],
-        box_min: v(6),
-        t_min: v(7),
-        widen_abs: v(8),
-        okx: v(9),
-        oky: v(10),
-        okz: v(11),
-        sx: v(12),
-        sy: v(13),
-        sz: unsafe_load(&sz),
+    let o = [v(0), v(1), v(2)];
+    let d = [v(3), v(4), v(5)];
+    let sign = _mm256_set1_ps(-0.0);
+    let minpos = _mm256_set1_ps(f32::MIN_POSITIVE);
+    let abs = d.map(|x| _mm256_andnot_ps(sign, x));
+    let inv = [0, 1, 2].map(|i| {
+        let small = _mm256_cmp_ps::<_CMP_LT_OQ>(abs[i], minpos);
+        let repl = _mm256_or_ps(minpos, _mm256_and_ps(d[i], sign));
+        _mm256_div_ps(_mm256_set1_ps(1.0), _mm256_blendv_ps(d[i], repl, small))
+    });
+    let mut near = [0; 3];
+    let mut far = [0; 3];
+    for i in 0..3 {
+        let neg = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LT_OQ>(inv[i], _mm256_setzero_ps()));
+        match neg {
+            0 => (near[i], far[i]) = (2 * i, 2 * i + 1),
+            0xff => (near[i], far[i]) = (2 * i + 1, 2 * i),
+            _ => return None,
+        }
     }
+    // kz: the axis of the largest |d| (x on ties with y and z, then y).
+    let x_max = _mm256_movemask_ps(_mm256_and_ps(
+        _mm256_cmp_ps::<_CMP_GE_OQ>(abs[0], abs[1]),
+        _mm256_cmp_ps::<_CMP_GE_OQ>(abs[0], abs[2]),
+    ));
+    let y_max = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_GE_OQ>(abs[1], abs[2]));
+    let kz = match (x_max, y_max) {
+        (0xff, _) => 0,
+        (0, 0xff) => 1,
+        (0, 0) => 2,
+        _ => return None,
+    };
+    let mut kx = (kz + 1) % 3;
+    let mut ky = (kx + 1) % 3;
+    // d_kz is never 0 (the largest component of a valid direction), so
+    // its sign is that of inv_kz, the same in every lane.
+    if near[kz] == 2 * kz + 1 {
+        core::mem::swap(&mut kx, &mut ky);
+    }
+    let (lo, hi) = bounds.unwrap_or((Vec3::ZERO, Vec3::ZERO));
+    let s = lo.abs().max(hi.abs()).max_element();
+    let s = _mm256_max_ps(
+        _mm256_set1_ps(s),
+        _mm256_max_ps(
+            _mm256_max_ps(_mm256_andnot_ps(sign, o[0]), _mm256_andnot_ps(sign, o[1])),
+            _mm256_andnot_ps(sign, o[2]),
+        ),
+    );
+    let dmax = _mm256_max_ps(_mm256_max_ps(abs[0], abs[1]), abs[2]);
+    let e = _mm256_div_ps(_mm256_mul_ps(_mm256_set1_ps(16.0 * f32::EPSILON), s), dmax);
+    let e = _mm256_blendv_ps(
+        e,
+        _mm256_set1_ps(f32::INFINITY),
+        _mm256_cmp_ps::<_CMP_UNORD_Q>(e, e),
+    );
+    let t_min = v(6);
+    let box_min = _mm256_sub_ps(
+        _mm256_sub_ps(
+            t_min,
+            _mm256_mul_ps(_mm256_andnot_ps(sign, t_min), _mm256_set1_ps(1.0 / 1024.0)),
+        ),
+        e,
+    );
+    let dkz_inv = _mm256_div_ps(_mm256_set1_ps(1.0), d[kz]);
+    Some(Packet {
+        l: Lanes {
+            o,
+            inv,
+            box_min,
+            t_min,
+            widen_abs: e,
+            okx: o[kx],
+            oky: o[ky],
+            okz: o[kz],
+            sx: _mm256_div_ps(d[kx], d[kz]),
+            sy: _mm256_div_ps(d[ky], d[kz]),
+            sz: dkz_inv,
+        },
+        near,
+        far,
+        k: (kx, ky, kz),
+    })
+}
+
+/// Whether these (valid) rays go as one packet.
+#[target_feature(enable = "avx2,fma")]
+pub(crate) fn is_packet(rays: &[Ray; 8], bounds: Option<(Vec3, Vec3)>) -> bool {
+    setup(rays, bounds).is_some()
 }
 
 /// `Widen::hi` per lane: `t + |t| / 1024 + e`.
@@ -269,10 +343,8 @@ const STACK: usize = 7 * 96 + WIDTH;
 
 /// The nearest hits of 8 rays (valid, [`uniform`]).
 #[target_feature(enable = "avx2,fma")]
-pub(crate) fn closest8(bvh: &Bvh, rays: &[crate::Ray; 8], pre: &[RayPre; 8]) -> [Option<Hit>; 8] {
-    let l = lanes(pre);
-    let (near, far) = (pre[0].near, pre[0].far);
-    let k = (pre[0].sr.kx, pre[0].sr.ky, pre[0].sr.kz);
+pub(crate) fn closest8(bvh: &Bvh, rays: &[Ray; 8]) -> Option<[Option<Hit>; 8]> {
+    let Packet { l, near, far, k } = setup(rays, bvh.bounds())?;
     let t0: [f32; 8] = core::array::from_fn(|i| rays[i].t_max);
     // Per lane: nearest t so far, its triangle (i32::MAX = none) and
     // barycentrics.
@@ -350,8 +422,9 @@ pub(crate) fn closest8(bvh: &Bvh, rays: &[crate::Ray; 8], pre: &[RayPre; 8]) -> 
                         }
                     }
                     if zero != 0 {
-                        accept |=
-                            redo_scalar(zero, &v, id, pre, &mut t_max, &mut prim, &mut b1, &mut b2);
+                        accept |= redo_scalar(
+                            zero, &v, id, rays, &mut t_max, &mut prim, &mut b1, &mut b2,
+                        );
                     }
                     if accept != 0 {
                         b_max = widen_hi(&l, t_max);
@@ -362,7 +435,7 @@ pub(crate) fn closest8(bvh: &Bvh, rays: &[crate::Ray; 8], pre: &[RayPre; 8]) -> 
         }
         loop {
             match stack.pop() {
-                None => return finish(t_max, prim, b1, b2),
+                None => return Some(finish(t_max, prim, b1, b2)),
                 Some((c, t)) if t <= b_max_hi => {
                     code = c;
                     break;
@@ -375,10 +448,8 @@ pub(crate) fn closest8(bvh: &Bvh, rays: &[crate::Ray; 8], pre: &[RayPre; 8]) -> 
 
 /// True per lane when the ray hits anything (valid, [`uniform`] rays).
 #[target_feature(enable = "avx2,fma")]
-pub(crate) fn any8(bvh: &Bvh, rays: &[crate::Ray; 8], pre: &[RayPre; 8]) -> u32 {
-    let l = lanes(pre);
-    let (near, far) = (pre[0].near, pre[0].far);
-    let k = (pre[0].sr.kx, pre[0].sr.ky, pre[0].sr.kz);
+pub(crate) fn any8(bvh: &Bvh, rays: &[Ray; 8]) -> Option<u32> {
+    let Packet { l, near, far, k } = setup(rays, bvh.bounds())?;
     let t0: [f32; 8] = core::array::from_fn(|i| rays[i].t_max);
     let t_max = unsafe_load(&t0);
     let b_max = widen_hi(&l, t_max);
@@ -411,14 +482,17 @@ pub(crate) fn any8(bvh: &Bvh, rays: &[crate::Ray; 8], pre: &[RayPre; 8]) -> u32 
                     while z != 0 {
                         let r = z.trailing_zeros() as usize;
                         z &= z - 1;
-                        let p = &pre[r];
-                        let [a, bb, c] = v.map(glam::Vec3::from_array);
-                        if p.sr.intersect(a, bb, c, p.t_min, rays[r].t_max).is_some() {
+                        let [a, bb, c] = v.map(Vec3::from_array);
+                        let sr = ShearedRay::new(&rays[r]);
+                        if sr
+                            .intersect(a, bb, c, rays[r].t_min, rays[r].t_max)
+                            .is_some()
+                        {
                             done |= 1 << r;
                         }
                     }
                     if done == 0xff {
-                        return done;
+                        return Some(done);
                     }
                 }
                 if done == 0xff {
@@ -428,7 +502,7 @@ pub(crate) fn any8(bvh: &Bvh, rays: &[crate::Ray; 8], pre: &[RayPre; 8]) -> u32 
         }
         match stack.pop() {
             Some((c, _)) => code = c,
-            None => return done,
+            None => return Some(done),
         }
     }
 }
@@ -442,7 +516,7 @@ fn redo_scalar(
     zero: u32,
     v: &[[f32; 3]; 3],
     id: u32,
-    pre: &[RayPre; 8],
+    rays: &[Ray; 8],
     t_max: &mut __m256,
     prim: &mut __m256i,
     b1: &mut __m256,
@@ -459,14 +533,14 @@ fn redo_scalar(
         _mm256_storeu_ps(x1.as_mut_ptr(), *b1);
         _mm256_storeu_ps(x2.as_mut_ptr(), *b2);
     }
-    let [a, b, c] = v.map(glam::Vec3::from_array);
+    let [a, b, c] = v.map(Vec3::from_array);
     let mut accepted = 0;
     let mut z = zero;
     while z != 0 {
         let r = z.trailing_zeros() as usize;
         z &= z - 1;
-        let p = &pre[r];
-        if let Some((t, u1, u2)) = p.sr.intersect(a, b, c, p.t_min, tm[r])
+        let sr = ShearedRay::new(&rays[r]);
+        if let Some((t, u1, u2)) = sr.intersect(a, b, c, rays[r].t_min, tm[r])
             && (t < tm[r] || (t == tm[r] && (id as i32) < pr[r]))
         {
             tm[r] = t;

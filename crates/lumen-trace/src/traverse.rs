@@ -58,11 +58,6 @@ impl Widen {
             abs: if abs.is_nan() { f32::INFINITY } else { abs },
         }
     }
-    /// `e`.
-    #[inline(always)]
-    pub fn abs(self) -> f32 {
-        self.abs
-    }
     #[inline(always)]
     pub fn lo(self, t: f32) -> f32 {
         t - t.abs() * WIDEN_REL - self.abs

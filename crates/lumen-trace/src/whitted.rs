@@ -57,7 +57,6 @@
 use glam::{DMat4, DVec4, Vec3};
 use lumen_light::{Facing, Light, LightModel, Material, Materials, PreparedLights, Viewer};
 use lumen_math::Color;
-use rayon::prelude::*;
 
 use crate::optics::{beer_lambert, fresnel_dielectric, reflect, refract};
 use crate::{BuildError, BuildOptions, Bvh, Hit, Ray, offset_ray_origin};
@@ -307,7 +306,9 @@ impl<'a> Tracer<'a> {
 
     /// Traces every pixel of a `width` x `height` image into `out` (row 0
     /// at the top, length `width * height`), rows in parallel on the
-    /// current rayon pool; the result does not depend on the thread count.
+    /// current rayon pool (with the `rayon` feature; else on the calling
+    /// thread); the result depends neither on the thread count nor on the
+    /// feature.
     /// Misses get the background. `progress` is called with the number of
     /// rows finished so far (from any thread).
     pub fn render(
@@ -318,16 +319,15 @@ impl<'a> Tracer<'a> {
         progress: &(dyn Fn(usize) + Sync),
     ) {
         let done = core::sync::atomic::AtomicUsize::new(0);
-        out.par_chunks_mut(width.max(1) as usize)
-            .enumerate()
-            .for_each(|(row, line)| {
-                for (x, px) in line.iter_mut().enumerate() {
-                    let ray = camera.ray(x as u32, row as u32);
-                    *px = self.primary(&ray).unwrap_or(self.scene.background);
-                }
-                let n = done.fetch_add(1, core::sync::atomic::Ordering::Relaxed) + 1;
-                progress(n);
-            });
+        let mut rows: Vec<&mut [Color]> = out.chunks_mut(width.max(1) as usize).collect();
+        crate::par::for_each_mut(&mut rows, |row, line| {
+            for (x, px) in line.iter_mut().enumerate() {
+                let ray = camera.ray(x as u32, row as u32);
+                *px = self.primary(&ray).unwrap_or(self.scene.background);
+            }
+            let n = done.fetch_add(1, core::sync::atomic::Ordering::Relaxed) + 1;
+            progress(n);
+        });
     }
 
     fn shade_hit(&self, ray: &Ray, hit: &Hit, depth: u32, weight: Color) -> Color {

@@ -339,10 +339,9 @@ impl Bvh {
     pub fn closest_hit8(&self, rays: &[Ray; 8]) -> [Option<Hit>; 8] {
         #[cfg(target_arch = "x86_64")]
         if self.simd == Simd::Avx2 && !self.nodes.is_empty() && rays.iter().all(Ray::is_valid) {
-            let pre: [RayPre; 8] = core::array::from_fn(|k| RayPre::new(&rays[k], self.bounds()));
-            if crate::packet::uniform(&pre) {
-                // SAFETY: `simd` is Avx2 only when AVX2 was detected.
-                return unsafe { crate::packet::closest8(self, rays, &pre) };
+            // SAFETY: `simd` is Avx2 only when AVX2 was detected.
+            if let Some(hits) = unsafe { crate::packet::closest8(self, rays) } {
+                return hits;
             }
         }
         core::array::from_fn(|k| self.closest_hit(&rays[k]))
@@ -355,8 +354,8 @@ impl Bvh {
     pub fn traces_as_packet(&self, rays: &[Ray; 8]) -> bool {
         #[cfg(target_arch = "x86_64")]
         if self.simd == Simd::Avx2 && !self.nodes.is_empty() && rays.iter().all(Ray::is_valid) {
-            let pre: [RayPre; 8] = core::array::from_fn(|k| RayPre::new(&rays[k], self.bounds()));
-            return crate::packet::uniform(&pre);
+            // SAFETY: as in `closest_hit8`.
+            return unsafe { crate::packet::is_packet(rays, self.bounds()) };
         }
         false
     }
@@ -368,10 +367,9 @@ impl Bvh {
     pub fn any_hit8(&self, rays: &[Ray; 8]) -> u8 {
         #[cfg(target_arch = "x86_64")]
         if self.simd == Simd::Avx2 && !self.nodes.is_empty() && rays.iter().all(Ray::is_valid) {
-            let pre: [RayPre; 8] = core::array::from_fn(|k| RayPre::new(&rays[k], self.bounds()));
-            if crate::packet::uniform(&pre) {
-                // SAFETY: `simd` is Avx2 only when AVX2 was detected.
-                return unsafe { crate::packet::any8(self, rays, &pre) } as u8;
+            // SAFETY: `simd` is Avx2 only when AVX2 was detected.
+            if let Some(mask) = unsafe { crate::packet::any8(self, rays) } {
+                return mask as u8;
             }
         }
         (0..8).fold(0, |m, k| m | (u8::from(self.any_hit(&rays[k])) << k))
