@@ -1,5 +1,7 @@
 //! lumen-trace: BVH build over a 100k-triangle sphere, closest-hit and
-//! any-hit traversal of a 256 x 256 grid of camera rays into it, and a full
+//! any-hit traversal of a 256 x 256 grid of camera rays into it (single
+//! rays at the detected SIMD level and portable, 8-ray packets, and the
+//! binary reference tree), and a full
 //! traced frame of a scene with shadows, a mirror and glass (the gallery's
 //! surface-classes scene shape) through the facade.
 //!
@@ -9,7 +11,7 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use lumen_math::{Color, Mat4, Mesh, Vec3, uv_sphere};
 use lumen_render::light::{Light, Material, Materials};
 use lumen_render::{Camera, Object, RenderMethod, RenderOptions, Scene, render};
-use lumen_trace::{Bvh, Ray};
+use lumen_trace::{BinaryBvh, Bvh, Ray, Simd};
 use std::hint::black_box;
 
 fn soup(mesh: &Mesh) -> Vec<[Vec3; 3]> {
@@ -51,6 +53,45 @@ fn bvh(c: &mut Criterion) {
     g.bench_function("any_hit_65k_rays", |b| {
         b.iter(|| rays.iter().filter(|r| bvh.any_hit(r)).count())
     });
+    // The same rays as 8-ray packets of 8 neighbours in a row (AVX2 packets
+    // when the CPU has them).
+    let packets: Vec<[Ray; 8]> = rays
+        .chunks_exact(8)
+        .map(|c| core::array::from_fn(|k| c[k]))
+        .collect();
+    g.bench_function("closest_hit8_65k_rays", |b| {
+        b.iter(|| {
+            packets
+                .iter()
+                .map(|p| bvh.closest_hit8(p).iter().flatten().count())
+                .sum::<usize>()
+        })
+    });
+    g.bench_function("any_hit8_65k_rays", |b| {
+        b.iter(|| {
+            packets
+                .iter()
+                .map(|p| bvh.any_hit8(p).count_ones())
+                .sum::<u32>()
+        })
+    });
+    let portable = bvh.clone().with_simd(Simd::Portable);
+    g.bench_function("closest_hit_65k_rays_portable", |b| {
+        b.iter(|| {
+            rays.iter()
+                .filter(|r| portable.closest_hit(r).is_some())
+                .count()
+        })
+    });
+    // The binary tree the wide one is collapsed from (the reference).
+    let binary = BinaryBvh::build(&tris).unwrap();
+    g.bench_function("closest_hit_65k_rays_binary", |b| {
+        b.iter(|| {
+            rays.iter()
+                .filter(|r| binary.closest_hit(r).is_some())
+                .count()
+        })
+    });
     g.finish();
 }
 
@@ -62,15 +103,11 @@ fn frame(c: &mut Criterion) {
         floor,
         Materials::same(Material::matte(Color::splat(0.7))),
     ));
-    let mirror = Material {
-        mirror: Color::splat(0.9),
-        ..Material::shiny(Color::splat(0.03), Color::WHITE, 100.0)
-    };
-    let glass = Material {
-        transmission: 1.0,
-        ior: 1.5,
-        ..Material::shiny(Color::BLACK, Color::WHITE, 120.0)
-    };
+    let mut mirror = Material::shiny(Color::splat(0.03), Color::WHITE, 100.0);
+    mirror.mirror = Color::splat(0.9);
+    let mut glass = Material::shiny(Color::BLACK, Color::WHITE, 120.0);
+    glass.transmission = 1.0;
+    glass.ior = 1.5;
     for (x, m) in [
         (-1.9, Material::matte(Color::new(0.8, 0.4, 0.2))),
         (0.0, mirror),

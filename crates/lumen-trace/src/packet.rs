@@ -22,7 +22,6 @@ use std::arch::x86_64::*;
 
 use crate::Ray;
 use crate::traverse::{Hit, ROBUST};
-use crate::triangle::ShearedRay;
 use crate::wide::{BLOCK, Bvh, EMPTY, LEAF, WIDTH, leaf_blocks};
 use glam::Vec3;
 
@@ -250,11 +249,16 @@ fn child_box(
 
 /// A vertex in each lane's sheared frame: `(x', y', S_z A_kz)`.
 #[inline(always)]
-fn sheared(p: [f32; 3], l: &Lanes, k: (usize, usize, usize)) -> (__m256, __m256, __m256) {
+fn sheared(
+    p: &[[f32; BLOCK]; 3],
+    lane: usize,
+    l: &Lanes,
+    k: (usize, usize, usize),
+) -> (__m256, __m256, __m256) {
     unsafe {
-        let ax = _mm256_sub_ps(_mm256_set1_ps(p[k.0]), l.okx);
-        let ay = _mm256_sub_ps(_mm256_set1_ps(p[k.1]), l.oky);
-        let az = _mm256_sub_ps(_mm256_set1_ps(p[k.2]), l.okz);
+        let ax = _mm256_sub_ps(_mm256_set1_ps(p[k.0][lane]), l.okx);
+        let ay = _mm256_sub_ps(_mm256_set1_ps(p[k.1][lane]), l.oky);
+        let az = _mm256_sub_ps(_mm256_set1_ps(p[k.2][lane]), l.okz);
         (
             _mm256_sub_ps(ax, _mm256_mul_ps(l.sx, az)),
             _mm256_sub_ps(ay, _mm256_mul_ps(l.sy, az)),
@@ -263,20 +267,65 @@ fn sheared(p: [f32; 3], l: &Lanes, k: (usize, usize, usize)) -> (__m256, __m256,
     }
 }
 
+/// `U = C_x' B_y' - C_y' B_x'`, `V`, `W` in `f64`, rounded to `f32`: the
+/// scalar test's recomputation, 4 lanes at a time.
+#[inline(always)]
+fn edges_f64(
+    ax: __m256,
+    ay: __m256,
+    bx: __m256,
+    by: __m256,
+    cx: __m256,
+    cy: __m256,
+) -> (__m256, __m256, __m256) {
+    (
+        cross_f64(cx, by, cy, bx),
+        cross_f64(ax, cy, ay, cx),
+        cross_f64(bx, ay, by, ax),
+    )
+}
+
+/// `p q - r s` per lane in `f64`, rounded to `f32`.
+#[inline(always)]
+fn cross_f64(p: __m256, q: __m256, r: __m256, s: __m256) -> __m256 {
+    unsafe {
+        let (p0, p1) = (
+            _mm256_cvtps_pd(_mm256_castps256_ps128(p)),
+            _mm256_cvtps_pd(_mm256_extractf128_ps::<1>(p)),
+        );
+        let (q0, q1) = (
+            _mm256_cvtps_pd(_mm256_castps256_ps128(q)),
+            _mm256_cvtps_pd(_mm256_extractf128_ps::<1>(q)),
+        );
+        let (r0, r1) = (
+            _mm256_cvtps_pd(_mm256_castps256_ps128(r)),
+            _mm256_cvtps_pd(_mm256_extractf128_ps::<1>(r)),
+        );
+        let (s0, s1) = (
+            _mm256_cvtps_pd(_mm256_castps256_ps128(s)),
+            _mm256_cvtps_pd(_mm256_extractf128_ps::<1>(s)),
+        );
+        let l = _mm256_sub_pd(_mm256_mul_pd(p0, q0), _mm256_mul_pd(r0, s0));
+        let h = _mm256_sub_pd(_mm256_mul_pd(p1, q1), _mm256_mul_pd(r1, s1));
+        _mm256_set_m128(_mm256_cvtpd_ps(h), _mm256_cvtpd_ps(l))
+    }
+}
+
 /// One triangle against the 8 lanes, the watertight test of
-/// `ShearedRay::intersect` per lane: `(mask hit, mask with an exact 0
-/// among U V W (to redo in scalar), t, b1, b2)`.
+/// `ShearedRay::intersect` per lane (with its `f64` recomputation when
+/// one of `U, V, W` is exactly 0): `(mask hit, t, b1, b2)`.
 #[inline(always)]
 fn triangle(
-    v: [[f32; 3]; 3],
+    b: &crate::wide::TriBlock,
+    lane: usize,
     l: &Lanes,
     k: (usize, usize, usize),
     t_max: __m256,
-) -> (u32, u32, __m256, __m256, __m256) {
+) -> (u32, __m256, __m256, __m256) {
     unsafe {
-        let (ax, ay, az) = sheared(v[0], l, k);
-        let (bx, by, bz) = sheared(v[1], l, k);
-        let (cx, cy, cz) = sheared(v[2], l, k);
+        let (ax, ay, az) = sheared(&b.v[0], lane, l, k);
+        let (bx, by, bz) = sheared(&b.v[1], lane, l, k);
+        let (cx, cy, cz) = sheared(&b.v[2], lane, l, k);
         let u = _mm256_sub_ps(_mm256_mul_ps(cx, by), _mm256_mul_ps(cy, bx));
         let vv = _mm256_sub_ps(_mm256_mul_ps(ax, cy), _mm256_mul_ps(ay, cx));
         let w = _mm256_sub_ps(_mm256_mul_ps(bx, ay), _mm256_mul_ps(by, ax));
@@ -288,6 +337,18 @@ fn triangle(
             ),
             _mm256_cmp_ps::<_CMP_EQ_OQ>(w, z),
         );
+        // An exact 0: recompute U, V, W of those lanes in f64 (the
+        // products of two f32 are exact there), as the scalar test does.
+        let (u, vv, w) = if _mm256_movemask_ps(zero) != 0 {
+            let (u2, v2, w2) = edges_f64(ax, ay, bx, by, cx, cy);
+            (
+                _mm256_blendv_ps(u, u2, zero),
+                _mm256_blendv_ps(vv, v2, zero),
+                _mm256_blendv_ps(w, w2, zero),
+            )
+        } else {
+            (u, vv, w)
+        };
         let neg = _mm256_or_ps(
             _mm256_or_ps(
                 _mm256_cmp_ps::<_CMP_LT_OQ>(u, z),
@@ -321,21 +382,13 @@ fn triangle(
             _mm256_cmp_ps::<_CMP_LE_OQ>(t, t_max),
         );
         let ok = _mm256_andnot_ps(bad, inside);
-        let zero = _mm256_movemask_ps(zero) as u32;
         (
-            _mm256_movemask_ps(ok) as u32 & !zero,
-            zero,
+            _mm256_movemask_ps(ok) as u32,
             t,
             _mm256_mul_ps(vv, inv),
             _mm256_mul_ps(w, inv),
         )
     }
-}
-
-#[inline(always)]
-fn tri_of(b: &crate::wide::TriBlock, k: usize) -> [[f32; 3]; 3] {
-    let p = |i: usize| [b.v[i][0][k], b.v[i][1][k], b.v[i][2][k]];
-    [p(0), p(1), p(2)]
 }
 
 /// Deep enough for any tree (see `wide_traverse.rs`).
@@ -398,8 +451,7 @@ pub(crate) fn closest8(bvh: &Bvh, rays: &[Ray; 8]) -> Option<[Option<Hit>; 8]> {
                     if id == u32::MAX {
                         break;
                     }
-                    let v = tri_of(b, lane);
-                    let (ok, zero, t, nb1, nb2) = triangle(v, &l, k, t_max);
+                    let (ok, t, nb1, nb2) = triangle(b, lane, &l, k, t_max);
                     let mut accept = 0;
                     if ok != 0 {
                         {
@@ -420,11 +472,6 @@ pub(crate) fn closest8(bvh: &Bvh, rays: &[Ray; 8]) -> Option<[Option<Hit>; 8]> {
                                 acc,
                             ));
                         }
-                    }
-                    if zero != 0 {
-                        accept |= redo_scalar(
-                            zero, &v, id, rays, &mut t_max, &mut prim, &mut b1, &mut b2,
-                        );
                     }
                     if accept != 0 {
                         b_max = widen_hi(&l, t_max);
@@ -475,22 +522,8 @@ pub(crate) fn any8(bvh: &Bvh, rays: &[Ray; 8]) -> Option<u32> {
                     if b.id[lane] == u32::MAX {
                         break;
                     }
-                    let v = tri_of(b, lane);
-                    let (ok, zero, _, _, _) = triangle(v, &l, k, t_max);
+                    let (ok, _, _, _) = triangle(b, lane, &l, k, t_max);
                     done |= ok;
-                    let mut z = zero & !done;
-                    while z != 0 {
-                        let r = z.trailing_zeros() as usize;
-                        z &= z - 1;
-                        let [a, bb, c] = v.map(Vec3::from_array);
-                        let sr = ShearedRay::new(&rays[r]);
-                        if sr
-                            .intersect(a, bb, c, rays[r].t_min, rays[r].t_max)
-                            .is_some()
-                        {
-                            done |= 1 << r;
-                        }
-                    }
                     if done == 0xff {
                         return Some(done);
                     }
@@ -505,59 +538,6 @@ pub(crate) fn any8(bvh: &Bvh, rays: &[Ray; 8]) -> Option<u32> {
             None => return Some(done),
         }
     }
-}
-
-/// The lanes of `zero` redone by the scalar test (its `f64` path), merged
-/// with the same rule; returns the lanes accepted.
-#[allow(clippy::too_many_arguments)]
-#[inline(never)]
-#[target_feature(enable = "avx2,fma")]
-fn redo_scalar(
-    zero: u32,
-    v: &[[f32; 3]; 3],
-    id: u32,
-    rays: &[Ray; 8],
-    t_max: &mut __m256,
-    prim: &mut __m256i,
-    b1: &mut __m256,
-    b2: &mut __m256,
-) -> u32 {
-    let mut tm = [0.0f32; 8];
-    let mut pr = [0i32; 8];
-    let mut x1 = [0.0f32; 8];
-    let mut x2 = [0.0f32; 8];
-    // SAFETY: 8 lanes each.
-    unsafe {
-        _mm256_storeu_ps(tm.as_mut_ptr(), *t_max);
-        _mm256_storeu_si256(pr.as_mut_ptr().cast(), *prim);
-        _mm256_storeu_ps(x1.as_mut_ptr(), *b1);
-        _mm256_storeu_ps(x2.as_mut_ptr(), *b2);
-    }
-    let [a, b, c] = v.map(Vec3::from_array);
-    let mut accepted = 0;
-    let mut z = zero;
-    while z != 0 {
-        let r = z.trailing_zeros() as usize;
-        z &= z - 1;
-        let sr = ShearedRay::new(&rays[r]);
-        if let Some((t, u1, u2)) = sr.intersect(a, b, c, rays[r].t_min, tm[r])
-            && (t < tm[r] || (t == tm[r] && (id as i32) < pr[r]))
-        {
-            tm[r] = t;
-            pr[r] = id as i32;
-            x1[r] = u1;
-            x2[r] = u2;
-            accepted |= 1 << r;
-        }
-    }
-    // SAFETY: 8 lanes each.
-    unsafe {
-        *t_max = _mm256_loadu_ps(tm.as_ptr());
-        *prim = _mm256_loadu_si256(pr.as_ptr().cast());
-        *b1 = _mm256_loadu_ps(x1.as_ptr());
-        *b2 = _mm256_loadu_ps(x2.as_ptr());
-    }
-    accepted
 }
 
 #[inline(always)]

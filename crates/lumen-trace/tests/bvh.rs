@@ -149,8 +149,8 @@ proptest! {
 
     /// 128 random rotations and offsets of closed meshes (a cube, an
     /// icosphere, a UV sphere): rays from an inside point towards every
-    /// vertex, every edge's midpoint and random directions all hit; none
-    /// slips through a shared edge or vertex.
+    /// vertex, every edge's midpoint and random directions all hit, one by
+    /// one and in packets of 8; none slips through a shared edge or vertex.
     #[test]
     fn rays_from_inside_a_closed_mesh_always_hit(
         axis in v3(1.0), angle in 0.0f32..6.3, offset in v3(100.0), inside in v3(0.3), dirs in prop::collection::vec(v3(1.0), 16),
@@ -169,13 +169,21 @@ proptest! {
             for d in &dirs {
                 targets.push(o + *d);
             }
-            for p in targets {
-                let ray = Ray::new(o, p - o);
-                if ray.direction == Vec3::ZERO {
-                    continue;
-                }
-                prop_assert!(bvh.closest_hit(&ray).is_some(), "ray from {} to {} slipped through", o, p);
-                prop_assert!(bvh.any_hit(&ray));
+            let rays: Vec<Ray> = targets
+                .iter()
+                .map(|p| Ray::new(o, *p - o))
+                .filter(|r| r.direction != Vec3::ZERO)
+                .collect();
+            for ray in &rays {
+                prop_assert!(bvh.closest_hit(ray).is_some(), "ray {:?} slipped through", ray);
+                prop_assert!(bvh.any_hit(ray));
+            }
+            // The same rays as packets of 8 (those of one octant go as AVX2
+            // packets): none slips through either.
+            for c in rays.chunks_exact(8) {
+                let p: [Ray; 8] = core::array::from_fn(|k| c[k]);
+                prop_assert!(bvh.closest_hit8(&p).iter().all(Option::is_some), "packet {:?}", p);
+                prop_assert_eq!(bvh.any_hit8(&p), 0xff);
             }
         }
     }
