@@ -229,7 +229,8 @@ impl BinaryBvh {
         if refs.is_empty() {
             return Ok(bvh);
         }
-        let root = build_node(&mut refs, 0, 0);
+        let bounds = bounds_of(&refs);
+        let root = build_node(&mut refs, 0, 0, bounds);
         bvh.nodes.reserve(2 * refs.len());
         flatten(&root, &mut bvh.nodes);
         bvh.ids = refs.iter().map(|r| r.id).collect();
@@ -311,9 +312,10 @@ fn bounds_seq(refs: &[PrimRef]) -> (Aabb, Aabb) {
     (bb, cb)
 }
 
-fn build_node(refs: &mut [PrimRef], start: usize, depth: usize) -> Tmp {
+/// Builds the subtree of `refs`, whose box and centroid bounds are
+/// `(bb, cb)` ([`bounds_of`]; the parent's split knows them).
+fn build_node(refs: &mut [PrimRef], start: usize, depth: usize, (bb, cb): (Aabb, Aabb)) -> Tmp {
     let n = refs.len();
-    let (bb, cb) = bounds_of(refs);
     let leaf = |bb: Aabb| Tmp::Leaf {
         bb,
         start: start as u32,
@@ -337,28 +339,29 @@ fn build_node(refs: &mut [PrimRef], start: usize, depth: usize) -> Tmp {
     } else {
         None
     };
-    let mid = match split {
-        Some((cost, bin, scale)) => {
-            if cost >= blocks(n as u32) && n <= MAX_LEAF {
+    let (mid, lb, rb) = match split {
+        Some(s) => {
+            if s.cost >= blocks(n as u32) && n <= MAX_LEAF {
                 return leaf(bb);
             }
             let lo = cb.lo[axis];
-            partition(refs, |r| bin_of(r.c[axis], lo, scale) < bin)
+            let mid = partition(refs, |r| bin_of(r.c[axis], lo, s.scale) < s.bin);
+            (mid, s.left, s.right)
         }
         None if n <= MAX_LEAF => return leaf(bb),
         // All centroids in one bin (or coincident): split by order.
-        None => n / 2,
+        None => (n / 2, bounds_of(&refs[..n / 2]), bounds_of(&refs[n / 2..])),
     };
     let (l, r) = refs.split_at_mut(mid);
     let (left, right) = if n >= PARALLEL_MIN {
         crate::par::join(
-            || build_node(l, start, depth + 1),
-            || build_node(r, start + mid, depth + 1),
+            || build_node(l, start, depth + 1, lb),
+            || build_node(r, start + mid, depth + 1, rb),
         )
     } else {
         (
-            build_node(l, start, depth + 1),
-            build_node(r, start + mid, depth + 1),
+            build_node(l, start, depth + 1, lb),
+            build_node(r, start + mid, depth + 1, rb),
         )
     };
     Tmp::Inner {
@@ -381,10 +384,21 @@ fn bin_of(c: f32, lo: f32, scale: f32) -> usize {
     b.min(BINS - 1)
 }
 
-/// The best split of `refs` along `axis`: `(cost, first bin of the right
-/// side, binning scale)`, or `None` when the centroids do not spread over
-/// two bins.
-fn best_split(refs: &[PrimRef], bb: &Aabb, cb: &Aabb, axis: usize) -> Option<(f32, usize, f32)> {
+/// A split found by [`best_split`].
+struct Split {
+    cost: f32,
+    /// The first bin of the right side.
+    bin: usize,
+    scale: f32,
+    /// The box and centroid bounds of each side (the union of its bins',
+    /// so exactly what [`bounds_of`] would find for it).
+    left: (Aabb, Aabb),
+    right: (Aabb, Aabb),
+}
+
+/// The best split of `refs` along `axis`, or `None` when the centroids do
+/// not spread over two bins.
+fn best_split(refs: &[PrimRef], bb: &Aabb, cb: &Aabb, axis: usize) -> Option<Split> {
     let extent = cb.hi[axis] - cb.lo[axis];
     if extent.is_nan() || extent <= 0.0 || !extent.is_finite() {
         return None;
@@ -392,25 +406,33 @@ fn best_split(refs: &[PrimRef], bb: &Aabb, cb: &Aabb, axis: usize) -> Option<(f3
     let scale = BINS as f32 * (1.0 - 1e-6) / extent;
     let bin = |refs: &[PrimRef]| {
         let mut boxes = [Aabb::EMPTY; BINS];
+        let mut cents = [Aabb::EMPTY; BINS];
         let mut counts = [0u32; BINS];
         for r in refs {
             let b = bin_of(r.c[axis], cb.lo[axis], scale);
             boxes[b].grow(r.lo, r.hi);
+            cents[b].grow(r.c, r.c);
             counts[b] += 1;
         }
-        (boxes, counts)
+        (boxes, cents, counts)
     };
     // Large nodes are binned in parallel pieces, merged exactly.
-    let (boxes, counts) = if refs.len() < 4 * PAR_CHUNK {
+    let (boxes, cents, counts) = if refs.len() < 4 * PAR_CHUNK {
         bin(refs)
     } else {
-        crate::par::map_reduce(refs, PAR_CHUNK, bin, |(mut b, mut c), (b2, c2)| {
-            for i in 0..BINS {
-                b[i] = b[i].union(&b2[i]);
-                c[i] += c2[i];
-            }
-            (b, c)
-        })?
+        crate::par::map_reduce(
+            refs,
+            PAR_CHUNK,
+            bin,
+            |(mut b, mut e, mut c), (b2, e2, c2)| {
+                for i in 0..BINS {
+                    b[i] = b[i].union(&b2[i]);
+                    e[i] = e[i].union(&e2[i]);
+                    c[i] += c2[i];
+                }
+                (b, e, c)
+            },
+        )?
     };
     // Right-side sweeps: area and count of bins i.. .
     let mut right_area = [0.0f32; BINS];
@@ -439,7 +461,19 @@ fn best_split(refs: &[PrimRef], bb: &Aabb, cb: &Aabb, axis: usize) -> Option<(f3
             best = Some((cost, i));
         }
     }
-    best.map(|(c, i)| (c, i, scale))
+    let (cost, bin) = best?;
+    let side = |r: core::ops::Range<usize>| {
+        r.fold((Aabb::EMPTY, Aabb::EMPTY), |(b, c), i| {
+            (b.union(&boxes[i]), c.union(&cents[i]))
+        })
+    };
+    Some(Split {
+        cost,
+        bin,
+        scale,
+        left: side(0..bin),
+        right: side(bin..BINS),
+    })
 }
 
 /// Moves the refs for which `left` holds to the front, returns how many.

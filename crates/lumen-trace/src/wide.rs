@@ -178,20 +178,26 @@ impl Bvh {
     /// first, its subtree); returns its index.
     fn collapse_inner(&mut self, bin: &BinaryBvh, i: usize) -> u32 {
         let kids = |j: usize| [j + 1, bin.nodes[j].a as usize];
-        let mut children: Vec<usize> = kids(i).to_vec();
-        while children.len() < WIDTH {
-            let open = children
-                .iter()
-                .enumerate()
-                .filter(|(_, j)| bin.nodes[**j].count() == 0)
-                .max_by(|(_, a), (_, b)| area(&bin.nodes[**a]).total_cmp(&area(&bin.nodes[**b])))
-                .map(|(k, _)| k);
-            let Some(k) = open else { break };
-            let j = children[k];
-            let [l, r] = kids(j);
+        let mut children = [0usize; WIDTH];
+        [children[0], children[1]] = kids(i);
+        let mut len = 2;
+        while len < WIDTH {
+            // Open the interior child of largest area (the first on ties).
+            let mut open: Option<(usize, f32)> = None;
+            for (k, &j) in children[..len].iter().enumerate() {
+                let n = &bin.nodes[j];
+                if n.count() == 0 && open.is_none_or(|(_, a)| area(n) > a) {
+                    open = Some((k, area(n)));
+                }
+            }
+            let Some((k, _)) = open else { break };
+            let [l, r] = kids(children[k]);
+            children.copy_within(k + 1..len, k + 2);
             children[k] = l;
-            children.insert(k + 1, r);
+            children[k + 1] = r;
+            len += 1;
         }
+        let children = &children[..len];
         let me = self.nodes.len();
         self.nodes.push(empty_node());
         for (slot, &j) in children.iter().enumerate() {
@@ -212,12 +218,12 @@ impl Bvh {
         let start = n.a as usize;
         let count = n.count() as usize;
         debug_assert!(count <= MAX_LEAF);
-        for chunk in (start..start + count).collect::<Vec<_>>().chunks(BLOCK) {
+        for c0 in (start..start + count).step_by(BLOCK) {
             let mut b = TriBlock {
                 v: [[[f32::NAN; BLOCK]; 3]; 3],
                 id: [u32::MAX; BLOCK],
             };
-            for (lane, &k) in chunk.iter().enumerate() {
+            for (lane, k) in (c0..(c0 + BLOCK).min(start + count)).enumerate() {
                 for (vi, p) in bin.tris[k].iter().enumerate() {
                     b.v[vi][0][lane] = p.x;
                     b.v[vi][1][lane] = p.y;
