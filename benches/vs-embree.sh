@@ -85,7 +85,7 @@ LOG=$OUT/results.log
     echo "Machine: $(nproc) CPUs, ${CPU:-unknown CPU} (${FLAGS:-no AVX2/FMA}), load average before the run $LOAD; lumen at $REV."
     echo "1920x1080, 2 threads, $FRAMES frames after one warm-up, medians (best of $ROUNDS alternating rounds)."
     echo "Embree: traceref, medium build quality, the faster of rtcIntersect8 and rtcIntersect1M per ray kind."
-    echo "lumen: examples/trace_frame.rs (lumen_trace::Bvh, 8-wide, single rays)."
+    echo "lumen: examples/trace_frame.rs (lumen_trace::Bvh, 8-wide, 4x2 packets: closest_hit8 / any_hit8)."
     echo
     echo "| case | tris | Embree build ms | lumen build ms | Embree primary Mrays/s | lumen primary Mrays/s | primary ratio | Embree shadow Mrays/s | lumen shadow Mrays/s | shadow ratio | hits Embree / lumen |"
     echo "|---|---|---|---|---|---|---|---|---|---|---|"

@@ -10,7 +10,10 @@
 //!   any-hit ([`Bvh::any_hit`]) queries through the watertight ray-triangle
 //!   test of Woop, Benthin and Wald ([`intersect_triangle`]): a ray through
 //!   an edge or vertex shared by two triangles hits one of them, never
-//!   neither. The answers are the same on any number of threads and equal
+//!   neither. Coherent rays go 8 at a time ([`Bvh::closest_hit8`],
+//!   [`Bvh::any_hit8`]: AVX2 packets, one ray per lane). The answers are
+//!   the same at every SIMD level, for single rays and packets, on any
+//!   number of threads and with or without the `rayon` feature, and equal
 //!   to testing every triangle ([`closest_hit_brute_force`]).
 //! * [`optics`]: the mirror direction `r = 2 (n.v) n - v`, Snell's law, the
 //!   exact dielectric Fresnel equations, Beer-Lambert absorption.
@@ -22,6 +25,10 @@
 //! Where it sits: on lumen-math and lumen-light only (never on the
 //! rasterizer); the facade, lumen-render, turns its scenes into a
 //! [`whitted::TraceScene`] when asked to trace.
+//!
+//! Features: `rayon` (default) builds the BVH and renders on rayon's
+//! threads; without it both run on the calling thread, with the same tree
+//! and pixels.
 //!
 //! ```
 //! use lumen_trace::{Bvh, Ray};
@@ -41,6 +48,9 @@
 //! let hit = bvh.closest_hit(&ray).unwrap();
 //! assert_eq!(hit.t, 5.0);
 //! assert!(bvh.any_hit(&ray));
+//! // Eight rays at once (a packet with AVX2), the same answers.
+//! assert_eq!(bvh.closest_hit8(&[ray; 8]), [Some(hit); 8]);
+//! assert_eq!(bvh.any_hit8(&[ray; 8]), 0xff);
 //! // A NaN ray hits nothing.
 //! assert!(bvh.closest_hit(&Ray::new(Vec3::NAN, Vec3::Z)).is_none());
 //! ```
