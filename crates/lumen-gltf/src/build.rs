@@ -63,6 +63,10 @@ pub(crate) struct Builder<'a> {
     opts: &'a LoadOptions,
     pub(crate) warnings: Vec<Warning>,
     prims: HashMap<(usize, usize), Built>,
+    /// Built primitives by what they are made of (their attributes,
+    /// indices, mode and the material's needs), with the warnings their
+    /// build gave: primitives made of the same accessors share one mesh.
+    shared: HashMap<String, (Built, Vec<Warning>)>,
     /// Images decoded for the metallic-roughness path, by image index.
     pub(crate) images: HashMap<usize, Arc<MipImage>>,
     materials: HashMap<Option<usize>, DrawMaterial>,
@@ -216,15 +220,12 @@ impl<'a> Builder<'a> {
         Self {
             root,
             budget,
-            reader: Reader {
-                root,
-                buffers,
-                budget,
-            },
+            reader: Reader::new(root, buffers, budget),
             base,
             opts,
             warnings,
             prims: HashMap::new(),
+            shared: HashMap::new(),
             materials: HashMap::new(),
             textures: HashMap::new(),
             images: HashMap::new(),
@@ -247,7 +248,7 @@ impl<'a> Builder<'a> {
             })?;
         let what = format!("image {img_index}");
         let bytes: Vec<u8> = match (&img.uri, img.buffer_view) {
-            (Some(uri), _) => source::read_uri(uri, self.base, &what)?,
+            (Some(uri), _) => source::read_uri(uri, self.base, &what, self.reader.budget)?,
             (None, Some(v)) => self.reader.view_bytes(v.value(), &what)?.to_vec(),
             (None, None) => return Err(data(format!("{what} has neither uri nor bufferView"))),
         };
@@ -441,6 +442,30 @@ impl<'a> Builder<'a> {
                 primitive: prim,
             });
         }
+        // Primitives of the same accessors, mode and material needs build
+        // the same mesh: build it once (with its warnings given again for
+        // each primitive), so that many primitives naming one huge accessor
+        // cost it once.
+        let key = format!(
+            "{:?}|{:?}|{:?}|{:?}|{:?}|{:?}",
+            p.attributes,
+            p.indices.map(|i| i.value()),
+            p.mode,
+            uv.map(|u| (
+                u.set,
+                u.transform.map(|m| m.to_cols_array().map(f32::to_bits))
+            )),
+            tangent_set,
+            self.opts.smooth_normals_when_missing,
+        );
+        if let Some((built, warnings)) = self.shared.get(&key) {
+            let built = built.clone();
+            self.warnings
+                .extend(warnings.iter().map(|w| primitive::relocated(w, mesh, prim)));
+            self.prims.insert((mesh, prim), built.clone());
+            return Ok(built);
+        }
+        let before = self.warnings.len();
         let built = primitive::build(
             &self.reader,
             mesh,
@@ -459,6 +484,8 @@ impl<'a> Builder<'a> {
             (Arc::new(m), Arc::new(v))
         });
         self.prims.insert((mesh, prim), built.clone());
+        let warnings = self.warnings[before..].to_vec();
+        self.shared.insert(key, (built.clone(), warnings));
         Ok(built)
     }
 

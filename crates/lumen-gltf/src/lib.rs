@@ -443,11 +443,21 @@ fn load_inner(
             warnings.push(Warning::UnsupportedExtension(ext.clone()));
         }
     }
-    let buffers = source::load_buffers(&root, blob.map(<[u8]>::to_vec), base)?;
+    let blob = match blob {
+        Some(b) => {
+            // The GLB binary chunk is copied out of the file's bytes.
+            budget
+                .charge("the GLB binary chunk", b.len() as u64)
+                .map_err(|e| error::data(e.to_string()))?;
+            Some(b.to_vec())
+        }
+        None => None,
+    };
+    let buffers = source::load_buffers(&root, blob, base, budget)?;
     // Image files must exist even when lumen does not use them.
     for (i, img) in root.images.iter().enumerate() {
         if let Some(uri) = &img.uri
-            && source::decode_data_uri(uri).is_none()
+            && !source::is_data_uri(uri)
         {
             let path = source::resolve_relative(uri, base)?;
             if let Err(e) = std::fs::metadata(&path) {

@@ -102,7 +102,7 @@ impl Builder<'_> {
             .ok_or_else(|| data(format!("image {index} does not exist")))?;
         let what = format!("image {index}");
         let bytes: Vec<u8> = match (&img.uri, img.buffer_view) {
-            (Some(uri), _) => source::read_uri(uri, self.base, &what)?,
+            (Some(uri), _) => source::read_uri(uri, self.base, &what, self.reader.budget)?,
             (None, Some(v)) => self.reader.view_bytes(v.value(), &what)?.to_vec(),
             (None, None) => return Err(data(format!("{what} has neither uri nor bufferView"))),
         };
@@ -292,21 +292,21 @@ pub(crate) fn read_vertices(
     let mut out = PbrVertices::default();
     for set in 0..2u32 {
         if let Some(i) = attr(Semantic::TexCoords(set)) {
-            let (_, v) = r.floats(i, &format!("{here} TEXCOORD_{set}"), &[Type::Vec2])?;
-            let t: Vec<Vec2> = v.chunks_exact(2).map(Vec2::from_slice).collect();
+            let (_, t) = r.elements_as(
+                i,
+                &format!("{here} TEXCOORD_{set}"),
+                &[Type::Vec2],
+                Vec2::from_slice,
+            )?;
             len("TEXCOORD", t.len())?;
             out.uv[set as usize] = Some(t);
         }
     }
     if let Some(i) = attr(Semantic::Tangents) {
-        let (_, v) = r.floats(i, &format!("{here} TANGENT"), &[Type::Vec4])?;
-        let t: Vec<Vec4> = v
-            .chunks_exact(4)
-            .map(|c| {
-                let t = Vec4::from_slice(c);
-                if t.is_finite() { t } else { Vec4::ZERO }
-            })
-            .collect();
+        let (_, t) = r.elements_as(i, &format!("{here} TANGENT"), &[Type::Vec4], |c| {
+            let t = Vec4::from_slice(c);
+            if t.is_finite() { t } else { Vec4::ZERO }
+        })?;
         len("TANGENT", t.len())?;
         out.tangents = Some(t);
     }

@@ -53,6 +53,28 @@ fn attribute(p: &json::mesh::Primitive, s: Semantic) -> Option<usize> {
     p.attributes.get(&Checked::Valid(s)).map(|i| i.value())
 }
 
+/// A warning of one primitive's build said of primitive `(mesh, prim)`
+/// instead (for a primitive that shares the first one's mesh).
+pub(crate) fn relocated(w: &Warning, mesh: usize, prim: usize) -> Warning {
+    match w {
+        Warning::NotTriangles { mode, .. } => Warning::NotTriangles {
+            mesh,
+            primitive: prim,
+            mode: mode.clone(),
+        },
+        Warning::NoPositions { .. } => Warning::NoPositions {
+            mesh,
+            primitive: prim,
+        },
+        Warning::IndicesNotMultipleOfThree { count, .. } => Warning::IndicesNotMultipleOfThree {
+            mesh,
+            primitive: prim,
+            count: *count,
+        },
+        w => w.clone(),
+    }
+}
+
 /// Builds primitive `(mesh, prim)`. `Ok(None)` (with a warning pushed)
 /// for primitives lumen does not draw: points, lines, no `POSITION`.
 pub(crate) fn build(
@@ -87,8 +109,12 @@ pub(crate) fn build(
         });
         return Ok(None);
     };
-    let (_, pv) = r.floats(pos, &format!("{here} POSITION"), &[Type::Vec3])?;
-    let positions: Vec<Vec3> = pv.chunks_exact(3).map(Vec3::from_slice).collect();
+    let (_, positions) = r.elements_as(
+        pos,
+        &format!("{here} POSITION"),
+        &[Type::Vec3],
+        Vec3::from_slice,
+    )?;
     let n = positions.len();
     let same_len = |what: &str, len: usize| {
         if len == n {
@@ -101,15 +127,11 @@ pub(crate) fn build(
     };
     let normals = match attribute(p, Semantic::Normals) {
         Some(i) => {
-            let (_, v) = r.floats(i, &format!("{here} NORMAL"), &[Type::Vec3])?;
-            let v: Vec<Vec3> = v
-                .chunks_exact(3)
-                .map(|c| {
-                    Vec3::from_slice(c)
-                        .try_normalize()
-                        .unwrap_or(Mesh::FALLBACK_NORMAL)
-                })
-                .collect();
+            let (_, v) = r.elements_as(i, &format!("{here} NORMAL"), &[Type::Vec3], |c| {
+                Vec3::from_slice(c)
+                    .try_normalize()
+                    .unwrap_or(Mesh::FALLBACK_NORMAL)
+            })?;
             same_len("NORMAL", v.len())?;
             Some(v)
         }
@@ -117,14 +139,15 @@ pub(crate) fn build(
     };
     let colors = match attribute(p, Semantic::Colors(0)) {
         Some(i) => {
-            let (k, v) = r.floats(i, &format!("{here} COLOR_0"), &[Type::Vec3, Type::Vec4])?;
-            let c: Vec<Color> = v
-                .chunks_exact(k)
-                .map(|c| {
+            let (_, c) = r.elements_as(
+                i,
+                &format!("{here} COLOR_0"),
+                &[Type::Vec3, Type::Vec4],
+                |c| {
                     Color::new(c[0], c[1], c[2])
                         .map(|x| if x.is_finite() { x.max(0.0) } else { 0.0 })
-                })
-                .collect();
+                },
+            )?;
             same_len("COLOR_0", c.len())?;
             Some(c)
         }
@@ -132,8 +155,12 @@ pub(crate) fn build(
     };
     let uvs = match uv.and_then(|u| attribute(p, Semantic::TexCoords(u.set)).map(|i| (u, i))) {
         Some((u, i)) => {
-            let (_, v) = r.floats(i, &format!("{here} TEXCOORD_{}", u.set), &[Type::Vec2])?;
-            let mut t: Vec<Vec2> = v.chunks_exact(2).map(Vec2::from_slice).collect();
+            let (_, mut t) = r.elements_as(
+                i,
+                &format!("{here} TEXCOORD_{}", u.set),
+                &[Type::Vec2],
+                Vec2::from_slice,
+            )?;
             same_len("TEXCOORD", t.len())?;
             if let Some(m) = u.transform {
                 for x in &mut t {
@@ -148,7 +175,13 @@ pub(crate) fn build(
     let raw: Vec<u32> = match p.indices {
         Some(i) => r.indices(i.value())?,
         None => {
-            (0..u32::try_from(n).map_err(|_| data(format!("{here}: too many vertices")))?).collect()
+            let n32 = u32::try_from(n).map_err(|_| data(format!("{here}: too many vertices")))?;
+            let mut v = r
+                .budget
+                .vec(format!("{here}: {n} implicit indices"), n)
+                .map_err(|e| data(e.to_string()))?;
+            v.extend(0..n32);
+            v
         }
     };
     if matches!(mode, Mode::TriangleStrip | Mode::TriangleFan) {

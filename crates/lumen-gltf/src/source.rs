@@ -11,6 +11,7 @@
 use std::path::{Component, Path, PathBuf};
 
 use gltf::json;
+use lumen_math::budget::Budget;
 
 use crate::error::{ErrorKind, data};
 
@@ -42,6 +43,12 @@ fn hex(c: u8) -> Option<u8> {
         b'A'..=b'F' => Some(c - b'A' + 10),
         _ => None,
     }
+}
+
+/// Whether `uri` is a `data:` URI (without decoding it).
+pub(crate) fn is_data_uri(uri: &str) -> bool {
+    uri.get(..5)
+        .is_some_and(|p| p.eq_ignore_ascii_case("data:"))
 }
 
 /// Decodes a `data:[<media type>][;base64],<data>` URI, or returns `None`
@@ -126,6 +133,7 @@ pub(crate) fn read_file_uri(
     uri: &str,
     base: Option<&Path>,
     what: &str,
+    budget: &Budget,
 ) -> Result<Vec<u8>, ErrorKind> {
     let path = resolve_relative(uri, base)?;
     let missing = |source| ErrorKind::MissingFile {
@@ -147,21 +155,44 @@ pub(crate) fn read_file_uri(
             ),
         });
     }
-    // A FIFO or device named as a buffer or image would block or never end.
-    lumen_render::input::check_regular_file(&canonical)
-        .map_err(|m| data(format!("{what} {uri:?}: {m}")))?;
-    std::fs::read(&canonical).map_err(|source| ErrorKind::Io {
-        path: path.clone(),
-        source,
-    })
+    // A FIFO or device named as a buffer or image would block or never
+    // end: only a regular file is read, and its size is charged to the
+    // budget before it is.
+    lumen_render::input::read_file(&canonical, budget, &format!("{what} ({})", path.display()))
+        .map_err(|m| data(format!("{what} {uri:?}: {m}")))
 }
 
-/// Reads data from a URI (data URI or relative file).
-pub(crate) fn read_uri(uri: &str, base: Option<&Path>, what: &str) -> Result<Vec<u8>, ErrorKind> {
-    match decode_data_uri(uri) {
-        Some(r) => r.map_err(|e| data(format!("{what}: {e}"))),
-        None => read_file_uri(uri, base, what),
+/// Reads data from a URI (data URI or relative file), charging `budget`
+/// for the bytes before they are read or decoded (a data URI's decoded
+/// size is at most its text's length).
+pub(crate) fn read_uri(
+    uri: &str,
+    base: Option<&Path>,
+    what: &str,
+    budget: &Budget,
+) -> Result<Vec<u8>, ErrorKind> {
+    match decode_data_uri_charged(uri, budget, what) {
+        Some(r) => r,
+        None => read_file_uri(uri, base, what, budget),
     }
+}
+
+/// [`decode_data_uri`] after charging `budget` for the decoded bytes
+/// and the copy of its text that is decoded (each at most as many bytes
+/// as the URI has characters).
+fn decode_data_uri_charged(
+    uri: &str,
+    budget: &Budget,
+    what: &str,
+) -> Option<Result<Vec<u8>, ErrorKind>> {
+    if !is_data_uri(uri) {
+        return None;
+    }
+    // The decoded bytes and the whitespace-free copy of the text decoded.
+    if let Err(e) = budget.charge(format!("{what} (a data URI)"), 2 * uri.len() as u64) {
+        return Some(Err(data(e.to_string())));
+    }
+    decode_data_uri(uri).map(|r| r.map_err(|e| data(format!("{what}: {e}"))))
 }
 
 /// Loads every buffer: the GLB binary chunk for a buffer without a URI
@@ -171,13 +202,14 @@ pub(crate) fn load_buffers(
     root: &json::Root,
     blob: Option<Vec<u8>>,
     base: Option<&Path>,
+    budget: &Budget,
 ) -> Result<Vec<Vec<u8>>, ErrorKind> {
     let mut blob = blob;
     let mut out = Vec::with_capacity(root.buffers.len());
     for (i, b) in root.buffers.iter().enumerate() {
         let what = format!("buffer {i}");
         let mut bytes = match &b.uri {
-            Some(uri) => read_uri(uri, base, &what)?,
+            Some(uri) => read_uri(uri, base, &what, budget)?,
             None => blob.take().ok_or_else(|| {
                 data(format!(
                     "{what} has no uri and there is no (unused) GLB binary chunk for it"

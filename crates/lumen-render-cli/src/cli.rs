@@ -122,6 +122,9 @@ pub struct RenderArgs {
     /// `--material-model`, `--exposure`, `--tonemap`.
     #[command(flatten)]
     pub pbr: crate::pbr_args::PbrArgs,
+    /// `--max-overdraw`.
+    #[command(flatten)]
+    pub guard: crate::guard_args::GuardArgs,
 }
 
 /// Arguments of `lumen gallery`.
@@ -606,6 +609,7 @@ fn render_options(args: &RenderArgs, mut options: RenderOptions) -> Result<Rende
     crate::traced::apply_args(args, &mut options);
     let opengl = args.light_model == Some(LightModelArg::Opengl);
     args.pbr.apply(&mut options, opengl);
+    args.guard.apply(&mut options);
     check_size(options.width, options.height, options.ssaa)?;
     Ok(options)
 }

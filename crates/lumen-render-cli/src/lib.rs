@@ -40,6 +40,7 @@
 pub mod batch;
 pub mod cli;
 pub mod figures;
+pub mod guard_args;
 pub mod output;
 pub mod process;
 

@@ -28,6 +28,11 @@ struct Outcome {
 }
 
 fn run(dir: &Path, args: &[&str]) -> Outcome {
+    run_with(dir, "256M", args)
+}
+
+/// [`run`] with another `--max-memory`.
+fn run_with(dir: &Path, max_memory: &str, args: &[&str]) -> Outcome {
     let mut cmd = String::from("ulimit -v ");
     cmd.push_str(&LIMIT_KIB.to_string());
     cmd.push_str("; exec \"$0\" \"$@\"");
@@ -35,7 +40,7 @@ fn run(dir: &Path, args: &[&str]) -> Outcome {
         .arg("-c")
         .arg(&cmd)
         .arg(LUMEN)
-        .args(["--max-memory", "256M", "--quiet"])
+        .args(["--max-memory", max_memory, "--quiet"])
         .args(args)
         .current_dir(dir)
         .stdin(Stdio::null())
@@ -103,7 +108,8 @@ fn sparse(count: u64, component: u32, ty: &str, extra: &str) -> String {
 fn cases() -> Vec<Case> {
     let mut v = Vec::new();
     // glTF: an accessor of 2^24 VEC3 that is all zeros but one sparse
-    // value (so nearly all "zero-filled"), used by 64 primitives.
+    // value (so nearly all "zero-filled"), used by 64 primitives (2.9 KB:
+    // it took 1.25 GB and 39 s with the default budget).
     let prims: Vec<String> = (0..64)
         .map(|_| r#"{"attributes": {"POSITION": 2}}"#.to_owned())
         .collect();
@@ -116,8 +122,43 @@ fn cases() -> Vec<Case> {
             prims.join(","),
             sparse(16_777_216, 5126, "VEC3", r#", "min": [0,0,0], "max": [0,0,0]"#)
         )),
-        error: Some("memory budget"),
+        error: Some("without a buffer view"),
     });
+    // glTF: many primitives naming one huge accessor (zeros but one
+    // sparse value), as positions, as indices, or both: each accessor is
+    // decoded once and primitives of the same accessors share one mesh, so
+    // these render within the budget that one primitive needs (before,
+    // each primitive decoded its own copy).
+    // A zero-filled accessor may have at most max(2^16, the file's buffer
+    // bytes) elements, so in a file of a few KB the larger ones are refused
+    // at once.
+    for (count, prims, error) in [
+        (1u64 << 16, 250usize, None),
+        (1 << 16, 64, None),
+        (1 << 18, 64, Some("without a buffer view")),
+    ] {
+        for (label, prim) in [
+            ("positions", r#"{"attributes": {"POSITION": 2}}"#),
+            (
+                "indices",
+                r#"{"attributes": {"POSITION": 0}, "indices": 3}"#,
+            ),
+            ("both", r#"{"attributes": {"POSITION": 2}, "indices": 3}"#),
+        ] {
+            let prims = vec![prim; prims].join(",");
+            v.push(Case {
+                name: Box::leak(format!("shared-{label}-{count}-{prims}.gltf").into_boxed_str()),
+                bytes: gltf(&format!(
+                    r#"{{"asset": {{"version": "2.0"}}, "scenes": [{{"nodes": [0]}}], "nodes": [{{"mesh": 0}}],
+                      "meshes": [{{"primitives": [{prims}]}}], {VIEWS},
+                      "accessors": [{POS}, {UV}, {}, {}]}}"#,
+                    sparse(count, 5126, "VEC3", r#", "min": [0,0,0], "max": [0,0,0]"#),
+                    sparse(count, 5125, "SCALAR", "")
+                )),
+                error,
+            });
+        }
+    }
     // glTF: a strip of 2^24 indices over one vertex.
     v.push(Case {
         name: "strip.gltf",
@@ -127,7 +168,7 @@ fn cases() -> Vec<Case> {
               {VIEWS}, "accessors": [{POS}, {UV}, {}]}}"#,
             sparse(16_777_216, 5125, "SCALAR", "")
         )),
-        error: Some("memory budget"),
+        error: Some("without a buffer view"),
     });
     // glTF: 3000 nodes instancing one mesh of 128 primitives (384 000
     // objects).
@@ -177,7 +218,9 @@ fn cases() -> Vec<Case> {
         bytes: stl,
         error: Some("promises"),
     });
-    // OBJ: one face of 30 000 corners over 3 vertices: a fan that renders.
+    // OBJ: one face of 30 000 corners over 3 vertices: a fan whose 29 998
+    // triangles cover the frame 30 000 times over, refused by the fill
+    // estimate before drawing (it took 17 s to draw).
     let mut obj = String::from("v 0 0 0\nv 1 0 0\nv 0 1 0\nf");
     for i in 0..30_000 {
         obj.push_str([" 1", " 2", " 3"][i % 3]);
@@ -186,7 +229,7 @@ fn cases() -> Vec<Case> {
     v.push(Case {
         name: "fan.obj",
         bytes: obj.into_bytes(),
-        error: None,
+        error: Some("times over"),
     });
     // OBJ: mtllib naming a device.
     v.push(Case {
@@ -200,6 +243,15 @@ fn cases() -> Vec<Case> {
         name: "big.toml",
         bytes: b"[[object]]\nmesh = \"sphere\"\n[render]\nsize = [16384, 16384]\n".to_vec(),
         error: Some("memory budget"),
+    });
+    // Scene file: a 10000 x 10000 render that the budget allows
+    // (`--max-memory 64G` below) but the address-space limit does not:
+    // the target, or the final copy (`resolve`), is refused by the system,
+    // a clear error and never an abort.
+    v.push(Case {
+        name: "huge-budget.toml",
+        bytes: b"[[object]]\nmesh = \"cube\"\n[render]\nsize = [10000, 10000]\n".to_vec(),
+        error: Some("could not allocate"),
     });
     v
 }
@@ -253,8 +305,14 @@ fn hostile_files_end_with_a_clear_error_or_an_image_within_the_limit() {
         let path: PathBuf = dir.path().join(case.name);
         std::fs::write(&path, &case.bytes).unwrap();
         let out = dir.path().join(format!("{}.png", case.name));
-        let o = run(
+        let memory = if case.name == "huge-budget.toml" {
+            "64G"
+        } else {
+            "256M"
+        };
+        let o = run_with(
             dir.path(),
+            memory,
             &["render", case.name, "-o", out.to_str().unwrap()],
         );
         let ok = match case.error {

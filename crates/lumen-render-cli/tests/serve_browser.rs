@@ -154,8 +154,8 @@ async fn set(c: &Client, id: &str, value: impl Into<Value>) {
 }
 
 /// The canvas pixels, and the exported scene rendered by `lumen render`:
-/// they must be equal.
-async fn check(c: &Client, what: &str, dir: &Path) {
+/// they must be equal. Returns the pixels (RGBA rows).
+async fn check(c: &Client, what: &str, dir: &Path) -> Vec<u8> {
     let got = js(
         c,
         "const c = document.getElementById('frame');
@@ -208,6 +208,7 @@ async fn check(c: &Client, what: &str, dir: &Path) {
         "{what}: {differing} pixels of the canvas differ from lumen render of\n{toml}"
     );
     eprintln!("{what}: the canvas equals lumen render of the export ({w}x{h})");
+    pixels
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -328,5 +329,56 @@ async fn the_page_shows_what_lumen_render_draws() {
         .map_or_else(|| dir.path().join("lumen-serve.png"), PathBuf::from);
     std::fs::write(&path, shot).unwrap();
     eprintln!("screenshot: {}", path.display());
+
+    // The traced renderer: switching it on moves to the traced size; the
+    // frame is still exactly `lumen render` of the export; shadows darken
+    // the floor under the spheres.
+    set(&c, "renderer", "trace").await;
+    let size = js(
+        &c,
+        "const r = window.lumen.state.render; return [r.width, r.height];",
+        vec![],
+    )
+    .await;
+    assert_eq!(size, json!([320, 200]), "the traced size");
+    set(&c, "trace-depth", 2).await;
+    let lit = check(&c, "traced, no shadows", dir.path()).await;
+    js(&c, "document.getElementById('shadows').click();", vec![]).await;
+    wait_idle(&c).await;
+    assert_eq!(
+        js(&c, "return window.lumen.state.tracer.shadows;", vec![]).await,
+        json!(true)
+    );
+    let shadowed = check(&c, "traced, with shadows", dir.path()).await;
+    let luma = |p: &[u8]| u32::from(p[0]) + u32::from(p[1]) + u32::from(p[2]);
+    let darker = lit
+        .chunks_exact(4)
+        .zip(shadowed.chunks_exact(4))
+        .filter(|(a, b)| luma(b) + 30 < luma(a))
+        .count();
+    let brighter = lit
+        .chunks_exact(4)
+        .zip(shadowed.chunks_exact(4))
+        .filter(|(a, b)| luma(b) > luma(a))
+        .count();
+    assert!(
+        darker > 500 && brighter == 0,
+        "shadows darken {darker} pixels and brighten {brighter}"
+    );
+    eprintln!("shadows darken {darker} of {} pixels", lit.len() / 4);
+    let shot = c.screenshot().await.unwrap();
+    let traced = path.with_file_name("lumen-serve-traced.png");
+    std::fs::write(&traced, shot).unwrap();
+    eprintln!("screenshot: {}", traced.display());
+    // Back to the rasterizer: its size comes back.
+    set(&c, "renderer", "raster").await;
+    let size = js(
+        &c,
+        "const r = window.lumen.state.render; return [r.width, r.height];",
+        vec![],
+    )
+    .await;
+    assert_eq!(size, json!([800, 500]), "the rasterizer's size restored");
+    check(&c, "back to the rasterizer", dir.path()).await;
     c.close().await.unwrap();
 }

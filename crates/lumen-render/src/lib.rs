@@ -47,6 +47,7 @@
 //! ```
 
 mod camera;
+pub mod fill;
 mod framing;
 pub mod input;
 mod options;
@@ -63,6 +64,7 @@ pub use framing::{HEADLIGHT, KEY_DIRECTION, KEY_LIGHT, default_lights, framing_c
 pub use options::{Culling, MAX_DEPTH, MAX_SIZE, MaterialModel, RenderMethod, RenderOptions};
 pub use render::{
     Error, FrameRenderer, charge_render, render, render_with_budget, render_with_progress, resolve,
+    try_resolve,
 };
 pub use scene::{Object, PbrObject, Scene};
 

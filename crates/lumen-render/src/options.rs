@@ -100,6 +100,18 @@ pub struct RenderOptions {
     /// Camera exposure and tone mapping of the metallic-roughness path
     /// (default: none, so scene files stay as OpenGL draws them).
     pub exposure: Exposure,
+    /// The rasterizer's fill cap: the most times the triangles' estimated
+    /// screen boxes may cover the frame (see [`crate::fill`]); a scene
+    /// above it is [`Error::Overdraw`](crate::Error::Overdraw) before
+    /// anything is drawn. Default [`DEFAULT_MAX_OVERDRAW`](crate::fill::DEFAULT_MAX_OVERDRAW);
+    /// `f32::INFINITY` lifts it.
+    #[cfg_attr(feature = "serde", serde(default = "default_max_overdraw"))]
+    pub max_overdraw: f32,
+}
+
+#[cfg(feature = "serde")]
+fn default_max_overdraw() -> f32 {
+    crate::fill::DEFAULT_MAX_OVERDRAW
 }
 
 impl Default for RenderOptions {
@@ -119,6 +131,7 @@ impl Default for RenderOptions {
             shadows: false,
             material_model: MaterialModel::Phong,
             exposure: Exposure::default(),
+            max_overdraw: crate::fill::DEFAULT_MAX_OVERDRAW,
         }
     }
 }

@@ -40,6 +40,31 @@ pub enum Error {
     /// The render's buffers do not fit in the memory budget.
     #[error(transparent)]
     Memory(#[from] BudgetError),
+    /// The system refused memory the budget allowed (an address-space
+    /// limit, an overcommitted machine).
+    #[error(
+        "could not allocate {} for {what}: the system refused it",
+        lumen_math::budget::human(*bytes)
+    )]
+    OutOfMemory {
+        /// What needed it.
+        what: String,
+        /// How many bytes.
+        bytes: u64,
+    },
+    /// The triangles would cover the frame more often than
+    /// [`RenderOptions::max_overdraw`] allows (the estimate of
+    /// [`crate::fill`], made before anything is drawn).
+    #[error(
+        "the triangles would cover the frame more than {max} times over (at least {overdraw:.0}, estimated from their screen boxes before drawing); raise the limit with --max-overdraw (RenderOptions::max_overdraw)"
+    )]
+    Overdraw {
+        /// The estimated depth complexity so far (a lower bound of the
+        /// whole estimate: counting stops once it passes the limit).
+        overdraw: f64,
+        /// The limit.
+        max: f32,
+    },
 }
 
 /// Counts a render's buffers against `budget` before any is allocated:
@@ -163,6 +188,17 @@ impl FrameRenderer {
         }
         if options.renderer == RenderMethod::Trace && options.depth > crate::MAX_DEPTH {
             return Err(Error::InvalidDepth(options.depth));
+        }
+        if options.renderer != RenderMethod::Trace && options.max_overdraw.is_finite() {
+            let frame = f64::from(w * options.ssaa) * f64::from(h * options.ssaa);
+            let cap = f64::from(options.max_overdraw.max(0.0)) * frame;
+            let e = crate::fill::fill_estimate(scene, camera, options, cap);
+            if e.samples > cap {
+                return Err(Error::Overdraw {
+                    overdraw: e.overdraw(),
+                    max: options.max_overdraw,
+                });
+            }
         }
         let (iw, ih) = (w * options.ssaa, h * options.ssaa);
         let target = match self.target.take() {
@@ -321,19 +357,44 @@ pub fn render_with_progress(
 ) -> Result<RgbaImage, Error> {
     let mut frame = FrameRenderer::new();
     let target = frame.render_with_progress(scene, camera, options, progress)?;
-    Ok(resolve(target, options.ssaa, options.encoding))
+    try_resolve(target, options.ssaa, options.encoding)
 }
 
 /// Box-filters a target rendered at `ssaa` times the output size down to the
 /// output image, averaging in linear light.
+///
+/// Aborts when the system cannot give the image's memory; [`try_resolve`]
+/// is the fallible form.
 #[must_use]
 pub fn resolve(target: &Target, ssaa: u32, encoding: Encoding) -> RgbaImage {
     let s = ssaa.max(1);
     let (w, h) = (target.width() / s, target.height() / s);
+    try_resolve(target, ssaa, encoding).unwrap_or_else(|_| RgbaImage::new(w, h))
+}
+
+/// [`resolve`] with the output image allocated fallibly
+/// (`try_reserve_exact`): when the system refuses its `4 w h` bytes (a
+/// 16384 x 16384 render under an address-space limit) the result is a
+/// [`Error::OutOfMemory`] naming the image, never an abort.
+///
+/// # Errors
+/// [`Error::OutOfMemory`] when the image's memory cannot be had.
+pub fn try_resolve(target: &Target, ssaa: u32, encoding: Encoding) -> Result<RgbaImage, Error> {
+    let s = ssaa.max(1);
+    let (w, h) = (target.width() / s, target.height() / s);
+    let bytes = 4 * w as usize * h as usize;
+    let refused = || Error::OutOfMemory {
+        what: format!("the {w}x{h} output image"),
+        bytes: bytes as u64,
+    };
+    let mut raw: Vec<u8> = Vec::new();
+    raw.try_reserve_exact(bytes).map_err(|_| refused())?;
     if s == 1 {
-        return RgbaImage::from_raw(w, h, target.color_bytes().to_vec())
-            .unwrap_or_else(|| RgbaImage::new(w, h));
+        raw.extend_from_slice(&target.color_bytes()[..bytes]);
+        return RgbaImage::from_raw(w, h, raw).ok_or_else(refused);
     }
+    raw.resize(bytes, 0);
+    let mut out = RgbaImage::from_raw(w, h, raw).ok_or_else(refused)?;
     // The decoded value of each stored byte.
     let decode: Vec<f32> = (0..=255u8)
         .map(|v| encoding.decode(f32::from(v) / 255.0))
@@ -343,7 +404,6 @@ pub fn resolve(target: &Target, ssaa: u32, encoding: Encoding) -> RgbaImage {
     let color = target.color();
     let tw = target.width() as usize;
     let n = (s * s) as f32;
-    let mut out = RgbaImage::new(w, h);
     for (x, y, px) in out.enumerate_pixels_mut() {
         let mut acc = [0.0f32; 4];
         for dy in 0..s {
@@ -362,5 +422,5 @@ pub fn resolve(target: &Target, ssaa: u32, encoding: Encoding) -> RgbaImage {
             quantize(acc[3] / n),
         ]);
     }
-    out
+    Ok(out)
 }

@@ -17,6 +17,7 @@ const TESSELLATION_RANGE = {
 };
 const TERMS = ['ambient', 'diffuse', 'specular', 'emission', 'normals', 'depth'];
 const SIZES = ['320x200', '640x400', '800x500', '960x540', '1280x720', '1920x1080'];
+const TRACED_SIZES = ['160x100', '320x200', '480x300', '640x400'];
 
 function defaultMaterial() {
   return { ambient: [0.75, 0.1, 0.08], diffuse: [0.75, 0.1, 0.08], specular: [0.8, 0.8, 0.8],
@@ -41,14 +42,15 @@ function defaultState() {
     render: { width: 640, height: 400, shading: 'phong', ssaa: 1,
       background: [0.02, 0.02, 0.03], encoding: 'linear' },
     frame: { format: 'png', quality: 85 },
-    // RESERVED for the ray tracer (lumen-trace): renderer raster|trace, shadows.
-    tracer: { renderer: 'raster', shadows: false },
+    // The traced renderer: raster|trace, shadows, recursion depth.
+    tracer: { renderer: 'raster', shadows: false, depth: 5 },
   };
 }
 
 let state = defaultState();
 let objectNames = ['sphere'];
-const ui = { light: 0, object: 0, side: 'front', shading: 'phong', scanline: 200 };
+const ui = { light: 0, object: 0, side: 'front', shading: 'phong', scanline: 200,
+  tracedSize: '320x200', rasterSize: null };
 
 // ------------------------------------------------------------- the controls
 
@@ -266,14 +268,34 @@ function buildPanel() {
   slider(f, 'cam-fovy', 'field of view', [5, 120, 0.5], () => state.camera.fovy, (v) => { state.camera.fovy = v; });
   void cam;
 
-  // RESERVED for the ray tracer (lumen-trace, not built in yet): its
-  // switches are in the state (state.tracer) and shown disabled here.
-  f = fieldset('Ray tracer (not built in yet)');
-  f.classList.add('reserved');
-  const renderer = choice(f, 'renderer', 'Renderer', [['raster', 'rasterizer'], ['trace', 'ray tracer']],
-    () => state.tracer.renderer, (v) => { state.tracer.renderer = v; });
-  const shadows = toggle(f, 'shadows', 'Shadows', () => state.tracer.shadows, (v) => { state.tracer.shadows = v; });
-  controls.push({ refresh() {}, enable() { renderer.disabled = true; shadows.disabled = true; } });
+  // The traced renderer (lumen-trace through the facade): shadows, mirror
+  // and refracted rays. Traced frames are small (the server traces at most
+  // 640x400 samples) so that dragging stays interactive: switching the
+  // tracer on moves to the traced size, switching it off restores the
+  // rasterizer's size.
+  f = fieldset('Ray tracer');
+  choice(f, 'renderer', 'Renderer', [['raster', 'rasterizer'], ['trace', 'ray tracer (Whitted)']],
+    () => state.tracer.renderer, (v) => {
+      if (v === state.tracer.renderer) return;
+      state.tracer.renderer = v;
+      if (v === 'trace') {
+        ui.rasterSize = [state.render.width, state.render.height, state.render.ssaa];
+        const [w, h] = ui.tracedSize.split('x').map(Number);
+        state.render.width = w; state.render.height = h; state.render.ssaa = 1;
+      } else if (ui.rasterSize) {
+        [state.render.width, state.render.height, state.render.ssaa] = ui.rasterSize;
+      }
+    });
+  choice(f, 'traced-size', 'Traced size', TRACED_SIZES, () => ui.tracedSize, (v) => {
+    ui.tracedSize = v;
+    if (state.tracer.renderer === 'trace') {
+      const [w, h] = v.split('x').map(Number);
+      state.render.width = w; state.render.height = h;
+    }
+  });
+  toggle(f, 'shadows', 'Shadows', () => state.tracer.shadows, (v) => { state.tracer.shadows = v; });
+  slider(f, 'trace-depth', 'depth (mirror, glass)', [0, 16, 1], () => state.tracer.depth,
+    (v) => { state.tracer.depth = Math.round(v); });
 }
 
 // The model picker and the tessellation of built-in shapes (header).
@@ -592,6 +614,7 @@ function loadFromUrl() {
   if (!location.hash || location.hash.length < 2) return;
   try {
     state = JSON.parse(decodeURIComponent(location.hash.slice(1)));
+    state.tracer = { ...defaultState().tracer, ...(state.tracer || {}) };
     objectNames = state.materials.map((_, i) => `object ${i + 1}`);
     if (!isTerm(state.render.shading)) ui.shading = state.render.shading;
   } catch (e) {

@@ -4,7 +4,8 @@
 //! header's `server_ms`: parse, draw, encode, hand to the socket), and the
 //! frames per second while a slider is dragged (events every 8 ms, sent the
 //! way the page sends them: at most one state in flight, the newest
-//! pending one sent when its frame arrives).
+//! pending one sent when its frame arrives); then the traced renderer at
+//! the page's traced size (320x200, shadows, depth 2) on the two scenes.
 //!
 //! ```sh
 //! cargo run --release -p lumen-serve --example latency [-- FRAMES]
@@ -116,65 +117,85 @@ async fn main() {
             state.render.shading = lumen_serve::state::ShadingKind::Phong;
             state.frame.format = format;
             state.frame.quality = 85;
-            // Warm up: the first frame reads the meshes.
-            for _ in 0..3 {
-                id += 1;
-                send(&mut ws, json!({"type": "state", "id": id, "state": state})).await;
-                next(&mut ws).await;
-            }
-            let (mut server, mut render, mut encode, mut bytes) =
-                (Vec::new(), Vec::new(), Vec::new(), 0.0);
-            for k in 0..frames {
-                if let Some(m) = state.materials.iter_mut().flatten().next() {
-                    m.front.shininess = 5.0 + (k % 100) as f64;
-                }
-                id += 1;
-                send(&mut ws, json!({"type": "state", "id": id, "state": state})).await;
-                let h = next(&mut ws).await;
-                server.push(h["server_ms"].as_f64().unwrap());
-                render.push(h["render_ms"].as_f64().unwrap());
-                encode.push(h["encode_ms"].as_f64().unwrap());
-                bytes = h["bytes"].as_f64().unwrap();
-            }
-            let max = server.iter().copied().fold(0.0, f64::max);
-            // Dragging: a slider event every 8 ms for 3 s.
-            let start = Instant::now();
-            let mut tick = tokio::time::interval(Duration::from_millis(8));
-            let (mut in_flight, mut pending, mut shown) = (false, false, 0u32);
-            let mut value = 0.0;
-            while start.elapsed() < Duration::from_secs(3) {
-                tokio::select! {
-                    _ = tick.tick() => {
-                        value += 1.0;
-                        if let Some(l) = state.lights.first_mut() {
-                            l.position[0] = -3.0 + (value % 60.0) * 0.1;
-                        }
-                        pending = true;
-                    }
-                    m = next(&mut ws), if in_flight => {
-                        assert!(m.get("id").is_some());
-                        in_flight = false;
-                        shown += 1;
-                    }
-                }
-                if pending && !in_flight {
-                    id += 1;
-                    send(&mut ws, json!({"type": "state", "id": id, "state": state})).await;
-                    in_flight = true;
-                    pending = false;
-                }
-            }
-            if in_flight {
-                next(&mut ws).await;
-            }
-            let fps = f64::from(shown) / start.elapsed().as_secs_f64();
-            println!(
-                "| {name} | phong | {format:?} | {:.1} | {max:.1} | {:.1} | {:.1} | {:.0} | {fps:.0} |",
-                median(&mut server),
-                median(&mut render),
-                median(&mut encode),
-                bytes / 1024.0
-            );
+            let row = measure(&mut ws, &mut id, state, frames).await;
+            println!("| {name} | phong | {format:?} | {row} |");
         }
     }
+    // The traced renderer at the page's traced size (320x200), with
+    // shadows, as the page's "Ray tracer" switch sets it.
+    for (name, base) in cases.iter().take(2) {
+        let mut state = base.clone();
+        state.render.width = 320;
+        state.render.height = 200;
+        state.render.ssaa = 1;
+        state.frame.format = ImageFormat::Png;
+        state.tracer.renderer = lumen_serve::state::RendererKind::Trace;
+        state.tracer.shadows = true;
+        state.tracer.depth = 2;
+        let row = measure(&mut ws, &mut id, state, frames).await;
+        println!("| {name}, traced 320x200, shadows, depth 2 | per hit | Png | {row} |");
+    }
+}
+
+/// Median and largest server time, render and encode medians, frame size
+/// and the frames a second while a slider is dragged, as table cells.
+async fn measure(ws: &mut Ws, id: &mut u64, mut state: State, frames: usize) -> String {
+    // Warm up: the first frame reads the meshes.
+    for _ in 0..3 {
+        *id += 1;
+        send(ws, json!({"type": "state", "id": *id, "state": state})).await;
+        next(ws).await;
+    }
+    let (mut server, mut render, mut encode, mut bytes) = (Vec::new(), Vec::new(), Vec::new(), 0.0);
+    for k in 0..frames {
+        if let Some(m) = state.materials.iter_mut().flatten().next() {
+            m.front.shininess = 5.0 + (k % 100) as f64;
+        }
+        *id += 1;
+        send(ws, json!({"type": "state", "id": *id, "state": state})).await;
+        let h = next(ws).await;
+        server.push(h["server_ms"].as_f64().unwrap());
+        render.push(h["render_ms"].as_f64().unwrap());
+        encode.push(h["encode_ms"].as_f64().unwrap());
+        bytes = h["bytes"].as_f64().unwrap();
+    }
+    let max = server.iter().copied().fold(0.0, f64::max);
+    // Dragging: a slider event every 8 ms for 3 s.
+    let start = Instant::now();
+    let mut tick = tokio::time::interval(Duration::from_millis(8));
+    let (mut in_flight, mut pending, mut shown) = (false, false, 0u32);
+    let mut value = 0.0;
+    while start.elapsed() < Duration::from_secs(3) {
+        tokio::select! {
+            _ = tick.tick() => {
+                value += 1.0;
+                if let Some(l) = state.lights.first_mut() {
+                    l.position[0] = -3.0 + (value % 60.0) * 0.1;
+                }
+                pending = true;
+            }
+            m = next(ws), if in_flight => {
+                assert!(m.get("id").is_some());
+                in_flight = false;
+                shown += 1;
+            }
+        }
+        if pending && !in_flight {
+            *id += 1;
+            send(ws, json!({"type": "state", "id": *id, "state": state})).await;
+            in_flight = true;
+            pending = false;
+        }
+    }
+    if in_flight {
+        next(ws).await;
+    }
+    let fps = f64::from(shown) / start.elapsed().as_secs_f64();
+    format!(
+        "{:.1} | {max:.1} | {:.1} | {:.1} | {:.0} | {fps:.0}",
+        median(&mut server),
+        median(&mut render),
+        median(&mut encode),
+        bytes / 1024.0
+    )
 }

@@ -17,7 +17,7 @@ use std::time::{Duration, Instant};
 
 use image::RgbaImage;
 use lumen_render::scene_file::{self, SceneFile};
-use lumen_render::{FrameRenderer, Object, resolve};
+use lumen_render::{FrameRenderer, Object, try_resolve};
 use toml::{Table, Value};
 
 use crate::files::Files;
@@ -240,7 +240,7 @@ impl Session {
             .frame
             .render(&scene, &camera, &options)
             .map_err(|e| e.to_string())?;
-        Ok(resolve(target, options.ssaa, options.encoding))
+        try_resolve(target, options.ssaa, options.encoding).map_err(|e| e.to_string())
     }
 }
 

@@ -40,7 +40,7 @@ pub struct State {
     pub render: RenderState,
     /// How frames are sent.
     pub frame: FrameFormat,
-    /// The ray tracer's switches (reserved: see [`TracerState`]).
+    /// The traced renderer's switches (see [`TracerState`]).
     #[serde(default)]
     pub tracer: TracerState,
 }
@@ -298,18 +298,43 @@ pub enum ImageFormat {
     Jpeg,
 }
 
-/// RESERVED for the ray tracer (crate `lumen-trace`, not yet in the
-/// workspace): its `renderer = raster | trace` and `shadows` switches.
-/// Until it lands only `renderer = "raster"` and `shadows = false` are
-/// accepted; the page shows them disabled.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+/// The traced renderer's switches: `renderer = raster | trace`, the
+/// recursion `depth` and hard `shadows` (lumen-trace through the facade,
+/// the scene file's `[render] renderer`, `depth` and `shadows`). Traced
+/// frames are held to [`MAX_TRACED_PIXELS`] so the page stays interactive;
+/// the page switches to a small size when the tracer is on.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TracerState {
-    /// `raster` (the only one today) or `trace`.
+    /// `raster` (the default) or `trace`.
     pub renderer: RendererKind,
-    /// Shadows (ray tracer only).
+    /// Shadows (traced renderer only).
     pub shadows: bool,
+    /// Mirror and refracted rays' recursion depth, 0 to
+    /// [`MAX_TRACED_DEPTH`] (traced renderer only).
+    #[serde(default = "default_depth")]
+    pub depth: u32,
 }
+
+/// The traced renderer's default depth (the facade's).
+fn default_depth() -> u32 {
+    lumen_render::RenderOptions::default().depth
+}
+
+impl Default for TracerState {
+    fn default() -> Self {
+        Self {
+            renderer: RendererKind::Raster,
+            shadows: false,
+            depth: default_depth(),
+        }
+    }
+}
+
+/// The most pixels (after supersampling) of a traced frame: 640 x 400.
+pub const MAX_TRACED_PIXELS: u64 = 640 * 400;
+/// The deepest recursion the server traces.
+pub const MAX_TRACED_DEPTH: u32 = 16;
 
 /// The renderers.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -427,7 +452,7 @@ fn finite3(name: &str, v: [f64; 3]) -> Result<(), StateError> {
 impl State {
     /// Checks what the scene file cannot: sizes the server is willing to
     /// allocate, numbers it can write, the number of lights and objects, and
-    /// the reserved tracer switches. Ranges the scene file checks (spot
+    /// the traced renderer's size and depth. Ranges the scene file checks (spot
     /// cutoff, shininess, colours `>= 0`, tessellation) are left to it, so
     /// its error messages name the key.
     ///
@@ -524,10 +549,20 @@ impl State {
         if !(1..=100).contains(&self.frame.quality) {
             return Err(bad("frame.quality must be 1 to 100"));
         }
-        if self.tracer.renderer != RendererKind::Raster || self.tracer.shadows {
-            return Err(bad(
-                "the ray tracer (renderer = \"trace\", shadows) is not built into this lumen yet",
-            ));
+        if self.tracer.renderer == RendererKind::Trace {
+            if internal > MAX_TRACED_PIXELS {
+                return Err(bad(format!(
+                    "{}x{} at ssaa {} is {internal} pixels; the server traces at most \
+                     {MAX_TRACED_PIXELS} (640x400) to stay interactive",
+                    r.width, r.height, r.ssaa
+                )));
+            }
+            if self.tracer.depth > MAX_TRACED_DEPTH {
+                return Err(bad(format!(
+                    "tracer.depth {}: it must be 0 to {MAX_TRACED_DEPTH}",
+                    self.tracer.depth
+                )));
+            }
         }
         Ok(())
     }
@@ -591,6 +626,11 @@ impl State {
         rt.insert("ssaa".into(), Value::Integer(r.ssaa.into()));
         rt.insert("background".into(), arr3(r.background));
         rt.insert("encoding".into(), Value::String(kebab(&r.encoding)));
+        if self.tracer.renderer == RendererKind::Trace {
+            rt.insert("renderer".into(), Value::String("trace".into()));
+            rt.insert("depth".into(), Value::Integer(self.tracer.depth.into()));
+            rt.insert("shadows".into(), Value::Boolean(self.tracer.shadows));
+        }
         doc.insert("render".into(), Value::Table(rt));
         doc
     }

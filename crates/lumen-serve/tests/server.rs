@@ -13,7 +13,7 @@ use lumen_render::scene_file;
 use lumen_serve::Server;
 use lumen_serve::files::Files;
 use lumen_serve::frame::Session;
-use lumen_serve::state::{ImageFormat, LightKind, LightState, Model, State};
+use lumen_serve::state::{ImageFormat, LightKind, LightState, Model, RendererKind, State};
 use serde_json::{Value, json};
 use tokio_tungstenite::tungstenite::Message;
 
@@ -168,6 +168,29 @@ async fn frames_and_exports_round_trip() {
     sf.materials[1].as_mut().unwrap().front.shininess = 5.0;
     let frame = frame_of(&mut ws, 52, &sf).await;
     assert_eq!(frame, render_toml(&export(&mut ws, &sf).await));
+    // The traced renderer, without and with shadows: each frame is what
+    // `lumen render` of its export draws, and the shadows darken pixels.
+    sf.tracer.renderer = RendererKind::Trace;
+    sf.tracer.depth = 2;
+    let mut frames = Vec::new();
+    for (id, shadows) in [(53, false), (54, true)] {
+        sf.tracer.shadows = shadows;
+        let frame = frame_of(&mut ws, id, &sf).await;
+        let toml = export(&mut ws, &sf).await;
+        assert!(toml.contains("renderer = \"trace\""), "{toml}");
+        assert!(toml.contains(&format!("shadows = {shadows}")), "{toml}");
+        assert_eq!(frame, render_toml(&toml), "traced, shadows {shadows}");
+        frames.push(frame);
+    }
+    let darker = frames[0]
+        .pixels()
+        .zip(frames[1].pixels())
+        .filter(|(a, b)| {
+            let sum = |p: &image::Rgba<u8>| p.0[..3].iter().map(|&c| u32::from(c)).sum::<u32>();
+            sum(b) + 30 < sum(a)
+        })
+        .count();
+    assert!(darker > 50, "shadows darken only {darker} pixels");
 }
 
 #[test]
@@ -265,8 +288,23 @@ async fn bad_messages_are_refused_and_the_connection_lives_on() {
         ),
         (with(&|v| v["state"]["materials"] = json!([])), "material"),
         (
-            with(&|v| v["state"]["tracer"]["renderer"] = json!("trace")),
-            "ray tracer",
+            with(&|v| {
+                v["state"]["tracer"]["renderer"] = json!("trace");
+                v["state"]["render"]["width"] = json!(1280);
+                v["state"]["render"]["height"] = json!(720);
+            }),
+            "traces at most",
+        ),
+        (
+            with(&|v| {
+                v["state"]["tracer"]["renderer"] = json!("trace");
+                v["state"]["tracer"]["depth"] = json!(99);
+            }),
+            "tracer.depth",
+        ),
+        (
+            with(&|v| v["state"]["tracer"]["depth"] = json!(-1)),
+            "malformed",
         ),
         (
             with(&|v| v["state"]["model"] = json!({"kind": "file", "path": "../etc/passwd"})),

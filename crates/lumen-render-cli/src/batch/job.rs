@@ -7,7 +7,7 @@ use std::time::{Instant, SystemTime};
 use lumen_render::passes::{linear_depth, object_ids};
 use lumen_render::shade::{DebugView, Shading};
 use lumen_render::views::turntable;
-use lumen_render::{FrameRenderer, RenderOptions, resolve};
+use lumen_render::{FrameRenderer, RenderOptions, try_resolve};
 
 use super::arrays::{depth_to_u16, encode_npy_f32, encode_png16};
 use super::inputs::Job;
@@ -173,7 +173,7 @@ fn render_view(
         let target = frame
             .render(&input.scene, &camera, options)
             .map_err(render_err)?;
-        let img = resolve(target, options.ssaa, options.encoding);
+        let img = try_resolve(target, options.ssaa, options.encoding).map_err(render_err)?;
         write_atomic(path, &encode_png(&img, path).map_err(out_err)?).map_err(out_err)?;
         if let Some(format) = cfg.depth {
             let depth = linear_depth(target, &camera, options);
@@ -198,7 +198,7 @@ fn render_view(
         let target = frame
             .render(&input.scene, &camera, &o)
             .map_err(render_err)?;
-        let img = resolve(target, o.ssaa, o.encoding);
+        let img = try_resolve(target, o.ssaa, o.encoding).map_err(render_err)?;
         write_atomic(npath, &encode_png(&img, npath).map_err(out_err)?).map_err(out_err)?;
     }
     if cfg.ids {
