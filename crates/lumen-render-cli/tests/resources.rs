@@ -145,9 +145,10 @@ fn cases() -> Vec<Case> {
             ),
             ("both", r#"{"attributes": {"POSITION": 2}, "indices": 3}"#),
         ] {
+            let name = format!("shared-{label}-{count}-{prims}.gltf");
             let prims = vec![prim; prims].join(",");
             v.push(Case {
-                name: Box::leak(format!("shared-{label}-{count}-{prims}.gltf").into_boxed_str()),
+                name: Box::leak(name.into_boxed_str()),
                 bytes: gltf(&format!(
                     r#"{{"asset": {{"version": "2.0"}}, "scenes": [{{"nodes": [0]}}], "nodes": [{{"mesh": 0}}],
                       "meshes": [{{"primitives": [{prims}]}}], {VIEWS},

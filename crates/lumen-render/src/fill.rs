@@ -107,7 +107,7 @@ fn outcode(p: Vec4) -> u8 {
     c |= u8::from(p.y < -p.w) << 3;
     c |= u8::from(p.z > p.w) << 4;
     c |= u8::from(p.z < -p.w) << 5;
-    if !(p.w > 0.0) || !p.is_finite() {
+    if p.w <= 0.0 || !p.is_finite() {
         c |= BEHIND;
     }
     c
