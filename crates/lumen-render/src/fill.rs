@@ -182,30 +182,57 @@ fn object_bound(object: &Object, mvp: &Mat4, w: f32, h: f32) -> Option<f64> {
     Some(clipped_box(&corners, w, h))
 }
 
-/// The sum of `object`'s triangles' clipped boxes, stopping past `stop_at`.
+/// The sum of `object`'s triangles' clipped boxes, stopping past `stop_at`
+/// (checked between chunks of [`CHUNK`] triangles). With the `rayon`
+/// feature the vertices and the chunks are spread over rayon's threads;
+/// the chunks' sums are added in order, so the result does not depend on
+/// the thread count.
 fn triangles(object: &Object, mvp: &Mat4, w: f32, h: f32, stop_at: f64) -> f64 {
-    let win: Vec<Win> = object
-        .mesh
-        .positions
-        .iter()
-        .map(|p| window(*mvp * p.extend(1.0), w, h))
-        .collect();
+    let positions = &object.mesh.positions;
+    let project = |p: &Vec3| window(*mvp * p.extend(1.0), w, h);
+    #[cfg(feature = "rayon")]
+    let win: Vec<Win> = {
+        use rayon::prelude::*;
+        positions.par_iter().map(project).collect()
+    };
+    #[cfg(not(feature = "rayon"))]
+    let win: Vec<Win> = positions.iter().map(project).collect();
+    let chunk_sum = |tris: &[u32]| -> f64 {
+        tris.chunks_exact(3)
+            .map(|t| {
+                match (
+                    win.get(t[0] as usize),
+                    win.get(t[1] as usize),
+                    win.get(t[2] as usize),
+                ) {
+                    (Some(&a), Some(&b), Some(&c)) => clipped_box(&[a, b, c], w, h),
+                    _ => 0.0,
+                }
+            })
+            .sum()
+    };
+    let indices = &object.mesh.indices;
     let mut sum = 0.0;
-    for (k, t) in object.mesh.indices.chunks_exact(3).enumerate() {
-        let (Some(&a), Some(&b), Some(&c)) = (
-            win.get(t[0] as usize),
-            win.get(t[1] as usize),
-            win.get(t[2] as usize),
-        ) else {
-            continue;
+    // Rounds of chunks, one chunk a thread and a few more, so that the cap
+    // stops the count early.
+    for round in indices.chunks(3 * CHUNK * 8) {
+        #[cfg(feature = "rayon")]
+        let sums: Vec<f64> = {
+            use rayon::prelude::*;
+            round.par_chunks(3 * CHUNK).map(chunk_sum).collect()
         };
-        sum += clipped_box(&[a, b, c], w, h);
-        if k % 4096 == 0 && sum > stop_at {
+        #[cfg(not(feature = "rayon"))]
+        let sums: Vec<f64> = round.chunks(3 * CHUNK).map(chunk_sum).collect();
+        sum += sums.iter().sum::<f64>();
+        if sum > stop_at {
             break;
         }
     }
     sum
 }
+
+/// Triangles a chunk of [`triangles`]'s count.
+const CHUNK: usize = 16 * 1024;
 
 #[cfg(test)]
 mod tests {
