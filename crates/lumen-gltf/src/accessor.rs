@@ -35,7 +35,7 @@ pub(crate) const MIN_ZERO_FILLED: u64 = 1 << 16;
 /// millions of zeros: what loading costs stays proportional to the input.
 #[must_use]
 pub(crate) fn zero_filled_cap(buffer_bytes: u64) -> u64 {
-    buffer_bytes.max(MIN_ZERO_FILLED).min(MAX_ZERO_FILLED)
+    buffer_bytes.clamp(MIN_ZERO_FILLED, MAX_ZERO_FILLED)
 }
 
 /// The documents' accessors, views and loaded buffers.
