@@ -78,6 +78,8 @@ pub struct Renderer {
     avx512: bool,
     /// A clear the current draw does first, band by band.
     clear: Option<Clear>,
+    /// The fill cap of [`Renderer::with_max_fill`].
+    max_fill: Option<u64>,
 }
 
 /// A clear of colour and depth, done by
@@ -118,6 +120,7 @@ impl Renderer {
             simd: avx2_detected(),
             avx512: avx2_detected() && avx512_detected(),
             clear: None,
+            max_fill: None,
         }
     }
 
@@ -174,6 +177,25 @@ impl Renderer {
         self.simd = simd && avx2_detected();
         self.avx512 = self.simd && avx512_detected();
         self
+    }
+
+    /// This renderer with a cap on the pixels each draw may fill: a draw
+    /// whose set-up triangles' bounding boxes hold more than `max_fill`
+    /// pixels in all ([`DrawStats::boxed_pixels`], an upper bound of its
+    /// fragments, known after setup and before any pixel is touched) is
+    /// not rasterized and reports [`DrawStats::refused_fill`]. `None` (the
+    /// default): no cap. A file of a few kilobytes can fan one triangle
+    /// over the screen thousands of times; this bounds its time by what
+    /// setup costs.
+    #[must_use]
+    pub fn with_max_fill(mut self, max_fill: Option<u64>) -> Self {
+        self.max_fill = max_fill;
+        self
+    }
+
+    /// Sets the cap of [`Renderer::with_max_fill`] for the next draws.
+    pub fn set_max_fill(&mut self, max_fill: Option<u64>) {
+        self.max_fill = max_fill;
     }
 
     /// This renderer with the AVX-512 kernels allowed (`true`, the default:
@@ -390,6 +412,20 @@ impl Renderer {
             self.chunks.par_iter_mut().enumerate().for_each(setup_chunk);
         } else {
             self.chunks.iter_mut().enumerate().for_each(setup_chunk);
+        }
+        // The fill cap: the records' boxes bound the fragments; above the
+        // cap nothing is rasterized (the pending clear stays pending).
+        if let Some(cap) = self.max_fill {
+            let boxed: u64 = self.chunks.iter().map(|c| c.stats.boxed_pixels).sum();
+            if boxed > cap {
+                let mut stats = DrawStats::default();
+                for c in &self.chunks {
+                    stats.accumulate(&c.stats);
+                }
+                stats.triangles_in = count as u64;
+                stats.refused_fill = 1;
+                return stats;
+            }
         }
 
         // Rasterization: one task per tile row, or per half tile row when
@@ -647,6 +683,7 @@ fn setup_range_body<const N: usize, const SIMD: bool>(
         match setup_fast::<SIMD>(vp, state.cull, t as u32, idx, clip, p) {
             Fast::Record(s) => {
                 stats.drawn += 1;
+                stats.boxed_pixels += boxed_pixels(&s);
                 // Pushed first and binned from its place in `records`, so
                 // the record goes from registers to the vector directly.
                 let ri = records.len();
@@ -660,7 +697,9 @@ fn setup_range_body<const N: usize, const SIMD: bool>(
             }
             Fast::General => {}
         }
+        let mut boxed = 0u64;
         let mut emit = |s: &Setup, _: &Piece| {
+            boxed += boxed_pixels(s);
             let ri = records.len() as u32;
             records.push(*s);
             bin(s, ri, tiles_x, bins);
@@ -668,9 +707,18 @@ fn setup_range_body<const N: usize, const SIMD: bool>(
         let (outcome, clipped) =
             setup_triangle(vp, state.cull, t as u32, idx, clip(), p, &mut emit);
         stats.clipped += clipped as u64;
+        stats.boxed_pixels += boxed;
         count(&mut stats, outcome);
     }
     stats
+}
+
+/// The pixels of a record's bounding box (inclusive pixel corners).
+#[inline(always)]
+fn boxed_pixels(s: &Setup) -> u64 {
+    let w = (i64::from(s.bbox[2]) - i64::from(s.bbox[0]) + 1).max(0) as u64;
+    let h = (i64::from(s.bbox[3]) - i64::from(s.bbox[1]) + 1).max(0) as u64;
+    w * h
 }
 
 /// Appends record `ri` to the bins of the tiles its bounding box touches,

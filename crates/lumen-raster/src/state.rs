@@ -205,6 +205,13 @@ pub struct DrawStats {
     pub clipped: u64,
     /// Fragments that passed the depth test and were given to the shader.
     pub pixels_shaded: u64,
+    /// The area in pixels of the bounding boxes of every set-up triangle
+    /// (each piece of a clipped one): an upper bound of the fragments the
+    /// draw rasterizes, known before any is (see [`Renderer::with_max_fill`](crate::Renderer::with_max_fill)).
+    pub boxed_pixels: u64,
+    /// Draws not rasterized because `boxed_pixels` passed the renderer's
+    /// fill cap (their targets are left as they were).
+    pub refused_fill: u64,
 }
 
 impl DrawStats {
@@ -218,6 +225,8 @@ impl DrawStats {
         self.drawn += other.drawn;
         self.clipped += other.clipped;
         self.pixels_shaded += other.pixels_shaded;
+        self.boxed_pixels += other.boxed_pixels;
+        self.refused_fill += other.refused_fill;
     }
 }
 

@@ -100,10 +100,13 @@ pub struct RenderOptions {
     /// Camera exposure and tone mapping of the metallic-roughness path
     /// (default: none, so scene files stay as OpenGL draws them).
     pub exposure: Exposure,
-    /// The rasterizer's fill cap: the most times the triangles' estimated
-    /// screen boxes may cover the frame (see [`crate::fill`]); a scene
-    /// above it is [`Error::Overdraw`](crate::Error::Overdraw) before
-    /// anything is drawn. Default [`DEFAULT_MAX_OVERDRAW`](crate::fill::DEFAULT_MAX_OVERDRAW);
+    /// The rasterizer's fill cap: the most times the set-up triangles'
+    /// screen boxes may cover the frame (counted by the rasterizer after
+    /// each draw's setup, before it touches a pixel:
+    /// `lumen_raster::Renderer::with_max_fill`); a scene above it is
+    /// [`Error::Overdraw`](crate::Error::Overdraw), after its vertex and
+    /// setup work only. [`crate::fill::fill_estimate`] computes the same
+    /// kind of bound ahead of a frame. Default [`DEFAULT_MAX_OVERDRAW`](crate::fill::DEFAULT_MAX_OVERDRAW);
     /// `f32::INFINITY` lifts it.
     #[cfg_attr(feature = "serde", serde(default = "default_max_overdraw"))]
     pub max_overdraw: f32,

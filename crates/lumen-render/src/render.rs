@@ -53,14 +53,14 @@ pub enum Error {
         bytes: u64,
     },
     /// The triangles would cover the frame more often than
-    /// [`RenderOptions::max_overdraw`] allows (the estimate of
-    /// [`crate::fill`], made before anything is drawn).
+    /// [`RenderOptions::max_overdraw`] allows (their screen boxes, counted
+    /// by the rasterizer after setup and before drawing a pixel).
     #[error(
-        "the triangles would cover the frame more than {max} times over (at least {overdraw:.0}, estimated from their screen boxes before drawing); raise the limit with --max-overdraw (RenderOptions::max_overdraw)"
+        "the triangles would cover the frame more than {max} times over (at least {overdraw:.0}, counted from their screen boxes before drawing); raise the limit with --max-overdraw (RenderOptions::max_overdraw)"
     )]
     Overdraw {
-        /// The estimated depth complexity so far (a lower bound of the
-        /// whole estimate: counting stops once it passes the limit).
+        /// The depth complexity counted so far (a lower bound of the
+        /// whole: counting stops at the draw that passes the limit).
         overdraw: f64,
         /// The limit.
         max: f32,
@@ -204,17 +204,6 @@ impl FrameRenderer {
         if options.renderer == RenderMethod::Trace && options.depth > crate::MAX_DEPTH {
             return Err(Error::InvalidDepth(options.depth));
         }
-        if options.renderer != RenderMethod::Trace && options.max_overdraw.is_finite() {
-            let frame = f64::from(w * options.ssaa) * f64::from(h * options.ssaa);
-            let cap = f64::from(options.max_overdraw.max(0.0)) * frame;
-            let e = crate::fill::fill_estimate(scene, camera, options, cap);
-            if e.samples > cap {
-                return Err(Error::Overdraw {
-                    overdraw: e.overdraw(),
-                    max: options.max_overdraw,
-                });
-            }
-        }
         let (iw, ih) = (w * options.ssaa, h * options.ssaa);
         let target = match self.target.take() {
             Some(t) if t.width() == iw && t.height() == ih => t,
@@ -276,7 +265,19 @@ impl FrameRenderer {
             .objects
             .iter()
             .filter(|o| o.alpha_mode != AlphaMode::Blend);
+        // The fill cap (`max_overdraw` times the target's samples): each
+        // draw's set-up triangles' boxes are counted before it rasterizes
+        // (`Renderer::with_max_fill`), so a scene over the cap costs its
+        // vertex and setup work only, and nothing per frame is spent on the
+        // estimate when it is under.
+        let frame_samples = f64::from(target.width()) * f64::from(target.height());
+        let fill_cap = options
+            .max_overdraw
+            .is_finite()
+            .then(|| (f64::from(options.max_overdraw.max(0.0)) * frame_samples) as u64);
+        let mut filled = 0u64;
         for object in opaque.chain(blended.into_iter().map(|(_, o)| o)) {
+            renderer.set_max_fill(fill_cap.map(|c| c.saturating_sub(filled)));
             let mut raster = RasterState::default();
             raster.cull = cull_mode(options.culling, object);
             raster.depth_func = DepthFunc::Less;
@@ -306,7 +307,17 @@ impl FrameRenderer {
                 None => draw_with(renderer, target, &call, &mut self.cache),
             };
             stats.accumulate(&s);
+            filled = filled.saturating_add(s.boxed_pixels);
+            if s.refused_fill > 0 {
+                renderer.set_max_fill(None);
+                self.stats = stats;
+                return Err(Error::Overdraw {
+                    overdraw: filled as f64 / frame_samples.max(1.0),
+                    max: options.max_overdraw,
+                });
+            }
         }
+        renderer.set_max_fill(None);
         renderer.finish_clear(target);
         self.stats = stats;
         progress(1, 1);
