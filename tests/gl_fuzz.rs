@@ -38,20 +38,14 @@ const CI_CASES: u64 = 160;
 
 /// Cases known to miss the bar, as `(seed, case)`: the open classes of
 /// issue 12, each shrunk into `tests/gl_cases/open/` with what it shows
-/// (two-sided lighting of back faces; per-vertex arithmetic under tiny
-/// model scales). Like Mesa's own expected-failure lists: a listed case
-/// that still fails is reported as open and does not fail the run; any
-/// other failure does; a listed case that passes is reported so that the
-/// list is shortened.
-const KNOWN_OPEN: [(u64, u64); 7] = [
-    (12, 122),
-    (12, 127),
-    (12, 149),
-    (7, 64),
-    (7, 205),
-    (7, 234),
-    (7, 269),
-];
+/// (1-level differences of per-vertex arithmetic or interpolation, under
+/// tiny model scales and two-sided lighting). Like Mesa's own
+/// expected-failure lists: a listed case that still fails is reported as
+/// open and does not fail the run; any other failure does; a listed case
+/// that passes is reported so that the list is shortened. (12, 122),
+/// (12, 149), (7, 205) and (7, 269), the `LIT` power at shininess 0, are
+/// fixed: `tests/gl_cases/twosided_lit_pow_*`.
+const KNOWN_OPEN: [(u64, u64); 3] = [(12, 127), (7, 64), (7, 234)];
 
 /// The shared glTF models the fuzzer draws (MetalRoughSpheresNoTextures, a
 /// million triangles, runs in the full-size scenes of gl_conformance).

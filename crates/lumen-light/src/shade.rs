@@ -235,6 +235,12 @@ pub struct PreparedLight {
     /// [`PreparedLights::with_vertex_program_shininess_zero`]. False unless
     /// that sets it.
     pub specular_nl_power: bool,
+    /// The specular factor at shininess 0 is `max(c, 0)^0` with `0^0 = 0`
+    /// (1 where `c = n . h > 0`, else 0) instead of 1: Mesa's fixed-function
+    /// vertex program when the other side's shininess is not 0, see
+    /// [`PreparedLights::with_vertex_program_lit`]. False unless that sets
+    /// it.
+    pub specular_lit_pow: bool,
 }
 
 impl PreparedLight {
@@ -265,6 +271,7 @@ impl PreparedLight {
             specular,
             has_specular: specular != Color::BLACK,
             specular_nl_power: false,
+            specular_lit_pow: false,
         }
     }
 
@@ -368,7 +375,14 @@ pub(crate) fn light_contribution(
                 SpecularModel::BlinnPhong => dp3(n, halfway(l, v)),
                 SpecularModel::Phong => reflect(l, n).dot(v),
             };
-            pl.specular * specular_factor(model, cos, shininess)
+            if pl.specular_lit_pow && shininess == 0.0 {
+                // Mesa's `LIT` power `max(c, 0)^0`, with llvmpipe's
+                // `pow(0, y) = 0` (see
+                // `PreparedLights::with_vertex_program_lit`).
+                pl.specular * if cos > 0.0 { 1.0 } else { 0.0 }
+            } else {
+                pl.specular * specular_factor(model, cos, shininess)
+            }
         }
     } else {
         Color::BLACK
@@ -599,11 +613,57 @@ impl PreparedLights {
         self
     }
 
-    /// Whether some light's specular factor is `(n . l)^(n . l)` (see
-    /// [`PreparedLights::with_vertex_program_shininess_zero`]).
+    /// These lights as Mesa's fixed-function vertex program lights a vertex
+    /// with `LIT` (flat and Gouraud shading of the OpenGL preset) when the
+    /// material of this side has shininess 0 but the program does not take
+    /// the shininess-0 shortcut (under two-sided lighting, the other side's
+    /// shininess is not 0).
+    ///
+    /// Mesa (`ffvertex_prog.c`, `build_lighting`) then evaluates the
+    /// specular factor as `LIT` does, `pow(max(n . h, 0), 0)`, and
+    /// llvmpipe's `pow` (`lp_build_pow`) returns 0 for a base of 0:
+    ///
+    /// ```text
+    /// s = (n . l > 0) ? ((n . h > 0) ? 1 : 0) : 0      instead of   s = (n . l > 0) ? 1 : 0
+    /// ```
+    ///
+    /// A material with shininess above 0 is not changed.
+    ///
+    /// ```
+    /// use lumen_light::{Light, LightModel, Material, PreparedLights, Viewer};
+    /// use lumen_math::{Color, Vec3};
+    ///
+    /// // A light behind the surface's back, the viewer in front: n . l > 0
+    /// // but n . h < 0.
+    /// let light = Light::directional(Vec3::new(0.2, 0.0, -1.0), Color::WHITE);
+    /// let m = Material::shiny(Color::BLACK, Color::WHITE, 0.0);
+    /// let model = LightModel::OPENGL.with_ambient(Color::BLACK);
+    /// let gl = PreparedLights::new(&model, &[light], &m);
+    /// let vp = gl.clone().with_vertex_program_lit();
+    /// let n = Vec3::new(-0.6, 0.0, -0.8);
+    /// assert_eq!(gl.shade(Vec3::ZERO, n, &Viewer::EYE).r, 1.0);
+    /// assert_eq!(vp.shade(Vec3::ZERO, n, &Viewer::EYE).r, 0.0);
+    /// ```
+    #[must_use]
+    pub fn with_vertex_program_lit(mut self) -> Self {
+        let on = self.model.shininess_zero_is_one && self.shininess == 0.0;
+        for pl in &mut self.lights {
+            pl.specular_lit_pow = on;
+        }
+        self
+    }
+
+    /// Whether some light's specular factor at shininess 0 is not the
+    /// constant 1 of the SIMD kernels: `(n . l)^(n . l)` (see
+    /// [`PreparedLights::with_vertex_program_shininess_zero`]) or `LIT`'s
+    /// power (see [`PreparedLights::with_vertex_program_lit`]).
     #[must_use]
     pub(crate) fn has_specular_nl_power(&self) -> bool {
-        self.shininess == 0.0 && self.lights.iter().any(|pl| pl.specular_nl_power)
+        self.shininess == 0.0
+            && self
+                .lights
+                .iter()
+                .any(|pl| pl.specular_nl_power || pl.specular_lit_pow)
     }
 
     /// The light model.

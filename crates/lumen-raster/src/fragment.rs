@@ -33,7 +33,9 @@ pub struct Fragment<const N: usize> {
     /// OpenGL window row is `height - 1 - y`.
     pub y: u32,
     /// Window-space depth `z_w = (z/w + 1) / 2`, interpolated linearly in
-    /// window space and clamped to `[0, 1]`; the value the depth test used.
+    /// window space, clamped to `[0, 1]` and quantised to the 24-bit depth
+    /// buffer's steps (`round(z_w (2^24 - 1)) / (2^24 - 1)`); the value the
+    /// depth test used.
     pub depth: f32,
     /// The perspective-correct varyings: `sum_i b_i a_i` with `b` =
     /// [`Fragment::barycentric`], except flat lanes, which hold the provoking

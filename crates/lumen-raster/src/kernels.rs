@@ -262,7 +262,8 @@ trait Wide {
     /// The lanes where `e_0 | e_1 | e_2 >= 0`: every `E_k >= 1`, covered.
     fn covered(e: &[Self::I; 3]) -> u32;
     /// `clamp_depth`: `(v < 0 ? 0 : v)`, then `(v > 1 ? 1 : v)` (NaN and
-    /// `-0` kept, as the portable selects).
+    /// `-0` kept, as the portable selects), then quantised to the 24-bit
+    /// depth buffer (`depth::quantize_depth`).
     fn clamp_depth(z: Self::F) -> Self::F;
     /// The lanes where `incoming OP stored` (false for NaN except `!=`, as
     /// [`DepthFunc::test`]).
@@ -459,7 +460,9 @@ impl Wide for Avx2 {
     fn clamp_depth(z: __m256) -> __m256 {
         // maxps/minps return their second operand unless the first is
         // strictly greater/less: NaN and -0 stay, as the selects do.
-        unsafe { _mm256_min_ps(_mm256_set1_ps(1.0), _mm256_max_ps(_mm256_setzero_ps(), z)) }
+        let z =
+            unsafe { _mm256_min_ps(_mm256_set1_ps(1.0), _mm256_max_ps(_mm256_setzero_ps(), z)) };
+        crate::depth::quantize_depth_avx2(z)
     }
     #[inline(always)]
     fn depth_pass(func: DepthFunc, z: __m256, d: __m256) -> u32 {
@@ -596,7 +599,9 @@ impl Wide for Avx512 {
     #[inline(always)]
     fn clamp_depth(z: __m512) -> __m512 {
         // As for AVX2: the operand order keeps NaN and -0.
-        unsafe { _mm512_min_ps(_mm512_set1_ps(1.0), _mm512_max_ps(_mm512_setzero_ps(), z)) }
+        let z =
+            unsafe { _mm512_min_ps(_mm512_set1_ps(1.0), _mm512_max_ps(_mm512_setzero_ps(), z)) };
+        crate::depth::quantize_depth_avx512(z)
     }
     #[inline(always)]
     fn depth_pass(func: DepthFunc, z: __m512, d: __m512) -> u32 {

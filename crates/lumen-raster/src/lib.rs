@@ -92,8 +92,11 @@
 //!   under random perspective projections, and the scanline reference agrees
 //!   within the tolerances stated in its tests.
 //! - **Depth**: `z_w` is interpolated linearly in window space, clamped to
-//!   `[0, 1]`, tested with the [`DepthFunc`] **before** shading (early depth
-//!   test) against the f32 depth buffer, and written when
+//!   `[0, 1]`, quantised to the 24-bit depth buffer's steps
+//!   (`round(z_w (2^24 - 1))`, as OpenGL's default framebuffer and Mesa's
+//!   llvmpipe hold it; see the `depth` module), tested with the
+//!   [`DepthFunc`] **before** shading (early depth test) against the depth
+//!   buffer, and written when
 //!   [`RasterState::depth_write`] is set and the shader did not discard.
 //! - **Colour**: the shader's `[f32; 4]` is clamped and quantised to RGBA8 by
 //!   `floor(255 v + 0.5)` ([`lumen_math::quantize`]), or blended
@@ -139,6 +142,7 @@
 //! to f32 rounding.
 
 mod clip;
+mod depth;
 mod fragment;
 #[cfg(target_arch = "x86_64")]
 mod kernels;

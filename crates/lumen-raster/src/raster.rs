@@ -10,6 +10,7 @@
 //! vectorises 8 wide).
 #![allow(clippy::needless_range_loop)]
 
+use crate::depth::quantize_depth;
 use crate::fragment::{BlockColor, BlockOutput, Fragment, FragmentBlock, FragmentShader, Vertex};
 use crate::setup::{Edge, Setup};
 use crate::state::{BlendMode, DepthFunc, RasterState};
@@ -100,11 +101,12 @@ pub(crate) fn write_pixel(
 const L: usize = BLOCK as usize;
 
 /// `v` clamped to `[0, 1]` exactly as `f32::clamp(v, 0.0, 1.0)` (NaN stays
-/// NaN), written as two selects so that it vectorises.
+/// NaN), written as two selects so that it vectorises, then quantised to
+/// the 24-bit depth buffer ([`quantize_depth`]).
 #[inline(always)]
 fn clamp_depth(v: f32) -> f32 {
     let v = if v < 0.0 { 0.0 } else { v };
-    if v > 1.0 { 1.0 } else { v }
+    quantize_depth(if v > 1.0 { 1.0 } else { v })
 }
 
 /// The depth test of 8 lanes as a bit mask (bit `i` = lane `i` passes).

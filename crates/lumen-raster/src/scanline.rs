@@ -175,7 +175,7 @@ fn scan_piece<const N: usize, S: FragmentShader<N>>(
             let frag = Fragment {
                 x: x as u32,
                 y: y as u32,
-                depth: (v.zw as f32).clamp(0.0, 1.0),
+                depth: crate::depth::quantize_depth((v.zw as f32).clamp(0.0, 1.0)),
                 varyings,
                 barycentric: v.bary.map(|b| (b / v.inv_w) as f32),
                 front_facing: s.front,

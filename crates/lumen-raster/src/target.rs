@@ -116,12 +116,13 @@ impl Target {
     }
 
     /// The value [`Target::clear_depth`] writes: `depth` clamped to
-    /// `[0, 1]`, 1 for NaN.
+    /// `[0, 1]`, 1 for NaN, quantised to the 24-bit depth buffer as a
+    /// fragment's depth is (`depth::quantize_depth`, as `glClearDepth`).
     pub(crate) fn clear_depth_value(depth: f32) -> f32 {
         if depth.is_nan() {
             1.0
         } else {
-            depth.clamp(0.0, 1.0)
+            crate::depth::quantize_depth(depth.clamp(0.0, 1.0))
         }
     }
 
@@ -223,7 +224,10 @@ mod tests {
         let mut t = Target::new(2, 2).unwrap();
         t.clear([9, 8, 7, 6], 0.25);
         assert!(t.color().iter().all(|&c| c == [9, 8, 7, 6]));
-        assert!(t.depth().iter().all(|&d| d == 0.25));
+        // 0.25 (2^22 / (2^24 - 1) in 24 bits) as the depth buffer holds it.
+        let q = crate::depth::quantize_depth(0.25);
+        assert!(q > 0.25 && q - 0.25 < 1e-7);
+        assert!(t.depth().iter().all(|&d| d == q));
         t.clear_depth(f32::NAN);
         assert_eq!(t.depth_at(0, 0), Some(1.0));
         t.clear_depth(-3.0);

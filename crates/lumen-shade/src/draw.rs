@@ -270,11 +270,14 @@ fn draw_colors(target: &mut Output<'_>, ctx: &Context<'_>, source: ColorSource) 
     // every lit side has shininess 0 (`with_vertex_program_shininess_zero`).
     let shininess_zero = call.materials.front.shininess == 0.0
         && (sides == 1 || call.materials.back.shininess == 0.0);
+    // Otherwise it evaluates `LIT`, whose power gives a side of shininess
+    // 0 a specular factor of 0 where `n . h <= 0`
+    // (`with_vertex_program_lit`).
     let vertex_program = |p: PreparedLights| {
         if shininess_zero {
             p.with_vertex_program_shininess_zero()
         } else {
-            p
+            p.with_vertex_program_lit()
         }
     };
     let prepared = [
