@@ -71,10 +71,17 @@ struct Env {
 /// Like Mesa's expected-failure lists, each is still run and reported on
 /// every run; it does not fail the test, every other case does, and a
 /// listed case that passes is reported so that the list is shortened.
-/// - smooth cases at 99.979-99.990 %, every difference 1 level: the
-///   per-vertex arithmetic of Mesa's vertex program (class 3);
+/// - smooth cases at 99.979-99.990 %, every difference 1 level: the same
+///   cases drawn flat from each vertex in turn are identical, so the vertex
+///   colours agree and the differences come from interpolating them
+///   (llvmpipe's `f32` planes of `c / w` from pixel `(0, 0)`, against
+///   lumen's f64-derived ones) (class 3);
 /// - the real models at 1920x1080: visibility where surfaces touch or
-///   overlap, decided by llvmpipe's 24-bit integer depth (class 4).
+///   overlap, within a unit or two of llvmpipe's 24-bit depth steps (class
+///   4). The 24-bit depth and llvmpipe's depth plane took the engine from
+///   10 pixels to 5 and the spheres stay at 1; what is left needs the clip
+///   positions bit for bit (Mesa's `f32` product `P MV` and the vertex
+///   program's multiply-add chain), not yet reproduced.
 const KNOWN_OPEN: [&str; 8] = [
     "bowl_cull_front_smooth",
     "plane_spot_smooth",

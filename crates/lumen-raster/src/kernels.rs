@@ -72,6 +72,10 @@ pub(crate) struct DirectBlock<'a> {
     pub f: [[f32; 3]; 3],
     pub fx0: f32,
     pub fy0: f32,
+    /// The block's first pixel (absolute pixel indices), where the depth
+    /// plane (`depth::llvmpipe_plane`) is evaluated.
+    pub px0: f32,
+    pub py0: f32,
     pub func: DepthFunc,
     pub depth_write: bool,
     pub colour: Color,
@@ -82,7 +86,7 @@ pub(crate) struct DirectBlock<'a> {
 /// `(b.rows - 1) * b.width + 8` entries or `rows` is not in `1..=8`.
 ///
 /// Callers outside AVX2 code must ensure that the CPU supports AVX2.
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 pub(crate) fn block_avx2(b: DirectBlock<'_>) -> Option<u32> {
     type W = Avx2;
     let rows = b.rows as usize;
@@ -117,7 +121,9 @@ pub(crate) fn block_avx2(b: DirectBlock<'_>) -> Option<u32> {
     ];
     // fx per lane: (r[0] - ox + i) as f32, exact (small integers).
     let fx = W::add(W::splat(b.fx0), W::index_f());
-    let zdx = W::mul(W::splat(b.z[1]), fx);
+    // llvmpipe's depth: fma(dz/dy, y, fma(dz/dx, x, a0)) at the pixel.
+    let px = W::add(W::splat(b.px0), W::index_f());
+    let zx = W::fma(W::splat(b.z[1]), px, W::splat(b.z[0]));
     let fdx = [
         W::mul(W::splat(b.f[0][1]), fx),
         W::mul(W::splat(b.f[1][1]), fx),
@@ -133,7 +139,7 @@ pub(crate) fn block_avx2(b: DirectBlock<'_>) -> Option<u32> {
             continue;
         }
         let fy = b.fy0 + y as f32;
-        let z = W::clamp_depth(W::add(W::splat(b.z[0] + b.z[2] * fy), zdx));
+        let z = W::clamp_depth(W::fma(W::splat(b.z[2]), W::splat(b.py0 + y as f32), zx));
         let span = y * b.width..y * b.width + 8;
         let pass = bits & W::depth_pass(b.func, z, W::load(&b.depth[span.clone()]));
         if pass == 0 {
@@ -228,7 +234,7 @@ pub(crate) struct DirectTri<'a> {
 /// shorter than the rectangle's rows or a row is narrower than 8 pixels.
 ///
 /// Callers outside AVX2 code must ensure that the CPU supports AVX2.
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 pub(crate) fn triangle_avx2(t: DirectTri<'_>) -> Option<u32> {
     walk::<Avx2>(t)
 }
@@ -257,6 +263,8 @@ trait Wide {
     fn splat_i(v: i32) -> Self::I;
     fn add(a: Self::F, b: Self::F) -> Self::F;
     fn mul(a: Self::F, b: Self::F) -> Self::F;
+    /// `a b + c` rounded once (the fused multiply-add).
+    fn fma(a: Self::F, b: Self::F, c: Self::F) -> Self::F;
     fn add_i(a: Self::I, b: Self::I) -> Self::I;
     fn mul_i(a: Self::I, b: Self::I) -> Self::I;
     /// The lanes where `e_0 | e_1 | e_2 >= 0`: every `E_k >= 1`, covered.
@@ -357,7 +365,7 @@ fn walk<W: Wide>(t: DirectTri<'_>) -> Option<u32> {
             continue;
         };
         let fy = (y - oy) as f32;
-        let zr = t.z[0] + t.z[2] * fy;
+        let py = W::splat(y as f32);
         let fr: [f32; 3] = std::array::from_fn(|k| t.f[k][0] + t.f[k][2] * fy);
         let row = (y - t.band_y0) as usize * w;
         let mut lo = first;
@@ -374,7 +382,9 @@ fn walk<W: Wide>(t: DirectTri<'_>) -> Option<u32> {
             // shifted left of the corner has negative ones, in lanes
             // outside the range).
             let fx = W::add(W::splat((cx as i32 - ox as i32) as f32), W::index_f());
-            let z = W::clamp_depth(W::add(W::splat(zr), W::mul(W::splat(t.z[1]), fx)));
+            let px = W::add(W::splat(cx as f32), W::index_f());
+            let zx = W::fma(W::splat(t.z[1]), px, W::splat(t.z[0]));
+            let z = W::clamp_depth(W::fma(W::splat(t.z[2]), py, zx));
             let at = row + cx as usize;
             let span = at..at + n as usize;
             let pass = bits & W::depth_pass(t.func, z, W::load(&t.depth[span.clone()]));
@@ -435,6 +445,10 @@ impl Wide for Avx2 {
     #[inline(always)]
     fn add(a: __m256, b: __m256) -> __m256 {
         unsafe { _mm256_add_ps(a, b) }
+    }
+    #[inline(always)]
+    fn fma(a: __m256, b: __m256, c: __m256) -> __m256 {
+        unsafe { _mm256_fmadd_ps(a, b, c) }
     }
     #[inline(always)]
     fn mul(a: __m256, b: __m256) -> __m256 {
@@ -576,6 +590,10 @@ impl Wide for Avx512 {
     #[inline(always)]
     fn add(a: __m512, b: __m512) -> __m512 {
         unsafe { _mm512_add_ps(a, b) }
+    }
+    #[inline(always)]
+    fn fma(a: __m512, b: __m512, c: __m512) -> __m512 {
+        unsafe { _mm512_fmadd_ps(a, b, c) }
     }
     #[inline(always)]
     fn mul(a: __m512, b: __m512) -> __m512 {

@@ -91,7 +91,10 @@
 //!   varyings are reproduced within `1e-4` (relative to `max(1, |value|)`)
 //!   under random perspective projections, and the scanline reference agrees
 //!   within the tolerances stated in its tests.
-//! - **Depth**: `z_w` is interpolated linearly in window space, clamped to
+//! - **Depth**: `z_w` is interpolated linearly in window space, as Mesa's
+//!   llvmpipe does it (an `f32` plane set up from the window positions of
+//!   each clipped triangle relative to pixel `(0, 0)`, evaluated with two
+//!   fused multiply-adds), clamped to
 //!   `[0, 1]`, quantised to the 24-bit depth buffer's steps
 //!   (`round(z_w (2^24 - 1))`, as OpenGL's default framebuffer and Mesa's
 //!   llvmpipe hold it; see the `depth` module), tested with the

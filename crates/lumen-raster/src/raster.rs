@@ -10,7 +10,7 @@
 //! vectorises 8 wide).
 #![allow(clippy::needless_range_loop)]
 
-use crate::depth::quantize_depth;
+use crate::depth::{depth_at, quantize_depth};
 use crate::fragment::{BlockColor, BlockOutput, Fragment, FragmentBlock, FragmentShader, Vertex};
 use crate::setup::{Edge, Setup};
 use crate::state::{BlendMode, DepthFunc, RasterState};
@@ -290,7 +290,7 @@ impl SmallPixel {
             p: (y - band_y0) as usize * width + x as usize,
             fx,
             fy,
-            z: clamp_depth((s.z[0] + s.z[2] * fy) + s.z[1] * fx),
+            z: clamp_depth(depth_at(&s.z, x as f32, y as f32)),
         }
     }
 
@@ -727,6 +727,8 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
                 f: s.f,
                 fx0: (r[0] - ox) as f32,
                 fy0: (r[1] - oy) as f32,
+                px0: r[0] as f32,
+                py0: r[1] as f32,
                 func: self.state.depth_func,
                 depth_write: self.state.depth_write,
                 colour,
@@ -765,8 +767,8 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             }
             let row = (y - self.y0) as usize * self.width + r[0] as usize;
             let fy = (y - oy) as f32;
-            let zr = s.z[0] + s.z[2] * fy;
-            let z: [f32; L] = std::array::from_fn(|i| clamp_depth(zr + s.z[1] * fx[i]));
+            let z: [f32; L] =
+                std::array::from_fn(|i| clamp_depth(depth_at(&s.z, xs[i] as f32, y as f32)));
             let mut d = [0.0f32; L];
             if contiguous {
                 d.copy_from_slice(&self.depth[row..row + L]);
@@ -979,7 +981,6 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
         for y in r[1]..=r[3] {
             let row = (y - self.y0) as usize * self.width;
             let fy = (y - oy) as f32;
-            let zr = s.z[0] + s.z[2] * fy;
             let f0r = s.f[0][0] + s.f[0][2] * fy;
             let f1r = s.f[1][0] + s.f[1][2] * fy;
             let f2r = s.f[2][0] + s.f[2][2] * fy;
@@ -993,7 +994,7 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
                     continue;
                 }
                 let fx = (x - ox) as f32;
-                let z = clamp_depth(zr + s.z[1] * fx);
+                let z = clamp_depth(depth_at(&s.z, x as f32, y as f32));
                 if !func.test(z, self.depth[row + x as usize]) {
                     continue;
                 }
@@ -1079,7 +1080,12 @@ mod tests {
             f32::INFINITY,
             f32::NEG_INFINITY,
         ] {
-            assert_eq!(clamp_depth(v).to_bits(), v.clamp(0.0, 1.0).to_bits());
+            let c = v.clamp(0.0, 1.0);
+            assert_eq!(clamp_depth(v).to_bits(), quantize_depth(c).to_bits());
+            // 0, -0 and 1 are 24-bit depths already.
+            if c == 0.0 || c == 1.0 {
+                assert_eq!(clamp_depth(v).to_bits(), c.to_bits());
+            }
         }
         assert!(clamp_depth(f32::NAN).is_nan());
     }

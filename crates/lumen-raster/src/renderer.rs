@@ -492,10 +492,11 @@ fn raster_band_body<const N: usize, S: FragmentShader<N>>(
     band.finish();
 }
 
-/// [`raster_band_body`] compiled with AVX2 (the same operations in the same
-/// order, so the same bits; no FMA).
+/// [`raster_band_body`] compiled with AVX2 and FMA (the same operations in
+/// the same order, so the same bits: only the explicit `mul_add`s of the
+/// depth plane, `depth::depth_at`, are fused multiply-adds, in both builds).
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 fn raster_band_avx2<const N: usize, S: FragmentShader<N>>(
     band: &mut Band<'_, N, S>,
     job: &BandJob<'_>,
@@ -513,8 +514,8 @@ fn raster_band<const N: usize, S: FragmentShader<N>>(
 ) {
     #[cfg(target_arch = "x86_64")]
     if simd {
-        // SAFETY: `simd` is only true when `is_x86_feature_detected!("avx2")`
-        // said so (see `Renderer::with_simd`), so the CPU supports every
+        // SAFETY: `simd` is only true when `is_x86_feature_detected!` found
+        // AVX2 and FMA (see `Renderer::with_simd`), so the CPU supports every
         // instruction of the AVX2 build.
         unsafe { raster_band_avx2(band, job) };
         return;
@@ -535,11 +536,11 @@ fn avx512_detected() -> bool {
     }
 }
 
-/// Whether this CPU runs the AVX2 build of the traversal.
+/// Whether this CPU runs the AVX2 build of the traversal (AVX2 and FMA).
 fn avx2_detected() -> bool {
     #[cfg(target_arch = "x86_64")]
     {
-        std::arch::is_x86_feature_detected!("avx2")
+        std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
     }
     #[cfg(not(target_arch = "x86_64"))]
     {

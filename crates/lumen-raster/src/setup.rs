@@ -3,6 +3,7 @@
 //! functions and the interpolation planes.
 
 use crate::clip::{MESA_MAX_POLY, MesaVert, clip_mask, clip_plane, window_unfused};
+use crate::depth::{llvmpipe_plane, window_position};
 use crate::fragment::Vertex;
 use crate::state::CullMode;
 use glam::Vec4;
@@ -203,7 +204,10 @@ pub(crate) struct Setup {
     /// submitted triangle: `f_i = b_i / w` (perspective-correct barycentric
     /// over the pixel's clip w), so `sum f_i = 1/w`.
     pub f: [[f32; 3]; 3],
-    /// Window depth plane `z_w = c + dx (x - x0) + dy (y - y0)`.
+    /// Window depth plane `[a0, dz/dx, dz/dy]` as llvmpipe sets it up
+    /// ([`llvmpipe_plane`]), evaluated at pixel `(x, y)` (absolute pixel
+    /// indices) by [`depth_at`](crate::depth::depth_at):
+    /// `z_w = fma(dz/dy, y, fma(dz/dx, x, a0))`.
     pub z: [f32; 3],
     /// Indices of the submitted triangle's vertices (in index order).
     pub vidx: [u32; 3],
@@ -623,6 +627,7 @@ fn emit_piece(
     clip: [[f32; 4]; 3],
     bary: [[f64; 3]; 3],
     s: [[i32; 2]; 3],
+    win: [[f32; 3]; 3],
     emit: &mut impl FnMut(&Setup, &Piece),
 ) -> bool {
     let area = (s[1][0] as i64 - s[0][0] as i64) * (s[2][1] as i64 - s[0][1] as i64)
@@ -644,7 +649,8 @@ fn emit_piece(
     let Some(p) = planes.get(vp) else {
         return false;
     };
-    let setup = record(p, prim, vidx, front, v, bbox, mask);
+    let mut setup = record(p, prim, vidx, front, v, bbox, mask);
+    setup.z = llvmpipe_plane(win, area);
     let piece = Piece {
         clip: [clip[order[0]], clip[order[1]], clip[order[2]]],
         bary: [bary[order[0]], bary[order[1]], bary[order[2]]],
@@ -747,19 +753,21 @@ pub(crate) fn setup_fast<const SIMD: bool>(
         Cover::Empty => Fast::Done(Outcome::Empty),
         Cover::Nothing => Fast::Done(Outcome::Drawn),
         Cover::Pixels { v, bbox, mask, .. } => {
+            let clip = clip();
+            let win = clip.map(|c| window_position(c.to_array(), vp.half_w, vp.half_h, true));
             #[cfg(target_arch = "x86_64")]
             if SIMD {
                 let (x, y) = (bbox[0] as f64 + 0.5, bbox[1] as f64 + 0.5);
                 #[allow(unsafe_code)]
                 // SAFETY: `SIMD` is only set in the AVX2 build of setup,
                 // which runs only when AVX2 was detected.
-                return match unsafe { planes_at_avx2(vp, clip(), x, y) } {
+                return match unsafe { planes_at_avx2(vp, clip, x, y) } {
                     None => Fast::Done(Outcome::Empty),
-                    Some((f, z)) => Fast::Record(Setup {
+                    Some((f, _)) => Fast::Record(Setup {
                         v,
                         bbox: bbox.map(|b| b as u16),
                         f,
-                        z,
+                        z: llvmpipe_plane(win, area),
                         vidx,
                         prim,
                         front,
@@ -767,9 +775,13 @@ pub(crate) fn setup_fast<const SIMD: bool>(
                     }),
                 };
             }
-            match Planes::new(vp, &clip()) {
+            match Planes::new(vp, &clip) {
                 None => Fast::Done(Outcome::Empty),
-                Some(p) => Fast::Record(record(&p, prim, vidx, front, v, bbox, mask)),
+                Some(p) => {
+                    let mut s = record(&p, prim, vidx, front, v, bbox, mask);
+                    s.z = llvmpipe_plane(win, area);
+                    Fast::Record(s)
+                }
             }
         }
     }
@@ -1031,7 +1043,19 @@ pub(crate) fn setup_triangle(
     if any & NEEDS_CLIP == 0 {
         let clip = c.map(|v| v.to_array());
         let snapped = [pre[0].fixed, pre[1].fixed, pre[2].fixed];
-        let drawn = emit_piece(vp, &mut planes, prim, vidx, front, clip, ID, snapped, emit);
+        let win = clip.map(|p| window_position(p, vp.half_w, vp.half_h, true));
+        let drawn = emit_piece(
+            vp,
+            &mut planes,
+            prim,
+            vidx,
+            front,
+            clip,
+            ID,
+            snapped,
+            win,
+            emit,
+        );
         return (
             if drawn {
                 Outcome::Drawn
@@ -1092,6 +1116,11 @@ pub(crate) fn setup_triangle(
         let clip = [to_clip(&a[0]), to_clip(&a[k]), to_clip(&a[k + 1])];
         let bary = [a[0].b, a[k].b, a[k + 1].b];
         let snapped = [snap_of(&a[0]), snap_of(&a[k]), snap_of(&a[k + 1])];
+        // The draw module emits the piece as (a_k, a_k+1, a_0) (the last
+        // vertex provoking); its own vertices have the LLVM (fused) window
+        // positions, the clipper's new ones the C (unfused) ones.
+        let win_of = |v: &MesaVert| window_position(v.p, vp.half_w, vp.half_h, v.fixed.is_some());
+        let win = [win_of(&a[k]), win_of(&a[k + 1]), win_of(&a[0])];
         drawn |= emit_piece(
             vp,
             &mut planes,
@@ -1101,6 +1130,7 @@ pub(crate) fn setup_triangle(
             clip,
             bary,
             snapped,
+            win,
             emit,
         );
     }

@@ -78,6 +78,37 @@ fn depth_gradient(c: [Vec4; 3], w: u32, h: u32) -> [f64; 2] {
     [g(0), g(1)]
 }
 
+/// How far the rasterizer's depth may be from the f64 reference: the
+/// depth plane is set up as llvmpipe sets it up (`f32`, relative to pixel
+/// `(0, 0)`, from the window positions), so its error grows with the
+/// magnitude of the terms, `M = |z_0| + (|dz/dx| + |dz/dy|) (X + Y)` (`X`,
+/// `Y`: the largest window coordinates of the vertices and the target), and
+/// with the conditioning of the area, `K = (|e| + |f|) / |e - f|` (`e - f`
+/// the doubled area as llvmpipe computes it): `1e-6 + 128 * 2^-24 K M`.
+/// Triangles crossing the near plane are set up piece by piece from their
+/// clipped vertices, whose areas the test does not know: `1e-3` there.
+fn depth_tolerance(c: [Vec4; 3], w: u32, h: u32) -> f64 {
+    if c.iter().any(|c| c.z < -c.w || c.z > c.w) {
+        return 1e-3;
+    }
+    let p = c.map(|c| {
+        let (x, y, z, ww) = (c.x as f64, c.y as f64, c.z as f64, c.w as f64);
+        [
+            (x / ww + 1.0) * w as f64 / 2.0,
+            (1.0 - y / ww) * h as f64 / 2.0,
+            (z / ww + 1.0) / 2.0,
+        ]
+    });
+    let (dx01, dy01) = (p[0][0] - p[1][0], p[0][1] - p[1][1]);
+    let (dx20, dy20) = (p[2][0] - p[0][0], p[2][1] - p[0][1]);
+    let (e, f) = (dx01 * dy20, dy01 * dx20);
+    let k = (e.abs() + f.abs()) / (e - f).abs();
+    let g = depth_gradient(c, w, h);
+    let ext = |i: usize, size: u32| p.iter().map(|v| v[i].abs()).fold(size as f64, f64::max);
+    let m = p[0][2].abs() + (g[0].abs() + g[1].abs()) * (ext(0, w) + ext(1, h));
+    1e-6 + 128.0 * 2f64.powi(-24) * k * m
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(256))]
 
@@ -85,9 +116,9 @@ proptest! {
     /// statistics and flat lanes. Values are f32 plane equations relative to
     /// the bounding box corner against f64 edge/span interpolation, so they
     /// differ by f32 rounding of terms as large as the gradient times the
-    /// distance to the corner: depth agrees within
-    /// `1e-6 + 4e-7 |grad z_w| d` (d = the target's larger side), and
-    /// barycentrics and varyings in [0, 1] within 2e-3.
+    /// distance to the corner: barycentrics and varyings in [0, 1] agree
+    /// within 2e-3. Depth is llvmpipe's `f32` plane ([`depth_tolerance`]),
+    /// then quantised to 24 bits (`6e-8`, inside the `1e-6`).
     #[test]
     fn scanline_matches_blocks(seed in any::<u64>(), n in 1usize..40, near in any::<bool>(),
                                cull in prop::sample::select(vec![CullMode::None, CullMode::Back])) {
@@ -104,8 +135,7 @@ proptest! {
         for (p, q) in fa.iter().zip(&fb) {
             prop_assert_eq!((p.primitive, p.x, p.y, p.front_facing), (q.primitive, q.x, q.y, q.front_facing));
             let t = 3 * p.primitive as usize;
-            let g = depth_gradient([v[t].clip, v[t + 1].clip, v[t + 2].clip], w, h);
-            let tol = 1e-6 + 4e-7 * (g[0].abs() + g[1].abs()) * w.max(h) as f64;
+            let tol = depth_tolerance([v[t].clip, v[t + 1].clip, v[t + 2].clip], w, h);
             prop_assert!(((p.depth - q.depth).abs() as f64) <= tol, "{:?} {:?} {}", p, q, tol);
             for k in 0..3 {
                 prop_assert!((p.barycentric[k] - q.barycentric[k]).abs() <= 2e-3, "{:?} {:?}", p, q);
@@ -170,8 +200,8 @@ fn many_triangles_and_reuse_match_single_threaded() {
 }
 
 /// A shrunk proptest failure, kept: a sliver whose depth changes by about 9
-/// per pixel, where the f32 depth plane is 1e-5 off at 18 pixels from the
-/// bounding box corner (within the stated tolerance).
+/// per pixel, where the f32 depth plane is off by about 1e-5 (within the
+/// stated tolerance, [`depth_tolerance`]).
 #[test]
 fn regression_steep_depth_sliver() {
     let (v, _) = scene(307168695434380730, 17, false);
@@ -183,7 +213,7 @@ fn regression_steep_depth_sliver() {
     draw_indexed_scanline(&mut target(80, 60), &no_depth(), &tri, &[0, 1, 2], &b);
     let (fa, fb) = (a.sorted(), b.sorted());
     assert_eq!(fa.len(), fb.len());
-    let tol = 1e-6 + 4e-7 * (g[0].abs() + g[1].abs()) * 80.0;
+    let tol = depth_tolerance(tri.map(|v| v.clip), 80, 60);
     for (p, q) in fa.iter().zip(&fb) {
         assert_eq!((p.x, p.y), (q.x, q.y));
         assert!(((p.depth - q.depth).abs() as f64) <= tol);

@@ -107,6 +107,12 @@ fn quad(z: f32, colour: [f32; 3]) -> [Vertex<3>; 4] {
 
 const QUAD: [u32; 6] = [0, 1, 2, 0, 2, 3];
 
+/// Depth `z` as the 24-bit depth buffer holds it:
+/// `round(z (2^24 - 1)) / (2^24 - 1)` (0.5 is not one of its steps).
+fn d24(z: f32) -> f32 {
+    (z * 16_777_215.0).round_ties_even() / 16_777_215.0
+}
+
 fn colour_shader(f: &Fragment<3>) -> Option<[f32; 4]> {
     Some([f.varyings[0], f.varyings[1], f.varyings[2], 1.0])
 }
@@ -143,7 +149,7 @@ fn depth_funcs_compare_incoming_with_stored() {
             &QUAD,
             &colour_shader,
         );
-        assert!(t.depth().iter().all(|&d| d == 0.5));
+        assert!(t.depth().iter().all(|&d| d == d24(0.5)));
         let state = RasterState::default().with_depth_func(func);
         let s = draw_indexed(
             &mut t,
@@ -159,7 +165,7 @@ fn depth_funcs_compare_incoming_with_stored() {
         assert!(
             t.depth()
                 .iter()
-                .all(|&d| d == if passed { zw } else { 0.5 })
+                .all(|&d| d == d24(if passed { zw } else { 0.5 }))
         );
     }
 }
@@ -195,7 +201,7 @@ fn discarded_fragments_write_neither_colour_nor_depth() {
         for x in 0..8u32 {
             let written = x.is_multiple_of(2);
             assert_eq!(t.pixel(x, y).unwrap()[0] == 255, written);
-            assert_eq!(t.depth_at(x, y).unwrap() == 0.5, written);
+            assert_eq!(t.depth_at(x, y).unwrap() == d24(0.5), written);
         }
     }
 }
