@@ -635,8 +635,11 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             }
             let fx: [f32; L] = std::array::from_fn(|i| (bits[i] & 7) as f32);
             let fy: [f32; L] = std::array::from_fn(|i| (bits[i] >> 3) as f32);
-            let z: [f32; L] =
-                std::array::from_fn(|i| clamp_depth((s.z[0] + s.z[2] * fy[i]) + s.z[1] * fx[i]));
+            // llvmpipe's depth plane at the pixel, as `SmallPixel::new`.
+            let z: [f32; L] = std::array::from_fn(|i| {
+                let (x, y) = (bx + (bits[i] & 7), by + (bits[i] >> 3));
+                clamp_depth(depth_at(&s.z, x as f32, y as f32))
+            });
             let p: [usize; L] = std::array::from_fn(|i| {
                 (by + (bits[i] >> 3) - self.y0) as usize * self.width
                     + (bx + (bits[i] & 7)) as usize
