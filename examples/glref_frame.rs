@@ -33,62 +33,19 @@
 //! last frame is written as 8-bit RGB, row 0 at the top, like glref's; `-`
 //! or no OUT skips it.
 
-use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Instant;
 
 use lumen_render::{FrameRenderer, Scene};
+use lumen_suite::alloc_count::{Counting, counters as allocated};
 use lumen_suite::glscene::{GlScene, load_mesh};
 
-/// The system allocator, counting the allocations (and reallocations) and
-/// their bytes of every thread, so that the RESULT line can say what a
-/// frame allocates after the first one (`allocs_per_frame=`: the most any
-/// timed frame made).
-struct Counting;
-
-static ALLOCS: AtomicU64 = AtomicU64::new(0);
-static ALLOC_BYTES: AtomicU64 = AtomicU64::new(0);
-
-// SAFETY: every method forwards to `System` with the caller's arguments
-// unchanged; the counters are only statistics.
-#[allow(unsafe_code)]
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        ALLOC_BYTES.fetch_add(layout.size() as u64, Ordering::Relaxed);
-        // SAFETY: as `GlobalAlloc::alloc`, forwarded.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        ALLOC_BYTES.fetch_add(layout.size() as u64, Ordering::Relaxed);
-        // SAFETY: as `GlobalAlloc::alloc_zeroed`, forwarded.
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: as `GlobalAlloc::dealloc`, forwarded.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        ALLOC_BYTES.fetch_add(new_size as u64, Ordering::Relaxed);
-        // SAFETY: as `GlobalAlloc::realloc`, forwarded.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
+/// Every allocation of every thread counted (reallocations included), so
+/// that the RESULT line can say what a frame allocates after the first one
+/// (`allocs_per_frame=`: the most any timed frame made).
 #[global_allocator]
 static GLOBAL: Counting = Counting;
-
-/// The allocation counters now: (allocations, bytes).
-fn allocated() -> (u64, u64) {
-    (
-        ALLOCS.load(Ordering::Relaxed),
-        ALLOC_BYTES.load(Ordering::Relaxed),
-    )
-}
 
 /// The command line, parsed.
 struct Args {

@@ -2,6 +2,7 @@
 //! locating `../shared` (skipping with a message when it is absent) and
 //! comparing images.
 
+pub mod alloc_count;
 pub mod glref;
 
 use std::path::PathBuf;

@@ -633,6 +633,10 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
                 m &= m - 1;
                 count += 1;
             }
+            // Lanes past `count` repeat the first pixel (inside the band),
+            // so every lane's position is a valid one; they are never kept.
+            let first = bits[0];
+            bits[count..].fill(first);
             let fx: [f32; L] = std::array::from_fn(|i| (bits[i] & 7) as f32);
             let fy: [f32; L] = std::array::from_fn(|i| (bits[i] >> 3) as f32);
             // llvmpipe's depth plane at the pixel, as `SmallPixel::new`.

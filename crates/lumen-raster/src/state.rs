@@ -208,6 +208,7 @@ pub struct DrawStats {
     /// The area in pixels of the bounding boxes of every set-up triangle
     /// (each piece of a clipped one): an upper bound of the fragments the
     /// draw rasterizes, known before any is (see [`Renderer::with_max_fill`](crate::Renderer::with_max_fill)).
+    /// Counted by the tiled renderer; the scanline reference leaves it 0.
     pub boxed_pixels: u64,
     /// Draws not rasterized because `boxed_pixels` passed the renderer's
     /// fill cap (their targets are left as they were).

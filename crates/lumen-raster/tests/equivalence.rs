@@ -8,7 +8,7 @@ mod common;
 use common::*;
 use lumen_math::Vec4;
 use lumen_raster::{
-    Clear, CullMode, DepthFunc, Fragment, RasterState, Renderer, Vertex, draw_indexed,
+    Clear, CullMode, DepthFunc, DrawStats, Fragment, RasterState, Renderer, Vertex, draw_indexed,
     draw_indexed_scanline,
 };
 use proptest::prelude::*;
@@ -129,7 +129,10 @@ proptest! {
         let b = Recorder::<4>::new();
         let sa = draw_indexed(&mut target(w, h), &state, &v, &idx, &a);
         let sb = draw_indexed_scanline(&mut target(w, h), &state, &v, &idx, &b);
-        prop_assert_eq!(sa, sb);
+        // The boxes are the tiled renderer's own count (the fill cap); the
+        // reference leaves it 0, and it bounds the fragments.
+        prop_assert!(sa.boxed_pixels >= sa.pixels_shaded);
+        prop_assert_eq!(DrawStats { boxed_pixels: 0, ..sa }, sb);
         let (fa, fb) = (a.sorted(), b.sorted());
         prop_assert_eq!(fa.len(), fb.len());
         for (p, q) in fa.iter().zip(&fb) {

@@ -4,6 +4,14 @@
 //! same three vertices, 350 000 overlapping cubes) is a clear error instead
 //! of minutes of rendering.
 //!
+//! [`FrameRenderer`](crate::FrameRenderer) enforces
+//! [`RenderOptions::max_overdraw`](crate::RenderOptions::max_overdraw) with
+//! the rasterizer's own count of the same boxes, made during each draw's
+//! setup (`lumen_raster::Renderer::with_max_fill`, free of charge), not
+//! with this function: walking every triangle once more per frame cost
+//! most of a frame on a 1M-triangle mesh. [`fill_estimate`] is for a caller
+//! who wants the figure ahead of a render without drawing.
+//!
 //! The estimate is the sum over every triangle of every object of the area,
 //! in samples, of its screen-space bounding box clipped to the target:
 //!
