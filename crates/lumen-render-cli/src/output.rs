@@ -171,6 +171,22 @@ pub fn check_png_name(path: &Path) -> Result<(), OutputError> {
 /// # Errors
 /// [`OutputError::Encode`] (naming `path`) if the encoder fails.
 pub fn encode_png(img: &RgbaImage, path: &Path) -> Result<Vec<u8>, OutputError> {
+    encode_png_buffer(img, path)
+}
+
+/// Encodes any image buffer the PNG encoder takes (8-bit RGBA, 16-bit
+/// grey, ...) as PNG.
+///
+/// # Errors
+/// [`OutputError::Encode`] (naming `path`) if the encoder fails.
+pub(crate) fn encode_png_buffer<P>(
+    img: &image::ImageBuffer<P, Vec<P::Subpixel>>,
+    path: &Path,
+) -> Result<Vec<u8>, OutputError>
+where
+    P: image::PixelWithColorType,
+    [P::Subpixel]: image::EncodableLayout,
+{
     let mut bytes = Vec::new();
     img.write_to(
         &mut std::io::Cursor::new(&mut bytes),

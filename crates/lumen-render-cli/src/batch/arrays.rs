@@ -76,16 +76,7 @@ pub fn encode_png16(
                 image::error::ParameterErrorKind::DimensionMismatch,
             )),
         })?;
-    let mut bytes = Vec::new();
-    img.write_to(
-        &mut std::io::Cursor::new(&mut bytes),
-        image::ImageFormat::Png,
-    )
-    .map_err(|source| OutputError::Encode {
-        path: path.to_path_buf(),
-        source,
-    })?;
-    Ok(bytes)
+    crate::output::encode_png_buffer(&img, path)
 }
 
 /// Depth as 16-bit values over the range `(lo, hi)` of the covered pixels:
