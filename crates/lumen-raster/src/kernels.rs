@@ -3,7 +3,7 @@
 //! [`BlockColor`](crate::BlockColor)), written once over the lane width
 //! ([`Wide`]) and compiled for AVX2 (8 lanes) and AVX-512 (16 lanes).
 //!
-//! LLVM vectorises most of the portable lane loops of `raster.rs`, but not
+//! LLVM vectorises most of the portable lane loops of `raster/`, but not
 //! the coverage and depth-test masks (bits gathered one lane at a time), the
 //! masked writes or the float-to-int quantisation; here each of those is one
 //! or two instructions.
