@@ -73,22 +73,23 @@ struct Env {
 /// listed case that passes is reported so that the list is shortened.
 /// - smooth cases at 99.979-99.990 %, every difference 1 level: the same
 ///   cases drawn flat from each vertex in turn are identical, so the vertex
-///   colours agree and the differences come from interpolating them
-///   (llvmpipe's `f32` planes of `c / w` from pixel `(0, 0)`, against
-///   lumen's f64-derived ones) (class 3);
-/// - the real models at 1920x1080: visibility where surfaces touch or
+///   colours agree to within a rounding of the 8-bit output; what is left
+///   after the matrices are multiplied as Mesa does (below) is in the
+///   eye-space normals (Mesa inverts `MV` in `f32`, `m_matrix.c`; lumen in
+///   `f64`) and in the interpolation (llvmpipe's `f32` planes of `c / w`
+///   from pixel `(0, 0)`) (class 3);
+/// - the real spheres at 1920x1080: visibility where surfaces touch or
 ///   overlap, within a unit or two of llvmpipe's 24-bit depth steps (class
-///   4). The 24-bit depth and llvmpipe's depth plane took the engine from
-///   10 pixels to 5 and the spheres stay at 1; what is left needs the clip
-///   positions bit for bit (Mesa's `f32` product `P MV` and the vertex
-///   program's multiply-add chain), not yet reproduced.
-const KNOWN_OPEN: [&str; 8] = [
+///   4). The 24-bit depth and llvmpipe's depth plane took the engine from 10
+///   pixels to 5; multiplying the matrices as OpenGL does (`MV` loaded, `P
+///   MV` in `f32`, `MatrixArithmetic::OpenGl`) took it to none (both
+///   engine scenes now meet the bar); the spheres still differ on a few
+///   pixels.
+const KNOWN_OPEN: [&str; 6] = [
     "bowl_cull_front_smooth",
     "plane_spot_smooth",
     "raw_matrices_smooth",
     "spot_exponent_smooth",
-    "real_engine_phong_full",
-    "real_engine_smooth_full",
     "real_spheres_phong_full",
     "real_spheres_smooth_full",
 ];

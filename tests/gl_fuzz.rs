@@ -44,8 +44,9 @@ const CI_CASES: u64 = 160;
 /// open and does not fail the run; any other failure does; a listed case
 /// that passes is reported so that the list is shortened. (12, 122),
 /// (12, 149), (7, 205) and (7, 269), the `LIT` power at shininess 0, are
-/// fixed: `tests/gl_cases/twosided_lit_pow_*`.
-const KNOWN_OPEN: [(u64, u64); 3] = [(12, 127), (7, 64), (7, 234)];
+/// fixed: `tests/gl_cases/twosided_lit_pow_*`; (7, 234), the matrices
+/// multiplied as OpenGL does: `tests/gl_cases/matrices_*`.
+const KNOWN_OPEN: [(u64, u64); 2] = [(12, 127), (7, 64)];
 
 /// The shared glTF models the fuzzer draws (MetalRoughSpheresNoTextures, a
 /// million triangles, runs in the full-size scenes of gl_conformance).

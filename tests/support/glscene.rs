@@ -17,10 +17,13 @@
 //! provoking vertex), `smooth` to [`Shading::Gouraud`], `phong` to
 //! [`Shading::Phong`]; the light model to [`LightModel::OPENGL`] with its
 //! global ambient, local viewer and two-sided fields set from the scene;
-//! [`Encoding::Linear`]; `lightspace world` lights to [`Scene::lights`] and
-//! `lightspace eye` lights to [`Scene::camera_lights`]. The projection and
-//! `gluLookAt` view are built in `f64` exactly as glref builds them and
-//! rounded once.
+//! [`Encoding::Linear`]. The projection and `gluLookAt` view are built in
+//! `f64` exactly as glref builds them; as glref loads `P` and `MV = V M`
+//! (multiplied in `f64`) into OpenGL, which multiplies them in `f32`, lumen
+//! gets `MV` rounded once as the model matrix, the identity as the view,
+//! [`MatrixArithmetic::OpenGl`], and every light in eye space
+//! ([`Scene::camera_lights`]): `lightspace world` lights transformed by the
+//! rounded `V`, as OpenGL transforms them when they are specified.
 //!
 //! ```
 //! use lumen_suite::glscene::GlScene;
@@ -40,7 +43,9 @@ use image::{Rgb, RgbImage, RgbaImage};
 use lumen_render::light::{Attenuation, Light, LightModel, Material, Materials, Spot};
 use lumen_render::math::{Color, Mat4, Mesh, NormalWeighting, Vec3, Vec4};
 use lumen_render::raster::{CullMode, DepthFunc, RasterState, Renderer, Target};
-use lumen_render::shade::{AlphaMode, DrawCall, Encoding, FlatSource, LightingSpace, Shading};
+use lumen_render::shade::{
+    AlphaMode, DrawCall, Encoding, FlatSource, LightingSpace, MatrixArithmetic, Shading,
+};
 use lumen_render::{Camera, Culling, Object, Projection, RenderOptions, Scene, mat4_from_rows_f64};
 
 /// OpenGL's (and glref's) number of lights, `GL_MAX_LIGHTS`.
@@ -929,8 +934,16 @@ impl GlScene {
     /// [`LumenSetup::notes`] says so otherwise.
     #[must_use]
     pub fn to_lumen(&self, mesh: &Mesh) -> LumenSetup {
-        let model = mat4_rows(&self.model);
-        let view = mat4_rows(&self.view_matrix());
+        // As glref gives them to OpenGL: the modelview `MV = V M` computed
+        // in f64 and loaded (rounded once to f32), the projection loaded;
+        // OpenGL multiplies them in f32 (`MatrixArithmetic::OpenGl`). So
+        // lumen gets `MV` as the model matrix and the identity as the view,
+        // and the world-space lights transformed by the loaded `V` here, as
+        // OpenGL transforms them when they are specified (`glLightfv` under
+        // `V`; the same f32 operations lumen applies to world-space lights).
+        let view_f32 = mat4_rows(&self.view_matrix());
+        let model = mat4_rows(&mat_mul_rows(&self.view_matrix(), &self.model));
+        let view = Mat4::IDENTITY;
         let projection = mat4_rows(&self.projection_matrix());
         let mut mesh = mesh.clone();
         if self.front_face_cw {
@@ -939,7 +952,7 @@ impl GlScene {
             }
         }
         let mut notes = Vec::new();
-        if !self.normalize && !normals_stay_unit(&mesh, view * model) {
+        if !self.normalize && !normals_stay_unit(&mesh, model) {
             notes.push(
                 "normalize 0 with eye-space normals that are not unit length: lumen \
                  renormalises them, OpenGL does not"
@@ -960,11 +973,11 @@ impl GlScene {
             .collect();
         let mut scene = Scene::new();
         scene.background = Color::new(self.clear[0], self.clear[1], self.clear[2]);
-        if self.lightspace_eye {
-            scene.camera_lights = lights;
+        scene.camera_lights = if self.lightspace_eye {
+            lights
         } else {
-            scene.lights = lights;
-        }
+            lights.iter().map(|l| l.transformed(&view_f32)).collect()
+        };
         scene.add(object);
         let light_model = LightModel::OPENGL
             .with_ambient(rgb(self.lightmodel_ambient))
@@ -986,6 +999,7 @@ impl GlScene {
                 GlCull::Front => Culling::Front,
             })
             .with_lighting_space(LightingSpace::Eye)
+            .with_matrix_arithmetic(MatrixArithmetic::OpenGl)
             .with_threads(None);
         LumenSetup {
             scene,
@@ -1072,7 +1086,8 @@ impl LumenSetup {
                 .with_space(o.lighting_space)
                 .with_encoding(o.encoding)
                 .with_alpha_mode(AlphaMode::Opaque)
-                .with_raster(raster);
+                .with_raster(raster)
+                .with_matrix_arithmetic(o.matrix_arithmetic);
             lumen_render::shade::draw(&mut renderer, &mut target, &call);
         }
         Ok(lumen_render::resolve(&target, 1, o.encoding))
@@ -1088,6 +1103,19 @@ fn normals_stay_unit(mesh: &Mesh, mv: Mat4) -> bool {
         .unwrap_or(&[])
         .iter()
         .all(|&v| ((n * v).length() - 1.0).abs() <= 1e-6)
+}
+
+/// The product `a b` of two row-major matrices as glref's `mat_mul`
+/// computes it: each entry `((0 + a_i0 b_0j) + a_i1 b_1j) + ...` in `f64`.
+fn mat_mul_rows(a: &[f64; 16], b: &[f64; 16]) -> [f64; 16] {
+    std::array::from_fn(|k| {
+        let (i, j) = (k / 4, k % 4);
+        let mut acc = 0.0;
+        for t in 0..4 {
+            acc += a[i * 4 + t] * b[t * 4 + j];
+        }
+        acc
+    })
 }
 
 fn mat4_rows(m: &[f64; 16]) -> Mat4 {

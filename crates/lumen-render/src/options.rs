@@ -2,7 +2,7 @@
 //! supersampling, culling and threads.
 
 use lumen_light::LightModel;
-use lumen_shade::{Encoding, Exposure, LightingSpace, Shading};
+use lumen_shade::{Encoding, Exposure, LightingSpace, MatrixArithmetic, Shading};
 
 /// The largest accepted output width or height, in pixels (after
 /// supersampling the internal buffer may be up to 4 times larger per axis).
@@ -83,6 +83,10 @@ pub struct RenderOptions {
     pub culling: Culling,
     /// The space lighting is computed in.
     pub lighting_space: LightingSpace,
+    /// How the object's, the camera's and the projection's matrices are
+    /// multiplied: in `f64` (default) or in `f32` as OpenGL does
+    /// ([`MatrixArithmetic`]).
+    pub matrix_arithmetic: MatrixArithmetic,
     /// Worker threads for rasterization: `None` uses rayon's global pool,
     /// `Some(1)` renders on the calling thread. The image does not depend
     /// on it.
@@ -128,6 +132,7 @@ impl Default for RenderOptions {
             ssaa: 1,
             culling: Culling::PerObject,
             lighting_space: LightingSpace::Eye,
+            matrix_arithmetic: MatrixArithmetic::F64,
             threads: None,
             renderer: RenderMethod::Raster,
             depth: 5,
@@ -187,6 +192,13 @@ impl RenderOptions {
     #[must_use]
     pub fn with_lighting_space(mut self, lighting_space: LightingSpace) -> Self {
         self.lighting_space = lighting_space;
+        self
+    }
+
+    /// The same options with the matrices multiplied in `arithmetic`.
+    #[must_use]
+    pub fn with_matrix_arithmetic(mut self, arithmetic: MatrixArithmetic) -> Self {
+        self.matrix_arithmetic = arithmetic;
         self
     }
 

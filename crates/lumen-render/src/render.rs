@@ -293,7 +293,8 @@ impl FrameRenderer {
                 .with_encoding(options.encoding)
                 .with_alpha_mode(object.alpha_mode)
                 .with_depth_range(depth_range)
-                .with_raster(raster);
+                .with_raster(raster)
+                .with_matrix_arithmetic(options.matrix_arithmetic);
             let pbr = match (&object.pbr, options.material_model, options.shading) {
                 (Some(p), MaterialModel::Pbr, Shading::Phong) => Some(PbrDraw {
                     surface: &p.surface,

@@ -6,6 +6,8 @@ use lumen_light::{Light, LightModel, Materials};
 use lumen_math::Mesh;
 use lumen_raster::RasterState;
 
+use crate::matrices::MatrixArithmetic;
+
 use crate::{AlphaMode, Encoding, LightingSpace, Shading, Texture};
 
 /// Everything one draw needs: a mesh, its matrices, materials and lights,
@@ -47,6 +49,10 @@ pub struct DrawCall<'a> {
     /// Culling, depth test and write. Its flat lanes, provoking vertex and
     /// blending are set by the strategy.
     pub raster: RasterState,
+    /// How the model, view and projection matrices are multiplied
+    /// ([`MatrixArithmetic`]; default `f64`). The metallic-roughness path
+    /// ([`crate::draw_pbr`]) always uses `f64`.
+    pub matrix_arithmetic: MatrixArithmetic,
 }
 
 impl<'a> DrawCall<'a> {
@@ -73,6 +79,7 @@ impl<'a> DrawCall<'a> {
             alpha_mode: AlphaMode::default(),
             depth_range: None,
             raster: RasterState::default(),
+            matrix_arithmetic: MatrixArithmetic::F64,
         }
     }
 
@@ -161,6 +168,13 @@ impl<'a> DrawCall<'a> {
     #[must_use]
     pub fn with_raster(mut self, raster: RasterState) -> Self {
         self.raster = raster;
+        self
+    }
+
+    /// The same call with its matrices multiplied in `arithmetic`.
+    #[must_use]
+    pub fn with_matrix_arithmetic(mut self, arithmetic: MatrixArithmetic) -> Self {
+        self.matrix_arithmetic = arithmetic;
         self
     }
 }

@@ -70,7 +70,13 @@ pub fn draw_with(
     call: &DrawCall<'_>,
     cache: &mut ShadeCache,
 ) -> DrawStats {
-    let t = Transforms::new(call.model, call.view, call.projection, call.space);
+    let t = Transforms::with_arithmetic(
+        call.model,
+        call.view,
+        call.projection,
+        call.space,
+        call.matrix_arithmetic,
+    );
     let lights = t.lights(call.lights, call.camera_lights);
     let normals = vertex_normals(call.mesh);
     let ctx = Context {

@@ -64,6 +64,7 @@
 
 mod call;
 mod draw;
+mod matrices;
 pub mod mip;
 mod options;
 pub mod pbr;
@@ -73,6 +74,7 @@ mod vertex;
 
 pub use call::DrawCall;
 pub use draw::{draw, draw_with};
+pub use matrices::{MatrixArithmetic, gl_matmul};
 pub use options::{AlphaMode, DebugView, Encoding, FlatSource, LightingSpace, Shading, Term};
 pub use pbr::{PbrDraw, PbrSurface, PbrVertices, TextureRef, draw_pbr};
 pub use texture::{Filter, Sampler, Texture, Wrap};

@@ -10,6 +10,7 @@ use lumen_raster::Vertex;
 use lumen_raster::par::prelude::*;
 
 use crate::LightingSpace;
+use crate::matrices::{MatrixArithmetic, gl_matmul};
 
 /// Vertices per parallel work item of the vertex stage. Each vertex is
 /// independent, so the split does not change any result.
@@ -40,6 +41,21 @@ pub(crate) struct Transforms {
 
 impl Transforms {
     pub(crate) fn new(model: Mat4, view: Mat4, projection: Mat4, space: LightingSpace) -> Self {
+        Self::with_arithmetic(model, view, projection, space, MatrixArithmetic::F64)
+    }
+
+    /// [`Transforms::new`] with the products `MV` and `MVP` computed in
+    /// `arithmetic`: for [`MatrixArithmetic::OpenGl`], `MV = V x M` and
+    /// `MVP = P x MV` in `f32` ([`gl_matmul`]), and in eye space the
+    /// lighting matrix is that `MV`; the normal matrix is the `f64` inverse
+    /// transpose of the lighting matrix either way.
+    pub(crate) fn with_arithmetic(
+        model: Mat4,
+        view: Mat4,
+        projection: Mat4,
+        space: LightingSpace,
+        arithmetic: MatrixArithmetic,
+    ) -> Self {
         let m = model.as_dmat4();
         let v = view.as_dmat4();
         let p = projection.as_dmat4();
@@ -58,10 +74,21 @@ impl Transforms {
                 (m, DMat4::IDENTITY, inv_v, Viewer::new(pos, dir))
             }
         };
+        let (to_lighting, mvp) = match arithmetic {
+            MatrixArithmetic::OpenGl => {
+                let mv32 = gl_matmul(&view, &model);
+                let lighting = match space {
+                    LightingSpace::Eye => mv32,
+                    LightingSpace::World => model,
+                };
+                (lighting.as_dmat4(), gl_matmul(&projection, &mv32))
+            }
+            _ => (to_lighting, mvp.as_mat4()),
+        };
         Self {
             to_lighting: to_lighting.as_mat4(),
             normal: normal_matrix_f64(to_lighting).as_mat3(),
-            mvp: mvp.as_mat4(),
+            mvp,
             lighting_from_eye: lighting_from_eye.as_mat4(),
             lighting_from_world: lighting_from_world.as_mat4(),
             viewer,
