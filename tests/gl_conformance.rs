@@ -73,11 +73,10 @@ struct Env {
 /// listed case that passes is reported so that the list is shortened.
 /// - smooth cases at 99.979-99.990 %, every difference 1 level: the same
 ///   cases drawn flat from each vertex in turn are identical, so the vertex
-///   colours agree to within a rounding of the 8-bit output; what is left
-///   after the matrices are multiplied as Mesa does (below) is in the
-///   eye-space normals (Mesa inverts `MV` in `f32`, `m_matrix.c`; lumen in
-///   `f64`) and in the interpolation (llvmpipe's `f32` planes of `c / w`
-///   from pixel `(0, 0)`) (class 3);
+///   colours agree to within a rounding of the 8-bit output; multiplying
+///   the matrices and inverting `MV` as Mesa does (below,
+///   `gl_normal_matrix`) fixed `bowl_cull_front_smooth`; what is left is
+///   per-vertex arithmetic not yet matched (class 3);
 /// - the real spheres at 1920x1080: visibility where surfaces touch or
 ///   overlap, within a unit or two of llvmpipe's 24-bit depth steps (class
 ///   4). The 24-bit depth and llvmpipe's depth plane took the engine from 10
@@ -85,8 +84,7 @@ struct Env {
 ///   MV` in `f32`, `MatrixArithmetic::OpenGl`) took it to none (both
 ///   engine scenes now meet the bar); the spheres still differ on a few
 ///   pixels.
-const KNOWN_OPEN: [&str; 6] = [
-    "bowl_cull_front_smooth",
+const KNOWN_OPEN: [&str; 5] = [
     "plane_spot_smooth",
     "raw_matrices_smooth",
     "spot_exponent_smooth",

@@ -45,8 +45,9 @@ const CI_CASES: u64 = 160;
 /// that passes is reported so that the list is shortened. (12, 122),
 /// (12, 149), (7, 205) and (7, 269), the `LIT` power at shininess 0, are
 /// fixed: `tests/gl_cases/twosided_lit_pow_*`; (7, 234), the matrices
-/// multiplied as OpenGL does: `tests/gl_cases/matrices_*`.
-const KNOWN_OPEN: [(u64, u64); 2] = [(12, 127), (7, 64)];
+/// multiplied as OpenGL does: `tests/gl_cases/matrices_*`; (7, 64), the
+/// normal matrix inverted as Mesa does: `tests/gl_cases/normals_*`.
+const KNOWN_OPEN: [(u64, u64); 1] = [(12, 127)];
 
 /// The shared glTF models the fuzzer draws (MetalRoughSpheresNoTextures, a
 /// million triangles, runs in the full-size scenes of gl_conformance).

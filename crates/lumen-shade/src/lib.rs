@@ -74,7 +74,7 @@ mod vertex;
 
 pub use call::DrawCall;
 pub use draw::{draw, draw_with};
-pub use matrices::{MatrixArithmetic, gl_matmul};
+pub use matrices::{MatrixArithmetic, gl_matmul, gl_normal_matrix};
 pub use options::{AlphaMode, DebugView, Encoding, FlatSource, LightingSpace, Shading, Term};
 pub use pbr::{PbrDraw, PbrSurface, PbrVertices, TextureRef, draw_pbr};
 pub use texture::{Filter, Sampler, Texture, Wrap};

@@ -10,7 +10,7 @@ use lumen_raster::Vertex;
 use lumen_raster::par::prelude::*;
 
 use crate::LightingSpace;
-use crate::matrices::{MatrixArithmetic, gl_matmul};
+use crate::matrices::{MatrixArithmetic, gl_matmul, gl_normal_matrix};
 
 /// Vertices per parallel work item of the vertex stage. Each vertex is
 /// independent, so the split does not change any result.
@@ -47,8 +47,9 @@ impl Transforms {
     /// [`Transforms::new`] with the products `MV` and `MVP` computed in
     /// `arithmetic`: for [`MatrixArithmetic::OpenGl`], `MV = V x M` and
     /// `MVP = P x MV` in `f32` ([`gl_matmul`]), and in eye space the
-    /// lighting matrix is that `MV`; the normal matrix is the `f64` inverse
-    /// transpose of the lighting matrix either way.
+    /// lighting matrix is that `MV` and the normal matrix Mesa's
+    /// ([`gl_normal_matrix`]); otherwise the normal matrix is the `f64`
+    /// inverse transpose of the lighting matrix.
     pub(crate) fn with_arithmetic(
         model: Mat4,
         view: Mat4,
@@ -74,20 +75,24 @@ impl Transforms {
                 (m, DMat4::IDENTITY, inv_v, Viewer::new(pos, dir))
             }
         };
-        let (to_lighting, mvp) = match arithmetic {
+        let (to_lighting, mvp, normal) = match arithmetic {
             MatrixArithmetic::OpenGl => {
                 let mv32 = gl_matmul(&view, &model);
-                let lighting = match space {
-                    LightingSpace::Eye => mv32,
-                    LightingSpace::World => model,
+                let (lighting, normal) = match space {
+                    LightingSpace::Eye => (mv32, gl_normal_matrix(&mv32)),
+                    LightingSpace::World => (model, normal_matrix_f64(m).as_mat3()),
                 };
-                (lighting.as_dmat4(), gl_matmul(&projection, &mv32))
+                (lighting, gl_matmul(&projection, &mv32), normal)
             }
-            _ => (to_lighting, mvp.as_mat4()),
+            _ => (
+                to_lighting.as_mat4(),
+                mvp.as_mat4(),
+                normal_matrix_f64(to_lighting).as_mat3(),
+            ),
         };
         Self {
-            to_lighting: to_lighting.as_mat4(),
-            normal: normal_matrix_f64(to_lighting).as_mat3(),
+            to_lighting,
+            normal,
             mvp,
             lighting_from_eye: lighting_from_eye.as_mat4(),
             lighting_from_world: lighting_from_world.as_mat4(),
