@@ -29,7 +29,8 @@ use ::lumen_render::passes::{linear_depth, object_ids};
 use ::lumen_render::shade::{DebugView, Encoding, Shading};
 use ::lumen_render::views::{TURNTABLE_ELEVATION, orbit};
 use ::lumen_render::{
-    Camera as LCamera, FrameRenderer, Object, Projection, RenderOptions, Scene as LScene, resolve,
+    Camera as LCamera, FrameRenderer, Object, Projection, RenderOptions, Scene as LScene,
+    try_resolve,
 };
 use lumen_render_cli::batch::{self, BatchConfig, DepthFormat, report::Record};
 use lumen_render_cli::cli::{INPUT_EXTENSIONS, ShadingArg, check_size, load_input};
@@ -631,7 +632,9 @@ fn render_scene<'py>(
         .detach(|| -> Result<Frame, ::lumen_render::Error> {
             let mut fr = FrameRenderer::new();
             let target = fr.render(lscene, &cam, &options)?;
-            let color = resolve(target, options.ssaa, options.encoding).into_raw();
+            // Fallible: a huge render under an address-space limit is a
+            // LumenError ("could not allocate"), never an abort.
+            let color = try_resolve(target, options.ssaa, options.encoding)?.into_raw();
             let depth = want_depth.then(|| linear_depth(target, &cam, &options));
             let ids = if want_ids {
                 Some(object_ids(lscene, &cam, &options)?)
@@ -642,7 +645,7 @@ fn render_scene<'py>(
                 let mut o = options;
                 o.shading = Shading::Debug(DebugView::Normals);
                 let t = fr.render(lscene, &cam, &o)?;
-                Some(resolve(t, o.ssaa, o.encoding).into_raw())
+                Some(try_resolve(t, o.ssaa, o.encoding)?.into_raw())
             } else {
                 None
             };

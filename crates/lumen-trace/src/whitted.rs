@@ -19,7 +19,18 @@
 //! they hit). A ray that hits nothing gets the background colour. Recursion
 //! stops at [`TraceOptions::max_depth`] (depth 0: the local term only, the
 //! image of Phong shading) and when a path's weight (the product of the
-//! `k_r`, `t_w F`, ... along it) falls below [`TraceOptions::min_weight`].
+//! `k_r`, `t_w F`, ... along it) falls below [`TraceOptions::min_weight`],
+//! or when the pixel has cast [`MAX_RAYS`] secondary rays.
+//! The weight alone does not bound the work: a material that is both a
+//! mirror (`k_r = 1`) and glass casts three rays a hit whose weights add up
+//! to 2, so a ray tree of depth 64 would have about `3^64` rays (a 32 x 32
+//! scene file of two such spheres did not end in a minute: depth 12 took
+//! 13 s and each further level doubles it). The ray cap bounds a
+//! pixel's work to `MAX_RAYS + 1` hits; the tree is walked depth first in a
+//! fixed order, so which rays are cut is the same on every run and thread
+//! count. [`MAX_RAYS`] is above the `3 + 9 + ... + 3^7 = 3279`
+//! rays of a full ternary tree of depth 7, so it changes no image of a
+//! scene of ordinary depth.
 //!
 //! The local term is exactly lumen-light's: the same presets, the same two
 //! sided rule ([`Materials::for_facing`]: a ray hitting a triangle's back
@@ -54,6 +65,8 @@
 //! so it starts on the line from the centre of projection and covers the
 //! same depth range `[near, far]` that the rasterizer clips to.
 
+use core::cell::Cell;
+
 use glam::{DMat4, DVec4, Vec3};
 use lumen_light::{Facing, Light, LightModel, Material, Materials, PreparedLights, Viewer};
 use lumen_math::Color;
@@ -63,6 +76,12 @@ use crate::{BuildError, BuildOptions, Bvh, Hit, Ray, offset_ray_origin};
 
 /// The deepest recursion [`TraceOptions::max_depth`] accepts.
 pub const MAX_DEPTH: u32 = 64;
+
+/// The most secondary (mirror, reflected and refracted) rays one pixel
+/// ray may cast, depth first: 4096. Rays past it are not cast, as paths
+/// below [`TraceOptions::min_weight`] (see the module doc). Shadow rays are
+/// not counted: at most one per light per hit.
+pub const MAX_RAYS: u32 = 4096;
 
 /// A surface: its front and back materials and whether the camera sees its
 /// back faces (the rasterizer's culling).
@@ -270,14 +289,21 @@ impl<'a> Tracer<'a> {
     #[must_use]
     pub fn primary(&self, ray: &Ray) -> Option<Color> {
         let hit = self.primary_hit(ray)?;
-        Some(self.shade_hit(ray, &hit, 0, Color::WHITE))
+        let rays = Cell::new(MAX_RAYS);
+        Some(self.shade_hit(ray, &hit, 0, Color::WHITE, &rays))
     }
 
-    /// The colour of any ray: the background when it hits nothing.
+    /// The colour of any ray: the background when it hits nothing. Its own
+    /// secondary rays have a fresh [`MAX_RAYS`].
     #[must_use]
     pub fn radiance(&self, ray: &Ray, depth: u32, weight: Color) -> Color {
+        self.radiance_within(ray, depth, weight, &Cell::new(MAX_RAYS))
+    }
+
+    /// [`Tracer::radiance`] with `rays` secondary rays left to cast.
+    fn radiance_within(&self, ray: &Ray, depth: u32, weight: Color, rays: &Cell<u32>) -> Color {
         match self.bvh.closest_hit(ray) {
-            Some(hit) => self.shade_hit(ray, &hit, depth, weight),
+            Some(hit) => self.shade_hit(ray, &hit, depth, weight, rays),
             None => self.scene.background,
         }
     }
@@ -330,7 +356,14 @@ impl<'a> Tracer<'a> {
         });
     }
 
-    fn shade_hit(&self, ray: &Ray, hit: &Hit, depth: u32, weight: Color) -> Color {
+    fn shade_hit(
+        &self,
+        ray: &Ray,
+        hit: &Hit,
+        depth: u32,
+        weight: Color,
+        rays: &Cell<u32>,
+    ) -> Color {
         let scene = self.scene;
         let k = hit.prim as usize;
         let [v0, v1, v2] = scene.triangles[k];
@@ -385,11 +418,20 @@ impl<'a> Tracer<'a> {
             }
             let out_origin = offset_ray_origin(p, ngf);
             let min_w = self.options.min_weight;
-            let follow = |kw: Color| max3(weight * kw) >= min_w && max3(kw) > 0.0;
+            // A ray is cast when its path weighs enough and the pixel has
+            // rays left (counted here, so a ray not cast costs none).
+            let follow = |kw: Color| {
+                let cast = max3(weight * kw) >= min_w && max3(kw) > 0.0 && rays.get() > 0;
+                if cast {
+                    rays.set(rays.get() - 1);
+                }
+                cast
+            };
             if material.is_mirror() && follow(material.mirror) {
                 let r = reflect(v, nf);
                 let ray = Ray::new(out_origin, r);
-                c += material.mirror * self.radiance(&ray, depth + 1, weight * material.mirror);
+                c += material.mirror
+                    * self.radiance_within(&ray, depth + 1, weight * material.mirror, rays);
             }
             if material.is_transmissive() {
                 let tw = material.transmission.min(1.0);
@@ -409,14 +451,14 @@ impl<'a> Tracer<'a> {
                 let kr = Color::splat(tw * f);
                 if follow(kr) {
                     let ray = Ray::new(out_origin, reflect(v, nf));
-                    c += kr * self.radiance(&ray, depth + 1, weight * kr);
+                    c += kr * self.radiance_within(&ray, depth + 1, weight * kr, rays);
                 }
                 let kt = Color::splat(tw * (1.0 - f));
                 if let Some(t) = t
                     && follow(kt)
                 {
                     let ray = Ray::new(offset_ray_origin(p, -ngf), t);
-                    c += kt * self.radiance(&ray, depth + 1, weight * kt);
+                    c += kt * self.radiance_within(&ray, depth + 1, weight * kt, rays);
                 }
             }
         }
