@@ -31,16 +31,20 @@ pub fn gltf(data: &[u8]) {
     }
 }
 
-/// A scene file's text through [`lumen_render::scene_file::parse`].
+/// A scene file's text through [`lumen_render::scene_file::parse_with_budget`]
+/// (its procedural meshes counted against [`BUDGET`]).
 pub fn scene_file(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(data) else {
         return;
     };
-    let _ = lumen_render::scene_file::parse(
+    let budget = Budget::new(BUDGET);
+    let _ = lumen_render::scene_file::parse_with_budget(
         text,
         Path::new("."),
         &mut lumen_render::scene_file::refuse_models,
+        &budget,
     );
+    assert!(budget.used() <= BUDGET);
 }
 
 fn mesh(data: &[u8], format: lumen_meshio::Format, name: &str) {

@@ -495,7 +495,7 @@ fn load_scene_file(path: &Path, budget: &Budget) -> Result<Input, CliError> {
         scene,
         camera,
         options,
-    } = scene_file::load(path, &mut loader)?;
+    } = scene_file::load_with_budget(path, &mut loader, budget)?;
     Ok(Input {
         scene,
         camera,

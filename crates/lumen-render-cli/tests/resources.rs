@@ -238,6 +238,29 @@ fn cases() -> Vec<Case> {
         bytes: b"mtllib /dev/zero\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n".to_vec(),
         error: None,
     });
+    // Scene file: two flat-shaded spheres of 2^21 triangles each (600 MB
+    // of meshes from 130 bytes), refused by the budget before the first is
+    // built (it used to be built, and the render's budget refused it after).
+    v.push(Case {
+        name: "tessellation.toml",
+        bytes: b"[[object]]\nmesh = \"sphere\"\nslices = 1024\nstacks = 1024\nnormals = \"flat\"\n\
+                 [[object]]\nmesh = \"sphere\"\nslices = 1024\nstacks = 1024\nnormals = \"flat\"\n"
+            .to_vec(),
+        error: Some("a procedural mesh of 2095104 triangles"),
+    });
+    // Scene file: a traced render of a mirror-and-glass cube seen from
+    // inside at depth 64, a ray tree the path weight does not prune
+    // (3^64 rays a pixel): ends, by the tracer's per-pixel ray cap.
+    v.push(Case {
+        name: "trace-box.toml",
+        bytes: b"[materials.glass]\ncolor = 0.1\nmirror = 1\ntransmission = 1\nior = 10\n\
+                 [[object]]\nmesh = \"cube\"\nmaterial = \"glass\"\nscale = 3\n\
+                 [camera]\neye = [0, 0, 2]\ntarget = [0, 0, 0]\n\
+                 [light_model]\ntwo_sided = true\n\
+                 [render]\nrenderer = \"trace\"\ndepth = 64\nsize = [8, 8]\n"
+            .to_vec(),
+        error: None,
+    });
     // Scene file: a 16384 x 16384 render with supersampling refused by
     // size, and one within the size limit but beyond the budget.
     v.push(Case {
@@ -367,4 +390,35 @@ fn a_fifo_is_refused_at_once() {
         assert_eq!(o.code, Some(1), "{}", o.stderr);
         assert!(o.stderr.contains("FIFO"), "{}", o.stderr);
     }
+}
+
+/// A traced render counts the tracer's copy of the triangles and its BVH
+/// against the budget: 250 primitives sharing one zero-filled accessor of
+/// 2^16 positions (2.9 KB, 5.5 million triangles) render with the
+/// rasterizer, but traced they are refused by the budget before the BVH is
+/// built (it used to be built, and abort under the address-space limit).
+#[test]
+fn a_traced_render_counts_its_bvh_against_the_budget() {
+    let dir = tempfile::tempdir().unwrap();
+    let case = cases()
+        .into_iter()
+        .find(|c| c.name == "shared-positions-65536-250.gltf")
+        .expect("the case exists");
+    std::fs::write(dir.path().join(case.name), &case.bytes).unwrap();
+    let o = run(
+        dir.path(),
+        &["render", case.name, "--renderer", "trace", "-o", "t.png"],
+    );
+    assert_eq!(o.code, Some(1), "{}", o.stderr);
+    assert!(
+        o.stderr.starts_with("lumen: error: ") && o.stderr.contains("memory budget"),
+        "{}",
+        o.stderr
+    );
+    assert!(
+        o.stderr.contains("the tracer's copy of") || o.stderr.contains("the BVH over"),
+        "{}",
+        o.stderr
+    );
+    assert!(!dir.path().join("t.png").exists());
 }

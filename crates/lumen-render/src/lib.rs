@@ -63,8 +63,8 @@ pub use camera::{Camera, Projection, look_at, mat4_from_rows_f64};
 pub use framing::{HEADLIGHT, KEY_DIRECTION, KEY_LIGHT, default_lights, framing_camera};
 pub use options::{Culling, MAX_DEPTH, MAX_SIZE, MaterialModel, RenderMethod, RenderOptions};
 pub use render::{
-    Error, FrameRenderer, charge_render, render, render_with_budget, render_with_progress, resolve,
-    try_resolve,
+    Error, FrameRenderer, TRACED_BYTES_PER_TRIANGLE, charge_render, render, render_with_budget,
+    render_with_progress, resolve, try_resolve,
 };
 pub use scene::{Object, PbrObject, Scene};
 

@@ -71,11 +71,34 @@ pub enum Error {
 /// the supersampled colour and depth target (8 bytes a sample), the
 /// resolved image (4 bytes a pixel), and the largest object's vertex stage
 /// (96 bytes a vertex) and binned triangles (64 bytes each), which the
-/// frame renderer reuses from object to object.
+/// frame renderer reuses from object to object. A traced render
+/// ([`RenderMethod::Trace`]) also counts its copy of every instance's
+/// triangles in eye space ([`TRACED_BYTES_PER_TRIANGLE`]), the BVH over them
+/// at its building peak ([`lumen_trace::Bvh::estimate_bytes`]) and a colour
+/// a pixel.
 ///
 /// # Errors
 /// [`Error::Memory`] naming the buffer that does not fit.
 pub fn charge_render(scene: &Scene, options: &RenderOptions, budget: &Budget) -> Result<(), Error> {
+    if options.renderer == RenderMethod::Trace {
+        let triangles = scene.triangle_count();
+        budget.charge_items(
+            format!("the tracer's copy of {triangles} triangles"),
+            triangles as u64,
+            TRACED_BYTES_PER_TRIANGLE,
+        )?;
+        budget.charge(
+            format!("the BVH over {triangles} triangles"),
+            lumen_trace::Bvh::estimate_bytes(triangles),
+        )?;
+        let s = u64::from(options.ssaa.clamp(1, 4));
+        let (w, h) = (u64::from(options.width) * s, u64::from(options.height) * s);
+        budget.charge_items(
+            format!("the traced {w}x{h} colours"),
+            w * h,
+            std::mem::size_of::<Color>() as u64,
+        )?;
+    }
     let (w, h) = (u64::from(options.width), u64::from(options.height));
     let s = u64::from(options.ssaa.clamp(1, 4));
     let (iw, ih) = (w * s, h * s);
@@ -105,6 +128,11 @@ pub fn charge_render(scene: &Scene, options: &RenderOptions, budget: &Budget) ->
     )?;
     Ok(())
 }
+
+/// What a traced render holds for each triangle of each instance besides
+/// the BVH: its eye-space corners and shading normals (36 bytes each) and
+/// its surface index (4 bytes), 76 bytes.
+pub const TRACED_BYTES_PER_TRIANGLE: u64 = 76;
 
 /// [`render`] with its buffers counted against `budget` first
 /// ([`charge_render`]), which the loader of the scene may share.

@@ -66,6 +66,7 @@ use std::fmt;
 use std::io::Read;
 use std::path::{Path, PathBuf};
 
+use lumen_math::budget::Budget;
 use toml::de::DeTable;
 
 use crate::{Camera, Object, RenderOptions, Scene};
@@ -79,6 +80,13 @@ mod raw;
 /// own per triangle) such a scene takes about 450 MB. Procedural meshes are
 /// refused before they are built; model files are counted once loaded.
 pub const MAX_TRIANGLES: usize = 1 << 22;
+
+/// What [`parse_with_budget`] counts for each triangle of a procedural mesh
+/// before building it: 144 bytes, a bound of what the mesh holds with flat
+/// normals (three vertices of its own, 12-byte position and normal and
+/// 8-byte uv: 96 bytes, and 12 bytes of indices) plus the shared mesh it is
+/// flattened from, which lives until then (at most 36 bytes a triangle).
+pub const MESH_BYTES_PER_TRIANGLE: u64 = 144;
 
 /// The largest scene file [`load`] and [`parse`] accept, 16 MiB.
 pub const MAX_FILE_BYTES: usize = 16 << 20;
@@ -200,6 +208,23 @@ pub fn parse(
     base_dir: &Path,
     load_model: ModelLoader<'_>,
 ) -> Result<SceneFile, SceneFileError> {
+    parse_with_budget(text, base_dir, load_model, &Budget::unlimited())
+}
+
+/// [`parse`] with every procedural mesh counted against `budget` before it
+/// is built ([`MESH_BYTES_PER_TRIANGLE`] a triangle); models are counted
+/// by `load_model`, which may share the budget.
+///
+/// # Errors
+///
+/// As [`parse`]; a mesh the budget refuses is an [`ErrorKind::Value`] error
+/// at its object that says how much it asked for.
+pub fn parse_with_budget(
+    text: &str,
+    base_dir: &Path,
+    load_model: ModelLoader<'_>,
+    budget: &Budget,
+) -> Result<SceneFile, SceneFileError> {
     if text.len() > MAX_FILE_BYTES {
         return Err(SceneFileError {
             kind: ErrorKind::Io,
@@ -212,7 +237,12 @@ pub fn parse(
     }
     let doc = DeTable::parse(text).map_err(|e| syntax_error(text, &e))?;
     let raw: raw::RawFile = toml::from_str(text).map_err(|e| schema_error(text, &doc, &e))?;
-    build::Ctx { text, doc: &doc }.build(&raw, base_dir, load_model)
+    build::Ctx {
+        text,
+        doc: &doc,
+        budget,
+    }
+    .build(&raw, base_dir, load_model)
 }
 
 /// Reads the scene file at `path` (model files are resolved relative to its
@@ -225,6 +255,20 @@ pub fn parse(
 pub fn load(
     path: impl AsRef<Path>,
     load_model: ModelLoader<'_>,
+) -> Result<SceneFile, SceneFileError> {
+    load_with_budget(path, load_model, &Budget::unlimited())
+}
+
+/// [`load`] with the procedural meshes counted against `budget`, as
+/// [`parse_with_budget`] does.
+///
+/// # Errors
+///
+/// As [`load`] and [`parse_with_budget`].
+pub fn load_with_budget(
+    path: impl AsRef<Path>,
+    load_model: ModelLoader<'_>,
+    budget: &Budget,
 ) -> Result<SceneFile, SceneFileError> {
     let path = path.as_ref();
     // A FIFO or device would block or never end: refuse it before opening.
@@ -251,7 +295,7 @@ pub fn load(
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
-    parse(&text, base, load_model).map_err(|mut e| {
+    parse_with_budget(&text, base, load_model, budget).map_err(|mut e| {
         e.file = Some(path.to_path_buf());
         e
     })

@@ -26,6 +26,8 @@ type R<T> = Result<T, SceneFileError>;
 pub(super) struct Ctx<'a, 'i> {
     pub text: &'a str,
     pub doc: &'a Spanned<DeTable<'i>>,
+    /// Procedural meshes are counted here before they are built.
+    pub budget: &'a lumen_math::budget::Budget,
 }
 
 fn root() -> KeyPath {
@@ -761,10 +763,15 @@ impl Ctx<'_, '_> {
         };
         let budget = |count: u64| -> R<()> {
             if (so_far as u64).saturating_add(count) > MAX_TRIANGLES as u64 {
-                Err(self.too_many_triangles(p))
-            } else {
-                Ok(())
+                return Err(self.too_many_triangles(p));
             }
+            self.budget
+                .charge_items(
+                    format!("a procedural mesh of {count} triangles"),
+                    count,
+                    super::MESH_BYTES_PER_TRIANGLE,
+                )
+                .map_err(|e| self.value_err(p, e.to_string()))
         };
         Ok(match kind {
             MeshKind::Sphere => {
