@@ -27,7 +27,8 @@ The cases, and why each is the worst of its kind:
   in about 8 KiB of deflate, 1.5 GiB at the 24 bytes a texel the budget
   counts (decoded, RGBA8 and float copies); the same with a JPEG whose
   header says 8192 x 8192; one of 16384 x 16384 (over the cap).
-- Scene files: the triangle cap (2^22, a 1024 x 2047 sphere), the largest
+- Scene files: the triangle cap (2^22: two flat-shaded 1024 x 1024
+  spheres), the largest
   render the budget allows (11585^2 pixels at 12 bytes), and a traced
   mirror-and-glass box at depth 64 (the ray tree that the path weight does
   not prune, bounded by the per-pixel ray cap).
@@ -193,7 +194,8 @@ def cases(d):
         ("glTF + JPEG", "jpeg-8192.gltf", textured_gltf(data_uri("image/jpeg", jpeg(8192, 8192))), ["render"]),
         ("glTF + PNG", "png-16384.gltf", textured_gltf(data_uri("image/png", png(16384, 16384))), ["render"]),
         ("scene TOML", "sphere-cap.toml",
-         b'[[object]]\nmesh = "sphere"\nslices = 1024\nstacks = 1024\n[render]\nsize = [1024, 1024]\n', ["render"]),
+         b'[[object]]\nmesh = "sphere"\nslices = 1024\nstacks = 1024\nnormals = "flat"\n' * 2
+         + b'[render]\nsize = [1024, 1024]\n', ["render"]),
         ("scene TOML", "big-image.toml",
          b'[[object]]\nmesh = "sphere"\n[render]\nsize = [11585, 11585]\n', ["render"]),
         ("scene TOML", "trace-box.toml", trace_box(256), ["render"]),
@@ -233,9 +235,8 @@ translate = [0.5, 0, -1]
 eye = [0, 0, 2]
 target = [0, 0, 0]
 
-[[lights]]
-type = "point"
-position = [0, 1, 1]
+[[light]]
+position = [0, 1, 1, 1]
 
 [light_model]
 two_sided = true
@@ -248,17 +249,19 @@ size = [{side}, {side}]
 
 
 def obj_fan():
-    s = "v 0 0 0\nv 0.001 0 0\nv 0 0.001 0\nf"
+    # A fourth vertex far off widens the framing, so that the fan is small
+    # on screen (else the overdraw cap refuses it).
+    s = "v 0 0 0\nv 0.001 0 0\nv 0 0.001 0\nv 100 100 0\nf 1 2 4\nf"
     n = (LIMIT - len(s) - 2) // 2 - 1
     return (s + "".join([" 1", " 2", " 3"][i % 3] for i in range(n)) + "\n").encode()
 
 
 def ply_face():
     n = 16000
-    head = (b"ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\n"
+    head = (b"ply\nformat binary_little_endian 1.0\nelement vertex 4\nproperty float x\n"
             b"property float y\nproperty float z\nelement face 1\n"
             b"property list uint uint vertex_indices\nend_header\n")
-    verts = struct.pack("<9f", 0, 0, 0, 0.001, 0, 0, 0, 0.001, 0)
+    verts = struct.pack("<12f", 0, 0, 0, 0.001, 0, 0, 0, 0.001, 0, 100, 100, 0)
     face = struct.pack("<I", n) + b"".join(struct.pack("<I", i % 3) for i in range(n))
     return head + verts + face
 
