@@ -19,7 +19,7 @@ The cases, and why each is the worst of its kind:
 
 - glTF zero-filled accessors: accessors without a buffer view cost no file
   bytes; each may hold at most max(2^16, buffer bytes) elements, so a 64 KiB
-  file holds about 500 of 2^16 elements (indices that name vertex 0: every
+  file holds about 340 of 2^16 - 1 elements (indices that name vertex 0: every
   triangle degenerate), all distinct (a shared accessor is decoded once).
 - glTF instances: one mesh under thousands of nodes, up to the object cap
   (2^16) and the triangle cap (2^24 over all instances).
