@@ -40,6 +40,11 @@ pub enum Error {
     /// The render's buffers do not fit in the memory budget.
     #[error(transparent)]
     Memory(#[from] BudgetError),
+    /// The traced image needs more rays than
+    /// [`lumen_trace::whitted::MAX_FRAME_RAYS`] (a ray tree that the path
+    /// weight does not prune, at a large size).
+    #[error(transparent)]
+    TooManyRays(lumen_trace::whitted::TooManyRays),
     /// The system refused memory the budget allowed (an address-space
     /// limit, an overcommitted machine).
     #[error(

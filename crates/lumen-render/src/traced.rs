@@ -155,11 +155,19 @@ pub(crate) fn trace_into(
     let cam = PixelCamera::new(projection, w, h);
     let mut colors = vec![Color::BLACK; w as usize * h as usize];
     let total = h as usize;
-    let run = |colors: &mut [Color]| tracer.render(&cam, w, colors, &|done| progress(done, total));
+    let run = |colors: &mut [Color]| {
+        tracer.render_bounded(
+            &cam,
+            w,
+            colors,
+            &|done| progress(done, total),
+            lumen_trace::whitted::MAX_FRAME_RAYS,
+        )
+    };
     // lumen-trace always runs on rayon's pool; `threads` picks its size
     // when the facade's `rayon` feature is on.
     #[cfg(feature = "rayon")]
-    match options.threads {
+    let traced = match options.threads {
         None => run(&mut colors),
         Some(n) => match rayon::ThreadPoolBuilder::new()
             .num_threads(n.max(1))
@@ -168,9 +176,10 @@ pub(crate) fn trace_into(
             Ok(pool) => pool.install(|| run(&mut colors)),
             Err(_) => run(&mut colors),
         },
-    }
+    };
     #[cfg(not(feature = "rayon"))]
-    run(&mut colors);
+    let traced = run(&mut colors);
+    traced.map_err(Error::TooManyRays)?;
     for (px, c) in pixels.iter_mut().zip(colors) {
         let c = c.clamp01();
         let c = c.map(|v| options.encoding.encode(v));

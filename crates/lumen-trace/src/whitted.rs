@@ -83,6 +83,34 @@ pub const MAX_DEPTH: u32 = 64;
 /// not counted: at most one per light per hit.
 pub const MAX_RAYS: u32 = 4096;
 
+/// A frame's ray budget for [`Tracer::render_bounded`]: 2^32 rays
+/// (primary, mirror, reflected and refracted; shadow rays not counted):
+/// at the 1.7 us a ray of a mirror-and-glass box on a loaded 2-core machine
+/// about two hours, against the `16384^2 x 4097` (10^12 rays, weeks) that
+/// [`MAX_RAYS`] alone allows at the largest image. Ordinary scenes are far
+/// inside it: a 16384 x 16384 image has 2^28 primary rays.
+pub const MAX_FRAME_RAYS: u64 = 1 << 32;
+
+/// A traced frame would cast more rays than [`Tracer::render_bounded`]
+/// allows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct TooManyRays {
+    /// The budget.
+    pub max: u64,
+}
+
+impl core::fmt::Display for TooManyRays {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(
+            f,
+            "the traced image needs more than {} rays (lower the size or the depth)",
+            self.max
+        )
+    }
+}
+
+impl std::error::Error for TooManyRays {}
+
 /// A surface: its front and back materials and whether the camera sees its
 /// back faces (the rasterizer's culling).
 #[derive(Clone, Debug)]
@@ -288,9 +316,13 @@ impl<'a> Tracer<'a> {
     /// surfaces are passed through), or `None` when it hits nothing.
     #[must_use]
     pub fn primary(&self, ray: &Ray) -> Option<Color> {
+        self.primary_within(ray, &Cell::new(MAX_RAYS))
+    }
+
+    /// [`Tracer::primary`] with `rays` secondary rays left to cast.
+    fn primary_within(&self, ray: &Ray, rays: &Cell<u32>) -> Option<Color> {
         let hit = self.primary_hit(ray)?;
-        let rays = Cell::new(MAX_RAYS);
-        Some(self.shade_hit(ray, &hit, 0, Color::WHITE, &rays))
+        Some(self.shade_hit(ray, &hit, 0, Color::WHITE, rays))
     }
 
     /// The colour of any ray: the background when it hits nothing. Its own
@@ -344,16 +376,53 @@ impl<'a> Tracer<'a> {
         out: &mut [Color],
         progress: &(dyn Fn(usize) + Sync),
     ) {
-        let done = core::sync::atomic::AtomicUsize::new(0);
+        let _ = self.render_bounded(camera, width, out, progress, u64::MAX);
+    }
+
+    /// [`Tracer::render`] that gives up once the frame has cast `max_rays`
+    /// rays (each pixel's primary ray and its secondary rays; shadow rays
+    /// are not counted): the pixels not yet traced are left as they are and
+    /// the result is [`TooManyRays`], so a frame is either the image that
+    /// [`Tracer::render`] makes or an error, never a cut image.
+    ///
+    /// # Errors
+    /// [`TooManyRays`] when the frame needs more than `max_rays` rays.
+    pub fn render_bounded(
+        &self,
+        camera: &PixelCamera,
+        width: u32,
+        out: &mut [Color],
+        progress: &(dyn Fn(usize) + Sync),
+        max_rays: u64,
+    ) -> Result<(), TooManyRays> {
+        use core::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
+        let done = AtomicUsize::new(0);
+        let cast = AtomicU64::new(0);
+        let over = AtomicBool::new(false);
         let mut rows: Vec<&mut [Color]> = out.chunks_mut(width.max(1) as usize).collect();
         crate::par::for_each_mut(&mut rows, |row, line| {
             for (x, px) in line.iter_mut().enumerate() {
+                if over.load(Ordering::Relaxed) {
+                    return;
+                }
                 let ray = camera.ray(x as u32, row as u32);
-                *px = self.primary(&ray).unwrap_or(self.scene.background);
+                let rays = Cell::new(MAX_RAYS);
+                *px = self
+                    .primary_within(&ray, &rays)
+                    .unwrap_or(self.scene.background);
+                let n = u64::from(MAX_RAYS - rays.get()) + 1;
+                if cast.fetch_add(n, Ordering::Relaxed).saturating_add(n) > max_rays {
+                    over.store(true, Ordering::Relaxed);
+                }
             }
-            let n = done.fetch_add(1, core::sync::atomic::Ordering::Relaxed) + 1;
+            let n = done.fetch_add(1, Ordering::Relaxed) + 1;
             progress(n);
         });
+        if over.load(Ordering::Relaxed) {
+            Err(TooManyRays { max: max_rays })
+        } else {
+            Ok(())
+        }
     }
 
     fn shade_hit(

@@ -7,7 +7,9 @@
 
 use lumen_light::{Material, Materials};
 use lumen_math::{Color, Vec3};
-use lumen_trace::whitted::{MAX_DEPTH, PixelCamera, TraceOptions, TraceScene, Tracer};
+use lumen_trace::whitted::{
+    MAX_DEPTH, MAX_RAYS, PixelCamera, TooManyRays, TraceOptions, TraceScene, Tracer,
+};
 use lumen_trace::{BuildOptions, Ray};
 
 /// The inside of a cube of side 2 around the origin (faces seen from
@@ -55,9 +57,8 @@ fn opts() -> TraceOptions {
     o
 }
 
-fn render(scene: &TraceScene, threads: usize) -> Vec<Color> {
-    let (w, h) = (6u32, 4u32);
-    let cam = PixelCamera::new(
+fn camera(w: u32, h: u32) -> PixelCamera {
+    PixelCamera::new(
         lumen_math::glam::camera::rh::proj::opengl::perspective(
             70f32.to_radians(),
             1.5,
@@ -66,7 +67,12 @@ fn render(scene: &TraceScene, threads: usize) -> Vec<Color> {
         ),
         w,
         h,
-    );
+    )
+}
+
+fn render(scene: &TraceScene, threads: usize) -> Vec<Color> {
+    let (w, h) = (6u32, 4u32);
+    let cam = camera(w, h);
     let tracer = Tracer::new(scene, opts(), &BuildOptions::default()).unwrap();
     let mut out = vec![Color::BLACK; (w * h) as usize];
     rayon::ThreadPoolBuilder::new()
@@ -105,4 +111,52 @@ fn an_unpruned_ray_tree_is_cut_the_same_way_on_any_thread_count() {
         .unwrap()
         .radiance(&ray, 0, Color::WHITE);
     assert_eq!(again, deep);
+}
+
+/// The frame's ray budget: the box's frame needs some `n` rays (at most
+/// `MAX_RAYS + 1` a pixel, found here by bisection on one thread); a budget
+/// of `n` gives the image of the unbounded render, one of `n - 1` is
+/// refused, on 1 and 3 threads alike (the count does not depend on the
+/// order in which pixels are traced).
+#[test]
+fn a_frame_over_its_ray_budget_is_an_error_not_a_cut_image() {
+    let scene = mirror_glass_box();
+    let (w, h) = (6u32, 4u32);
+    let cam = camera(w, h);
+    let tracer = Tracer::new(&scene, opts(), &BuildOptions::default()).unwrap();
+    let pool = |threads| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+    };
+    let fits = |max: u64, threads: usize| {
+        let mut out = vec![Color::BLACK; (w * h) as usize];
+        let r = pool(threads).install(|| tracer.render_bounded(&cam, w, &mut out, &|_| {}, max));
+        (r, out)
+    };
+    let pixels = u64::from(w * h);
+    let (mut lo, mut hi) = (pixels, pixels * (u64::from(MAX_RAYS) + 1));
+    assert!(fits(hi, 1).0.is_ok());
+    // The least budget that fits is in (lo, hi].
+    assert!(fits(lo, 1).0.is_err(), "every pixel casts secondary rays");
+    while hi - lo > 1 {
+        let mid = lo + (hi - lo) / 2;
+        if fits(mid, 1).0.is_ok() {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    let n = hi;
+    // Far more than the local term and far less than the uncut trees.
+    assert!(n > pixels * 100, "{n}");
+    for threads in [1, 3] {
+        let (ok, out) = fits(n, threads);
+        assert_eq!(ok, Ok(()));
+        assert_eq!(out, render(&scene, threads));
+        let (e, _) = fits(n - 1, threads);
+        assert_eq!(e, Err(TooManyRays { max: n - 1 }));
+        assert!(e.unwrap_err().to_string().contains("more than"));
+    }
 }
