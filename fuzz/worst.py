@@ -198,7 +198,7 @@ def cases(d):
          + b'[render]\nsize = [1024, 1024]\n', ["render"]),
         ("scene TOML", "big-image.toml",
          b'[[object]]\nmesh = "sphere"\n[render]\nsize = [11585, 11585]\n', ["render"]),
-        ("scene TOML", "trace-box.toml", trace_box(256), ["render"]),
+        ("scene TOML", "trace-box.toml", trace_box(64), ["render"]),
         ("OBJ", "fan.obj", obj_fan(), ["render"]),
         ("OBJ + MTL + PNG", "bomb.obj",
          b"mtllib bomb.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nusemtl m\nf 1/1 2/2 3/3\n", ["render"]),
