@@ -2,6 +2,10 @@
 //! every triangle, its BVH at the building peak and a colour a pixel; the
 //! rasterizer's render does not.
 
+// Options are built as the workspace asks for other crates' structs: the
+// default, then fields assigned (no struct literals).
+#![allow(clippy::field_reassign_with_default)]
+
 use lumen_render::math::budget::Budget;
 use lumen_render::math::uv_sphere;
 use lumen_render::trace::Bvh;

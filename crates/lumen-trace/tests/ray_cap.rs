@@ -51,10 +51,11 @@ fn mirror_glass_box() -> TraceScene {
 }
 
 fn opts() -> TraceOptions {
-    let mut o = TraceOptions::default();
-    o.max_depth = MAX_DEPTH;
-    o.shadows = false;
-    o
+    TraceOptions {
+        max_depth: MAX_DEPTH,
+        shadows: false,
+        ..TraceOptions::default()
+    }
 }
 
 fn camera(w: u32, h: u32) -> PixelCamera {
