@@ -227,7 +227,7 @@ impl Brdf for MetallicRoughness {
 /// and spot cone of each light, with its diffuse colour as its intensity.
 #[derive(Clone, Debug)]
 pub struct PbrLights {
-    lights: Vec<PreparedLight>,
+    pub(crate) lights: Vec<PreparedLight>,
 }
 
 impl PbrLights {

@@ -526,6 +526,10 @@ impl Lanes for F8 {
 #[allow(unsafe_code)]
 mod avx2;
 
+/// The metallic-roughness kernel on the same lanes.
+mod pbr;
+pub use pbr::{PbrGroup, PbrGroupShade};
+
 /// Two sets of lanes side by side: every operation on both (the lanes
 /// `0 .. S::WIDTH` in the first, the next `S::WIDTH` in the second).
 #[derive(Clone, Copy, Debug)]
