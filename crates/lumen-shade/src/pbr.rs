@@ -40,7 +40,7 @@ use glam::{Mat3, Vec2, Vec3, Vec4};
 use lumen_light::{MetallicRoughness, PbrLights};
 use lumen_math::Color;
 use lumen_raster::par::prelude::*;
-use lumen_raster::{DrawStats, Renderer, Target};
+use lumen_raster::{BlockOutput, DrawStats, FragmentBlock, Renderer, Target};
 
 use crate::draw::{Context, FragInfo, LaneShader, Output, VertexBatch, rasterize, set_blend};
 use crate::mip::{Decode, MipImage, MipSampler};
@@ -316,8 +316,30 @@ impl PbrShader<'_> {
     }
 }
 
-impl LaneShader for PbrShader<'_> {
-    fn shade_lanes(&self, lanes: &[f32], frag: FragInfo) -> Option<[f32; 4]> {
+/// One fragment after its textures, ready for the lights: the sanitized
+/// material, the shading point, the (normal-mapped) unit normal, the unit
+/// view vector, and what [`PbrShader::finish`] adds.
+#[derive(Clone, Copy, Debug)]
+struct Prepared {
+    mr: MetallicRoughness,
+    p: Vec3,
+    n: Vec3,
+    v: Vec3,
+    /// The fragment's alpha before the blend mode.
+    alpha: f32,
+    /// The occlusion factor `ao` (1 without ambient light).
+    ao: f32,
+    /// The emissive radiance.
+    emissive: Color,
+}
+
+impl PbrShader<'_> {
+    /// Everything before the lights (see the module docs): the material
+    /// after textures and vertex colours, the alpha mask (`None`: the
+    /// fragment is discarded), the normal map, the view vector, occlusion
+    /// and emission.
+    #[inline]
+    fn prepare(&self, lanes: &[f32], frag: FragInfo) -> Option<Prepared> {
         let s = self.surface;
         let p = Vec3::from_slice(&lanes[0..3]);
         let sign = if frag.front_facing { 1.0 } else { -1.0 };
@@ -369,31 +391,46 @@ impl LaneShader for PbrShader<'_> {
             }
         }
         let v = (self.viewer_position - p).normalize_or(n);
-        let (d, sp) = self.lights.shade(&mr, p, n, v);
-        let mut rgb = d + sp;
-        if self.ambient != Color::BLACK {
-            let ao = match (&s.occlusion_texture, textured) {
-                (Some((t, strength)), true) => {
-                    1.0 + strength * (self.sample(t, lanes, prim, false).x - 1.0)
-                }
-                _ => 1.0,
-            };
-            rgb += self.ambient * mr.ambient_albedo(n.dot(v)) * ao;
-        }
-        let mut e = s.emissive;
-        if let (Some(t), true) = (&s.emissive_texture, textured)
-            && e != Color::BLACK
-        {
-            let c = self.sample(t, lanes, prim, true);
-            e *= Color::new(c.x, c.y, c.z);
-        }
-        rgb += e;
-        let c = self.exposure.apply(Vec3::new(rgb.r, rgb.g, rgb.b));
-        let a = match self.alpha_mode {
-            AlphaMode::Blend => lumen_math::clamp01(alpha),
+        let ao = match (&s.occlusion_texture, textured) {
+            (Some((t, strength)), true) if self.ambient != Color::BLACK => {
+                1.0 + strength * (self.sample(t, lanes, prim, false).x - 1.0)
+            }
             _ => 1.0,
         };
-        Some(match self.encoding {
+        let mut emissive = s.emissive;
+        if let (Some(t), true) = (&s.emissive_texture, textured)
+            && emissive != Color::BLACK
+        {
+            let c = self.sample(t, lanes, prim, true);
+            emissive *= Color::new(c.x, c.y, c.z);
+        }
+        Some(Prepared {
+            mr,
+            p,
+            n,
+            v,
+            alpha,
+            ao,
+            emissive,
+        })
+    }
+
+    /// Everything after the lights, given their `(diffuse, specular)`
+    /// radiance: the uniform environment, emission, exposure and tone
+    /// mapping, the blend alpha and the output encoding.
+    #[inline]
+    fn finish(&self, f: &Prepared, diffuse: Color, specular: Color) -> [f32; 4] {
+        let mut rgb = diffuse + specular;
+        if self.ambient != Color::BLACK {
+            rgb += self.ambient * f.mr.ambient_albedo(f.n.dot(f.v)) * f.ao;
+        }
+        rgb += f.emissive;
+        let c = self.exposure.apply(Vec3::new(rgb.r, rgb.g, rgb.b));
+        let a = match self.alpha_mode {
+            AlphaMode::Blend => lumen_math::clamp01(f.alpha),
+            _ => 1.0,
+        };
+        match self.encoding {
             Encoding::Linear => [c.x, c.y, c.z, a],
             Encoding::Srgb => [
                 lumen_math::linear_to_srgb(c.x),
@@ -401,6 +438,24 @@ impl LaneShader for PbrShader<'_> {
                 lumen_math::linear_to_srgb(c.z),
                 a,
             ],
-        })
+        }
     }
 }
+
+impl LaneShader for PbrShader<'_> {
+    fn shade_lanes(&self, lanes: &[f32], frag: FragInfo) -> Option<[f32; 4]> {
+        let f = self.prepare(lanes, frag)?;
+        let (d, s) = self.lights.shade(&f.mr, f.p, f.n, f.v);
+        Some(self.finish(&f, d, s))
+    }
+
+    /// The lights eight fragments at a time (`pbr_block.rs`), the same
+    /// bits as [`LaneShader::shade_lanes`] per fragment.
+    fn shade_block_lanes<const N: usize>(&self, block: &FragmentBlock<N>, out: &mut BlockOutput) {
+        self.shade_block_groups(block, out);
+    }
+}
+
+/// The block shader.
+#[path = "pbr_block.rs"]
+mod block;

@@ -284,14 +284,15 @@ mod tests {
             0.0f32..2.0,
         )
             .prop_map(|((r, g, b), metallic, roughness, ior, sf, sc)| {
-                let mut m = MetallicRoughness::default();
-                m.base_color = Color::new(r, g, b);
-                m.metallic = metallic;
-                m.roughness = roughness;
-                m.ior = ior;
-                m.specular_factor = sf;
-                m.specular_color = Color::new(sc, 1.0, 0.5);
-                m.sanitized()
+                MetallicRoughness {
+                    base_color: Color::new(r, g, b),
+                    metallic,
+                    roughness,
+                    ior,
+                    specular_factor: sf,
+                    specular_color: Color::new(sc, 1.0, 0.5),
+                }
+                .sanitized()
             })
     }
 
@@ -356,8 +357,10 @@ mod tests {
         let prep = PbrLights::new(&[Light::directional(Vec3::Z, Color::WHITE)]);
         let mut g = PbrGroup::default();
         for i in 0..LANES {
-            let mut m = MetallicRoughness::default();
-            m.roughness = i as f32 / 7.0;
+            let m = MetallicRoughness {
+                roughness: i as f32 / 7.0,
+                ..MetallicRoughness::default()
+            };
             g.set(
                 i,
                 &m.sanitized(),
