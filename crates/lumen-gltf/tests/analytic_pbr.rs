@@ -3,13 +3,31 @@
 //! directional light (added to the file here), no ambient, no tone
 //! mapping, linear output, compared pixel by pixel with glTF 2.0's
 //! Appendix B evaluated in this test, in `f64`, from the specification's
-//! formulas (not calling lumen's BRDF), on analytic spheres ray-cast here
-//! (centre and radius from each sphere's bounds).
+//! formulas (not calling lumen's BRDF), with `alpha = roughness^2`.
 //!
-//! Measured at 800 x 600 (the test prints it): roughness > 0, 148,560
-//! channel values, 99.9946 % within 1 level, at most 2 apart; roughness 0
-//! (a delta lobe in the specification), 28,188 values, 99.62 % within 1,
-//! the rest the few pixels of each mirror highlight.
+//! Two reference geometries, both ray-cast here through each pixel
+//! centre: the analytic spheres (centre and radius from each sphere's
+//! bounds), and the triangle meshes the renderer drew, with the file's
+//! vertex normals interpolated barycentrically at the hit (what a
+//! rasterizer's perspective-correct interpolation gives). Measured at
+//! 800 x 600 (the test prints it):
+//!
+//! - against the meshes, every channel value of all 176,748 within 1 level
+//!   (roughness 0: none apart at all);
+//! - against the analytic spheres, roughness 0 likewise, and above 0, 8 of
+//!   148,560 values 2 apart: highlights of the smoothest lobes (roughness
+//!   1/6, `alpha = 0.028`), where the tessellation's normal, up to 0.11
+//!   degrees from the sphere's, moves the highlight. The mesh comparison
+//!   shows these are the tessellation, not the BRDF.
+//!
+//! Before issue 15's last changes lumen clamped `alpha` to at least 1e-3;
+//! at roughness 0 (a delta lobe: the specification's `D` is 0 everywhere
+//! but at `n.h = 1`, and the Khronos Sample Viewer has no lower bound)
+//! that lit a few pixels of each mirror highlight up to 255 levels above
+//! the specification (107 of 28,188 values more than 1 level apart; with
+//! the same clamp in the reference: 3 on the analytic spheres, 0 on the
+//! meshes). lumen now follows the specification (see
+//! `lumen_light::pbr::d_ggx`).
 //!
 //! Pixels next to a silhouette (a 3 x 3 neighbourhood not all on the same
 //! sphere) are left out: coverage there depends on the tessellation.
@@ -131,11 +149,15 @@ fn metal_rough_spheres_match_appendix_b() {
     let img = render(&loaded.scene, &camera, &options).unwrap();
 
     // The spheres: centre, radius, base colour, metallic, roughness.
-    let spheres: Vec<(glam::DVec3, f64, [f64; 3], f64, f64)> = loaded
+    let objects: Vec<&lumen_render::Object> = loaded
         .scene
         .objects
         .iter()
         .filter(|o| o.name.contains("_r"))
+        .collect();
+    let meshes: Vec<Vec<[glam::DVec3; 6]>> = objects.iter().map(|o| world_triangles(o)).collect();
+    let spheres: Vec<(glam::DVec3, f64, [f64; 3], f64, f64)> = objects
+        .iter()
         .map(|o| {
             let (lo, hi) = o.world_bounds().unwrap();
             let f = o.pbr.as_ref().unwrap().surface.factors;
@@ -178,12 +200,16 @@ fn metal_rough_spheres_match_appendix_b() {
         }
         best.map(|(t, i)| (i, eye + d * t))
     };
-    // Per group (roughness 0: the spec's delta highlight; the rest):
-    // channel values compared, within 1 level, the largest difference.
-    let mut stats = [
-        (0usize, 0usize, 0i32, String::new()),
-        (0, 0, 0, String::new()),
-    ];
+    // Per group (roughness 0, a delta lobe; the rest) and reference
+    // geometry (the analytic sphere's normal and point, or the mesh's
+    // interpolated normal and point): channel values compared, how many
+    // within 1 level, the largest difference and where.
+    const GEOMETRY: [&str; 2] = ["analytic sphere", "mesh's interpolated normal"];
+    let mut stats: Vec<[(usize, usize, i32, String); 2]> = (0..2)
+        .map(|_| std::array::from_fn(|_| (0usize, 0usize, 0i32, String::new())))
+        .collect();
+    // The largest angle between the two normals, in degrees.
+    let mut max_angle = 0.0f64;
     for py in 1..h - 1 {
         for px in 1..w - 1 {
             let (x, y) = (f64::from(px) + 0.5, f64::from(py) + 0.5);
@@ -195,56 +221,115 @@ fn metal_rough_spheres_match_appendix_b() {
                 continue;
             }
             let s = &spheres[i];
-            let n = (p - s.0).normalize();
-            let v = (eye - p).normalize();
+            let Some((pm, nm)) = ray_mesh(&meshes[i], eye, (p - eye).normalize()) else {
+                continue;
+            };
+            let na = (p - s.0).normalize();
+            max_angle = max_angle.max(na.dot(nm).clamp(-1.0, 1.0).acos().to_degrees());
+            let geo = [(na, (eye - p).normalize()), (nm, (eye - pm).normalize())];
             let px_val = img.get_pixel(px, py).0;
-            let g = &mut stats[usize::from(s.4 > 0.0)];
-            for (k, (&got, &c)) in px_val.iter().zip(&s.2).enumerate() {
-                let e = appendix_b(c, s.3, s.4, n.to_array(), l.to_array(), v.to_array());
-                let expected = (e.clamp(0.0, 1.0) * 255.0).round() as i32;
-                let diff = (i32::from(got) - expected).abs();
-                if diff > g.2 {
-                    g.2 = diff;
-                    g.3 = format!(
-                        "pixel ({px}, {py}) channel {k}: lumen {} vs {expected}, metallic {} roughness {}",
-                        got, s.3, s.4
-                    );
+            for (g, (n, v)) in stats[usize::from(s.4 > 0.0)].iter_mut().zip(geo) {
+                for (k, (&got, &c)) in px_val.iter().zip(&s.2).enumerate() {
+                    let e = appendix_b(c, s.3, s.4, n.to_array(), l.to_array(), v.to_array());
+                    let expected = (e.clamp(0.0, 1.0) * 255.0).round() as i32;
+                    let diff = (i32::from(got) - expected).abs();
+                    if diff > g.2 {
+                        g.2 = diff;
+                        g.3 = format!(
+                            "pixel ({px}, {py}) channel {k}: lumen {} vs {expected}, metallic {} roughness {}",
+                            got, s.3, s.4
+                        );
+                    }
+                    g.0 += 1;
+                    g.1 += usize::from(diff <= 1);
                 }
-                g.0 += 1;
-                g.1 += usize::from(diff <= 1);
             }
         }
     }
-    for (name, g) in ["roughness 0", "roughness > 0"].iter().zip(&stats) {
-        println!(
-            "{name}: {} channel values, {:.4} % within 1 level, max difference {} ({})",
-            g.0,
-            g.1 as f64 / g.0.max(1) as f64 * 100.0,
-            g.2,
-            g.3
+    for (name, gs) in ["roughness 0", "roughness > 0"].iter().zip(&stats) {
+        for (geometry, g) in GEOMETRY.iter().zip(gs) {
+            println!(
+                "{name}, {geometry}: {} channel values, {} more than 1 level apart ({:.4} % within 1), max difference {} ({})",
+                g.0,
+                g.0 - g.1,
+                g.1 as f64 / g.0.max(1) as f64 * 100.0,
+                g.2,
+                g.3
+            );
+        }
+    }
+    println!("largest angle between the mesh's and the sphere's normal: {max_angle:.3} degrees");
+    for gs in &stats {
+        assert!(
+            gs[0].0 > 10_000 && gs[1].0 == gs[0].0,
+            "{} {}",
+            gs[0].0,
+            gs[1].0
         );
     }
-    let [zero, rough] = &stats;
-    assert!(
-        rough.0 > 100_000 && zero.0 > 10_000,
-        "{} {}",
-        rough.0,
-        zero.0
-    );
-    // Every roughness above 0: at least 99.99 % of the values within 1
-    // level (measured: 99.9946 %), none more than 2 apart (the highlights of
-    // the smoothest lobes, roughness 1/6, on the tessellated sphere whose
-    // interpolated normal is not exactly the analytic one).
+    assert!(stats[1][0].0 > 100_000, "{}", stats[1][0].0);
+    // The mesh the renderer drew: every value of every group within 1 level.
+    for (name, gs) in ["roughness 0", "roughness > 0"].iter().zip(&stats) {
+        let g = &gs[1];
+        assert_eq!(g.1, g.0, "{name}: {}", g.3);
+    }
+    // The analytic sphere: a mirror has no specular term off its delta's
+    // support, so roughness 0 (diffuse only) matches it too. The smoothest
+    // lobes above 0 (roughness 1/6) see the tessellation: a few values 2
+    // apart (measured: 8 of 148,560), none more.
+    assert_eq!(stats[0][0].1, stats[0][0].0, "{}", stats[0][0].3);
+    let rough = &stats[1][0];
     assert!(rough.1 as f64 >= 0.9999 * rough.0 as f64, "{}", rough.3);
     assert!(rough.2 <= 2, "{}", rough.3);
-    // Roughness 0 is a delta lobe in the specification (alpha = 0); lumen
-    // clamps alpha to 1e-3 (lumen_light::pbr::MIN_ALPHA), which lights a
-    // few pixels at each mirror highlight: at most 3 pixels a sphere.
-    let spheres_zero = spheres.iter().filter(|s| s.4 == 0.0).count();
-    assert!(
-        zero.0 - zero.1 <= 3 * 3 * spheres_zero,
-        "{} {}",
-        zero.0 - zero.1,
-        zero.3
-    );
+}
+
+/// The triangles of `o` in world space: three positions, three normals
+/// (the file's vertex normals times the inverse transpose).
+fn world_triangles(o: &lumen_render::Object) -> Vec<[glam::DVec3; 6]> {
+    let m = o.transform.as_dmat4();
+    let nm = glam::DMat3::from_mat4(m).inverse().transpose();
+    let normals = o.mesh.normals.as_ref().unwrap();
+    o.mesh
+        .indices
+        .chunks_exact(3)
+        .map(|t| {
+            let p = |k: usize| m.transform_point3(o.mesh.positions[t[k] as usize].as_dvec3());
+            let n = |k: usize| nm * normals[t[k] as usize].as_dvec3();
+            [p(0), p(1), p(2), n(0), n(1), n(2)]
+        })
+        .collect()
+}
+
+/// The nearest hit of the ray `o + t d` on `tris` (Moller-Trumbore): the
+/// point and the normalised barycentric interpolation of the vertex
+/// normals there (what a rasterizer's perspective-correct interpolation
+/// gives at the pixel centre).
+fn ray_mesh(
+    tris: &[[glam::DVec3; 6]],
+    o: glam::DVec3,
+    d: glam::DVec3,
+) -> Option<(glam::DVec3, glam::DVec3)> {
+    let mut best: Option<(f64, glam::DVec3)> = None;
+    for t in tris {
+        let (e1, e2) = (t[1] - t[0], t[2] - t[0]);
+        let pv = d.cross(e2);
+        let det = e1.dot(pv);
+        if det.abs() < 1e-18 {
+            continue;
+        }
+        let inv = 1.0 / det;
+        let tv = o - t[0];
+        let u = tv.dot(pv) * inv;
+        let qv = tv.cross(e1);
+        let v = d.dot(qv) * inv;
+        let dist = e2.dot(qv) * inv;
+        if u < 0.0 || v < 0.0 || u + v > 1.0 || dist <= 0.0 {
+            continue;
+        }
+        if best.is_none_or(|(b, _)| dist < b) {
+            let n = (t[3] * (1.0 - u - v) + t[4] * u + t[5] * v).normalize();
+            best = Some((dist, n));
+        }
+    }
+    best.map(|(dist, n)| (o + d * dist, n))
 }

@@ -63,15 +63,20 @@ impl Default for MetallicRoughness {
     }
 }
 
-/// The smallest `alpha` used: a perfect mirror (`alpha = 0`) is a delta
-/// function (the specification's `D` is 0 everywhere but at `n.h = 1`,
-/// where it is `0 / 0`); lumen keeps a lobe of `alpha = 0.001`, far
-/// narrower than a pixel at usual sizes (three.js clamps the roughness to
-/// 0.0525 instead, a visibly wider highlight).
-pub const MIN_ALPHA: f32 = 1.0e-3;
-
 /// Trowbridge-Reitz (GGX) normal distribution
 /// `D = alpha^2 / (pi ((n.h)^2 (alpha^2 - 1) + 1)^2)` for `n.h > 0`, else 0.
+///
+/// A perfect mirror (`roughness = 0`, `alpha = 0`) is a delta lobe: `D`
+/// is 0 everywhere but at `n.h = 1`, where the formula is `0 / 0`. There,
+/// and wherever the denominator rounds to 0 in `f32` (`alpha^2` below
+/// about `6e-8`, a lobe narrower than `f32` can resolve), `D` is 0: a
+/// point or distant light reflected by a mirror reaches the eye along a
+/// single direction, which a pixel centre meets with probability 0. This
+/// is what the Khronos glTF Sample Viewer computes (`alphaRoughness =
+/// perceptualRoughness^2`, no lower bound), so a mirror shows no highlight
+/// of a punctual light, only its environment term (lumen's uniform
+/// ambient). (three.js instead clamps the roughness to at least 0.0525 and
+/// widens it by the normal's screen-space variation, a visible highlight.)
 #[must_use]
 #[inline]
 pub fn d_ggx(n_dot_h: f32, alpha: f32) -> f32 {
@@ -80,7 +85,7 @@ pub fn d_ggx(n_dot_h: f32, alpha: f32) -> f32 {
     }
     let a2 = alpha * alpha;
     let f = n_dot_h * n_dot_h * (a2 - 1.0) + 1.0;
-    a2 / (PI * f * f)
+    if f > 0.0 { a2 / (PI * f * f) } else { 0.0 }
 }
 
 /// Height-correlated Smith visibility for GGX, the masking-shadowing term
@@ -139,10 +144,11 @@ impl MetallicRoughness {
         }
     }
 
-    /// `alpha = roughness^2`, at least [`MIN_ALPHA`].
+    /// `alpha = roughness^2` (glTF's, with no lower bound: see [`d_ggx`]
+    /// for `alpha = 0`).
     #[must_use]
     pub fn alpha(&self) -> f32 {
-        (self.roughness * self.roughness).max(MIN_ALPHA)
+        self.roughness * self.roughness
     }
 
     /// The dielectric reflectance at normal incidence
@@ -292,6 +298,34 @@ mod tests {
         assert!((d.r - 0.96 / PI).abs() < 1e-6);
         // alpha = 1: D = 1 / pi, V = 0.5 / 2 = 0.25.
         assert!((s.r - 0.04 * 0.25 / PI).abs() < 1e-6, "{s:?}");
+    }
+
+    /// A mirror (roughness 0) has no specular term off the delta's support
+    /// and none on it; lobes narrower than `f32` resolves stay finite, and
+    /// the narrowest it resolves peak where they should.
+    #[test]
+    fn mirror_and_tiny_lobes_are_finite() {
+        let m = |r: f32| MetallicRoughness {
+            roughness: r,
+            ..MetallicRoughness::default()
+        };
+        let l = Vec3::new(0.0, 0.6, 0.8);
+        let mirror = Vec3::new(0.0, -0.6, 0.8);
+        assert_eq!(m(0.0).eval_parts(l, mirror, Vec3::Z).1, Color::BLACK);
+        assert_eq!(m(0.0).eval_parts(Vec3::Z, Vec3::Z, Vec3::Z).1, Color::BLACK);
+        assert_eq!(m(0.0).eval_parts(l, Vec3::Z, Vec3::Z).1, Color::BLACK);
+        for r in [1e-20f32, 1e-6, 1e-4, 0.01, 0.0156, 0.02, 0.05] {
+            for v in [mirror, Vec3::Z, Vec3::new(0.01, -0.6, 0.8).normalize()] {
+                let (d, s) = m(r).eval_parts(l, v, Vec3::Z);
+                assert!(
+                    d.r.is_finite() && s.r.is_finite() && s.r >= 0.0,
+                    "{r} {s:?}"
+                );
+            }
+        }
+        // alpha = 4e-4: D = 1 / (pi alpha^2) at the peak, about 2e6.
+        let peak = m(0.02).eval_parts(l, mirror, Vec3::Z).1.r;
+        assert!(peak > 1e5 && peak.is_finite(), "{peak}");
     }
 
     #[test]

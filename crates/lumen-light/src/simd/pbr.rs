@@ -9,7 +9,7 @@
 //! (l, att) = direction and distance attenuation;  att *= spot(l)
 //! lit      = att > 0 and n.l > 0                  (other lanes add nothing)
 //! h   = normalize_or_zero(l + v);  nh = clamp(n.h, 0, 1);  vh = clamp(v.h, 0, 1)
-//! VD  = V(min(n.l, 1), min(n.v, 1), alpha) D(nh, alpha)   (0 unless n.v > 0)
+//! VD  = V(min(n.l, 1), min(n.v, 1), alpha) D(nh, alpha)   (0 unless n.v > 0; D = 0 where its denominator is 0)
 //! w   = (1 - vh)^5;  F_d = f0 (1 - w) + f90 w;  F_m = baseColor (1 - w) + w
 //! diffuse  += (1 - F_d) baseColor (1 - metallic) / pi  *  L_d pi att (n.l)
 //! specular += (F_d (1 - metallic) + F_m metallic) VD    *  L_d pi att (n.l)
@@ -48,7 +48,7 @@ pub struct PbrGroup {
     pub base_color: [[f32; LANES]; 3],
     /// `metallic`.
     pub metallic: [f32; LANES],
-    /// `alpha = max(roughness^2, MIN_ALPHA)` ([`MetallicRoughness::alpha`]).
+    /// `alpha = roughness^2` ([`MetallicRoughness::alpha`]).
     pub alpha: [f32; LANES],
     /// The dielectric `f0` ([`MetallicRoughness::dielectric_f0_f90`]).
     pub f0: [[f32; LANES]; 3],
@@ -218,7 +218,9 @@ fn shade_group_lanes<S: Lanes>(lights: &PbrLights, g: &PbrGroup) -> PbrGroupShad
         let vis = S::select(sum.gt(0.0), S::splat(0.5) / sum, zero);
         // GGX.
         let f = nh * nh * (a2 - one) + one;
-        let d = S::select(nh.gt(0.0), a2 / (S::splat(PI) * f * f), zero);
+        // `nh > 0 && f > 0`, as one comparison.
+        let peak = S::select(nh.gt(0.0), f, zero).gt(0.0);
+        let d = S::select(peak, a2 / (S::splat(PI) * f * f), zero);
         let vd = vis * d;
         // Schlick.
         let x = (one - vh).clamp01();
@@ -358,7 +360,7 @@ mod tests {
         let mut g = PbrGroup::default();
         for i in 0..LANES {
             let m = MetallicRoughness {
-                roughness: i as f32 / 7.0,
+                roughness: (i + 1) as f32 / 8.0,
                 ..MetallicRoughness::default()
             };
             g.set(
