@@ -3,6 +3,8 @@
 
 use std::fmt;
 
+use lumen_render::MaterialModel;
+
 /// Something the loader ignored or replaced. The file still loads; the
 /// `lumen` command prints each warning as one line (its `Display`).
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -87,13 +89,16 @@ pub enum Warning {
     },
     /// Skins are ignored: skinned meshes are drawn in their bind pose.
     SkinsIgnored,
-    /// Normal and occlusion textures are ignored.
+    /// Normal and occlusion textures are ignored by the Phong mapping
+    /// (`MaterialModel::Phong`; the metallic-roughness model applies them:
+    /// see [`Warning::material_model`]).
     TexturesIgnored {
         /// How many materials have them.
         materials: usize,
     },
     /// Emissive and metallic-roughness textures are replaced by their mean
-    /// texel.
+    /// texel in the Phong mapping (`MaterialModel::Phong`; the
+    /// metallic-roughness model samples them per pixel).
     TexturesAveraged {
         /// How many materials have them.
         materials: usize,
@@ -108,6 +113,33 @@ pub enum Warning {
         /// The set it names.
         set: u32,
     },
+}
+
+impl Warning {
+    /// The material model this warning is about: `Some(model)` when it
+    /// holds only for images drawn with `model` (what the Phong mapping
+    /// does with textures it cannot apply per pixel), `None` when it holds
+    /// whatever the model. A caller that knows the model shows only the
+    /// warnings that apply.
+    ///
+    /// ```
+    /// use lumen_gltf::Warning;
+    /// use lumen_render::MaterialModel;
+    ///
+    /// let w = Warning::TexturesIgnored { materials: 2 };
+    /// assert_eq!(w.material_model(), Some(MaterialModel::Phong));
+    /// assert!(w.to_string().contains("Phong material model"));
+    /// assert_eq!(Warning::SkinsIgnored.material_model(), None);
+    /// ```
+    #[must_use]
+    pub fn material_model(&self) -> Option<MaterialModel> {
+        match self {
+            Warning::TexturesIgnored { .. } | Warning::TexturesAveraged { .. } => {
+                Some(MaterialModel::Phong)
+            }
+            _ => None,
+        }
+    }
 }
 
 impl fmt::Display for Warning {
@@ -177,11 +209,11 @@ impl fmt::Display for Warning {
             ),
             Warning::TexturesIgnored { materials } => write!(
                 f,
-                "{materials} material(s) have normal or occlusion textures, which lumen ignores"
+                "{materials} material(s) have normal or occlusion textures, which the Phong material model ignores (the default metallic-roughness model applies them)"
             ),
             Warning::TexturesAveraged { materials } => write!(
                 f,
-                "{materials} material(s) have emissive or metallic-roughness textures: lumen uses each texture's mean texel as a constant factor"
+                "{materials} material(s) have emissive or metallic-roughness textures: the Phong material model uses each texture's mean texel as a constant factor (the default metallic-roughness model samples them per pixel)"
             ),
             Warning::DefaultLights => write!(
                 f,

@@ -453,6 +453,10 @@ pub struct Input {
     pub files: Vec<PathBuf>,
     /// Warnings, each naming its file.
     pub warnings: Vec<String>,
+    /// Warnings that hold only when drawing with one material model (the
+    /// Phong mapping's ignored and averaged glTF textures), each naming its
+    /// file: shown once the render options are known.
+    pub model_warnings: Vec<(lumen_render::MaterialModel, String)>,
     /// How many cameras the input defines.
     pub cameras: usize,
     /// The glTF model, when the input is one.
@@ -464,6 +468,7 @@ pub struct Input {
 fn load_scene_file(path: &Path, budget: &Budget) -> Result<Input, CliError> {
     let mut files = vec![path.to_path_buf()];
     let mut warnings = Vec::new();
+    let mut model_warnings = Vec::new();
     let mut loader = |model: &Path| -> Result<Vec<lumen_render::Object>, String> {
         files.push(model.to_path_buf());
         match input_kind(model) {
@@ -483,12 +488,9 @@ fn load_scene_file(path: &Path, budget: &Budget) -> Result<Input, CliError> {
         let load_options = lumen_gltf::LoadOptions::default().with_default_lights(false);
         let loaded = lumen_gltf::load_with_budget(model, &load_options, budget)
             .map_err(|e| e.to_string())?;
-        warnings.extend(
-            loaded
-                .warnings
-                .iter()
-                .map(|w| format!("{}: {w}", model.display())),
-        );
+        let (all, per_model) = crate::pbr_args::gltf_warnings(model, &loaded.warnings);
+        warnings.extend(all);
+        model_warnings.extend(per_model);
         Ok(loaded.scene.objects)
     };
     let SceneFile {
@@ -502,6 +504,7 @@ fn load_scene_file(path: &Path, budget: &Budget) -> Result<Input, CliError> {
         options,
         files,
         warnings,
+        model_warnings,
         cameras: 1,
         gltf: None,
         mesh_info: None,
@@ -514,11 +517,7 @@ fn load_gltf(path: &Path, budget: &Budget) -> Result<Input, CliError> {
         .with_size(800, 600)
         .with_encoding(Encoding::Srgb);
     crate::pbr_args::gltf_defaults(&mut options);
-    let mut warnings: Vec<String> = loaded
-        .warnings
-        .iter()
-        .map(|w| format!("{}: {w}", path.display()))
-        .collect();
+    let (mut warnings, model_warnings) = crate::pbr_args::gltf_warnings(path, &loaded.warnings);
     if loaded.used_default_lights
         && !loaded
             .warnings
@@ -535,6 +534,7 @@ fn load_gltf(path: &Path, budget: &Budget) -> Result<Input, CliError> {
         options,
         files: vec![path.to_path_buf()],
         warnings,
+        model_warnings,
         cameras: loaded.cameras.len(),
         gltf: Some(loaded),
         mesh_info: None,
@@ -573,6 +573,7 @@ pub fn load_input(path: &Path, budget: &Budget) -> Result<Input, CliError> {
                     .iter()
                     .map(|w| format!("{}: {w}", path.display()))
                     .collect(),
+                model_warnings: Vec::new(),
                 cameras: 1,
                 gltf: None,
                 mesh_info: Some(loaded.info),
@@ -682,6 +683,13 @@ fn run_render(rep: &Reporter, args: &RenderArgs, budget: &Budget) -> Result<(), 
     };
     let options =
         render_options(args, input.options).map_err(|m| CliError::file(&args.scene, m))?;
+    for (_, w) in input
+        .model_warnings
+        .iter()
+        .filter(|(m, _)| *m == options.material_model)
+    {
+        rep.warn(w);
+    }
     let internal =
         u64::from(options.width * options.ssaa) * u64::from(options.height * options.ssaa);
     let spinner = if internal >= LARGE_RENDER_PIXELS {

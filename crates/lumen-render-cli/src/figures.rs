@@ -20,6 +20,7 @@ use lumen_render::{Camera, Object, Projection, RenderOptions, Scene, render};
 
 use crate::font::fill_rect;
 
+mod mipmap;
 mod traced;
 use crate::plot::LinePlot;
 use crate::sheet::{CaptionStyle, ContactSheet, caption_with, vstack};
@@ -467,6 +468,17 @@ pub const GALLERY: &[FigureSpec] = &[
                   grazing incidence) and from the medium into air (total internal reflection \
                   above the critical angle).",
         draw: traced::fig_fresnel,
+    },
+    FigureSpec {
+        file: "19-mipmaps.png",
+        title: "Texture minification: nearest, bilinear, trilinear",
+        caption: "A checkered plane receding to the horizon: its texture magnified near the \
+                  viewer, hundreds of texels a pixel far away. Nearest and bilinear filtering of the full-size \
+                  texture pick a few texels of each pixel's footprint: moire patterns that \
+                  shimmer as the view moves. Trilinear filtering reads a prefiltered mipmap \
+                  level (log2 of the footprint) and fades to the checker's mean grey; 4x4 \
+                  supersampling without mipmaps, for reference, averages 16 samples a pixel.",
+        draw: mipmap::fig_mipmaps,
     },
 ];
 

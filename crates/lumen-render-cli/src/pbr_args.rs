@@ -82,3 +82,23 @@ pub fn gltf_defaults(options: &mut RenderOptions) {
     options.material_model = MaterialModel::Pbr;
     options.exposure.tonemap = ToneMap::PbrNeutral;
 }
+
+/// A glTF file's warnings as lines naming `path`: those that hold whatever
+/// the material model, and those that hold only for one
+/// ([`lumen_gltf::Warning::material_model`]), shown once the model is known.
+#[must_use]
+pub fn gltf_warnings(
+    path: &std::path::Path,
+    warnings: &[lumen_gltf::Warning],
+) -> (Vec<String>, Vec<(MaterialModel, String)>) {
+    let line = |w: &lumen_gltf::Warning| format!("{}: {w}", path.display());
+    let mut all = Vec::new();
+    let mut per_model = Vec::new();
+    for w in warnings {
+        match w.material_model() {
+            Some(m) => per_model.push((m, line(w))),
+            None => all.push(line(w)),
+        }
+    }
+    (all, per_model)
+}

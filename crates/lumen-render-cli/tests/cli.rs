@@ -382,7 +382,8 @@ fn gallery_writes_every_figure_and_an_index() {
     assert_ok(&o);
     assert!(stdout(&o).is_empty());
     let files = entries(&dir.path().join("g"));
-    assert_eq!(files.len(), 19, "{files:?}");
+    // 19 figures and the index.
+    assert_eq!(files.len(), 20, "{files:?}");
     let index = std::fs::read_to_string(dir.path().join("g/README.md")).unwrap();
     for f in files.iter().filter(|f| f.ends_with(".png")) {
         assert!(index.contains(f.as_str()), "{f} is not in the index");
@@ -396,4 +397,64 @@ fn gallery_writes_every_figure_and_an_index() {
     let o = lumen(dir.path(), &["gallery", "-o", "g2", "--size", "100000"]);
     assert!(!o.status.success());
     assert!(stderr(&o).contains("4096"), "{}", stderr(&o));
+}
+
+/// The triangle with a material whose occlusion texture (a 1 x 1 PNG) the
+/// Phong mapping ignores.
+const OCCLUDED_TRIANGLE_GLTF: &str = r#"{
+  "asset": {"version": "2.0"},
+  "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
+  "meshes": [{"primitives": [{"attributes": {"POSITION": 0}, "material": 0}]}],
+  "materials": [{"occlusionTexture": {"index": 0}}],
+  "textures": [{"source": 0}],
+  "images": [{"uri": "data:image/png;base64,iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAYAAAAfFcSJAAAADUlEQVR4nGP4////fwAJ+wP9KobjigAAAABJRU5ErkJggg=="}],
+  "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                 "min": [0, 0, 0], "max": [1, 1, 0]}],
+  "bufferViews": [{"buffer": 0, "byteLength": 36}],
+  "buffers": [{"byteLength": 36,
+    "uri": "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}]
+}"#;
+
+/// The warning about textures the Phong mapping ignores names the Phong
+/// model, and is shown only when rendering with it (the default
+/// metallic-roughness model applies them), from the command line or a
+/// scene file's `[render]` section.
+#[test]
+fn ignored_texture_warnings_follow_the_material_model() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("occ.gltf"), OCCLUDED_TRIANGLE_GLTF).unwrap();
+    let render = |extra: &[&str]| {
+        let mut args = vec!["render", "occ.gltf", "-o", "occ.png", "--size", "32x24"];
+        args.extend_from_slice(extra);
+        let o = lumen(dir.path(), &args);
+        assert_ok(&o);
+        stderr(&o)
+    };
+    let pbr = render(&[]);
+    assert!(!pbr.contains("occlusion"), "{pbr}");
+    let phong = render(&["--material-model", "phong"]);
+    assert!(
+        phong.contains("occ.gltf")
+            && phong.contains("occlusion textures, which the Phong material model ignores"),
+        "{phong}"
+    );
+    assert_eq!(phong.matches("occlusion").count(), 1, "{phong}");
+    for (model, shown) in [("phong", true), ("pbr", false)] {
+        std::fs::write(
+            dir.path().join("s.toml"),
+            format!("[render]\nmaterial_model = \"{model}\"\n\n[[object]]\nfile = \"occ.gltf\"\n"),
+        )
+        .unwrap();
+        let o = lumen(
+            dir.path(),
+            &["render", "s.toml", "-o", "s.png", "--size", "32x24"],
+        );
+        assert_ok(&o);
+        assert_eq!(
+            stderr(&o).contains("Phong material model ignores"),
+            shown,
+            "{}",
+            stderr(&o)
+        );
+    }
 }

@@ -157,7 +157,7 @@ fn the_golden_directory_holds_the_gallery_and_no_stale_figure() {
     expected.sort();
     assert!(expected.iter().all(|n| gallery_like(n)));
     assert_eq!(on_disk, expected);
-    assert_eq!(GALLERY.len(), 18);
+    assert_eq!(GALLERY.len(), 19);
 }
 
 #[test]

@@ -17,6 +17,14 @@ pub struct PbrObject {
     pub vertices: Arc<PbrVertices>,
 }
 
+impl PbrObject {
+    /// A material and the vertex attributes it needs.
+    #[must_use]
+    pub fn new(surface: Arc<PbrSurface>, vertices: Arc<PbrVertices>) -> Self {
+        Self { surface, vertices }
+    }
+}
+
 /// One drawable object: a mesh placed by a transform, with its materials.
 #[derive(Clone, Debug)]
 pub struct Object {
@@ -84,6 +92,14 @@ impl Object {
     #[must_use]
     pub fn with_double_sided(mut self, double_sided: bool) -> Self {
         self.double_sided = double_sided;
+        self
+    }
+
+    /// The same object with a glTF metallic-roughness material (drawn by
+    /// [`MaterialModel::Pbr`](crate::MaterialModel::Pbr)).
+    #[must_use]
+    pub fn with_pbr(mut self, pbr: Option<PbrObject>) -> Self {
+        self.pbr = pbr;
         self
     }
 

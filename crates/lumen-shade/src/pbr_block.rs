@@ -124,7 +124,9 @@ mod tests {
             MipSampler::default(),
         );
         t.set = set;
-        t.transform = seed.is_multiple_of(3).then(|| Mat3::from_scale(Vec2::new(2.0, 0.5)));
+        t.transform = seed
+            .is_multiple_of(3)
+            .then(|| Mat3::from_scale(Vec2::new(2.0, 0.5)));
         t
     }
 
