@@ -761,6 +761,16 @@ impl<'a> Builder<'a> {
                 materials: textures_averaged,
             });
         }
+        let transmissive = root
+            .materials
+            .iter()
+            .filter(|m| crate::traced::transmission(m) > 0.0)
+            .count();
+        if transmissive > 0 {
+            self.warnings.push(Warning::TransmissionNotRasterized {
+                materials: transmissive,
+            });
+        }
         let mut used_default_lights = false;
         if scene.lights.is_empty() && self.opts.default_lights {
             let (world, eye) = default_lights();

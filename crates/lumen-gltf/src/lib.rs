@@ -122,7 +122,8 @@
 //! ([`default_material`]).
 //!
 //! For the traced renderer (`lumen render --renderer trace`; the
-//! rasterizer ignores these fields): `KHR_materials_transmission`'s
+//! rasterizer ignores these fields and draws transmissive materials opaque,
+//! which [`Warning::TransmissionNotRasterized`] says): `KHR_materials_transmission`'s
 //! `transmissionFactor` becomes [`Material::transmission`](lumen_light::Material::transmission),
 //! `KHR_materials_ior` its `ior`, `KHR_materials_volume`'s
 //! `attenuationColor` and `attenuationDistance` its `absorption` and

@@ -23,6 +23,18 @@ fn factor(ext: Option<&json::Value>, key: &str) -> Option<f64> {
     ext.and_then(|v| v.get(key)).and_then(json::Value::as_f64)
 }
 
+/// `KHR_materials_transmission.transmissionFactor` of `m` in `[0, 1]`, 0
+/// without the extension (or for a non-finite factor).
+pub(crate) fn transmission(m: &json::Material) -> f64 {
+    let t = m
+        .extensions
+        .as_ref()
+        .and_then(|e| e.others.get("KHR_materials_transmission"));
+    factor(t, "transmissionFactor")
+        .filter(|t| t.is_finite())
+        .map_or(0.0, |t| t.clamp(0.0, 1.0))
+}
+
 /// Sets the traced renderer's fields of `out` from the glTF material `m`
 /// and its core parameters `p` (see the module doc).
 pub(crate) fn apply(m: &json::Material, p: &PbrMaterial, out: &mut Material) {

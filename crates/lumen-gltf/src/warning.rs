@@ -103,6 +103,13 @@ pub enum Warning {
         /// How many materials have them.
         materials: usize,
     },
+    /// Materials with `KHR_materials_transmission` (a factor above 0): the
+    /// rasterizer draws them opaque (the traced renderer refracts through
+    /// them, see the crate docs).
+    TransmissionNotRasterized {
+        /// How many materials have it.
+        materials: usize,
+    },
     /// The scene has no lights: the default rig ([`crate::default_lights`])
     /// is used.
     DefaultLights,
@@ -214,6 +221,10 @@ impl fmt::Display for Warning {
             Warning::TexturesAveraged { materials } => write!(
                 f,
                 "{materials} material(s) have emissive or metallic-roughness textures: the Phong material model uses each texture's mean texel as a constant factor (the default metallic-roughness model samples them per pixel)"
+            ),
+            Warning::TransmissionNotRasterized { materials } => write!(
+                f,
+                "{materials} material(s) use KHR_materials_transmission: the rasterizer draws them opaque, without what shows through them (`--renderer trace` refracts through them)"
             ),
             Warning::DefaultLights => write!(
                 f,

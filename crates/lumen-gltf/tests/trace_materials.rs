@@ -9,6 +9,10 @@ use lumen_render::light::Material;
 use lumen_render::math::Color;
 
 fn material_of(material_json: &str) -> Material {
+    loaded_with(material_json).scene.objects[0].materials.front
+}
+
+fn loaded_with(material_json: &str) -> lumen_gltf::Loaded {
     let mut d = Doc::default();
     let pos = d.vec3(&TRIANGLE);
     let json = d.json(&format!(
@@ -18,9 +22,33 @@ fn material_of(material_json: &str) -> Material {
   "meshes": [{{"primitives": [{{"attributes": {{"POSITION": {pos}}}, "material": 0}}]}}],
   "materials": [{material_json}]"#
     ));
-    let l = load_slice(json.as_bytes(), None, "test.gltf", &LoadOptions::default())
-        .unwrap_or_else(|e| panic!("{e}"));
-    l.scene.objects[0].materials.front
+    load_slice(json.as_bytes(), None, "test.gltf", &LoadOptions::default())
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The rasterizer draws transmissive materials opaque, and says so; a
+/// factor of 0 (or none) says nothing.
+#[test]
+fn transmission_warns_that_the_rasterizer_draws_it_opaque() {
+    let w = lumen_gltf::Warning::TransmissionNotRasterized { materials: 1 };
+    let l = loaded_with(
+        r#"{"extensions": {"KHR_materials_transmission": {"transmissionFactor": 0.5}}}"#,
+    );
+    assert!(l.warnings.contains(&w), "{:?}", l.warnings);
+    assert!(w.to_string().contains("draws them opaque"));
+    for m in [
+        r#"{"extensions": {"KHR_materials_transmission": {"transmissionFactor": 0}}}"#,
+        r#"{}"#,
+    ] {
+        let l = loaded_with(m);
+        assert!(
+            !l.warnings
+                .iter()
+                .any(|w| matches!(w, lumen_gltf::Warning::TransmissionNotRasterized { .. })),
+            "{m}: {:?}",
+            l.warnings
+        );
+    }
 }
 
 #[test]
