@@ -449,6 +449,23 @@ impl LaneShader for PbrShader<'_> {
         Some(self.finish(&f, d, s))
     }
 
+    /// Every fragment is kept unless alpha masking may discard it, and the
+    /// triangle's index is read only to choose a texture's mip level: a
+    /// material that samples no texture lets the rasterizer gather the
+    /// fragments of small triangles into full blocks.
+    fn batches_triangles(&self) -> bool {
+        let s = self.surface;
+        let samples = (self.has_uv[0] || self.has_uv[1])
+            && (s.base_color_texture.is_some()
+                || s.metallic_roughness_texture.is_some()
+                || s.normal_texture.is_some()
+                || s.occlusion_texture.is_some()
+                || s.emissive_texture.is_some()
+                || s.specular_texture.is_some()
+                || s.specular_color_texture.is_some());
+        !samples && !matches!(self.alpha_mode, AlphaMode::Mask(_))
+    }
+
     /// The lights eight fragments at a time (`pbr_block.rs`), the same
     /// bits as [`LaneShader::shade_lanes`] per fragment.
     fn shade_block_lanes<const N: usize>(&self, block: &FragmentBlock<N>, out: &mut BlockOutput) {
