@@ -6,6 +6,10 @@ use core::f32::consts::PI;
 
 use glam::Vec3;
 use lumen_math::{Color, halfway, reflect};
+// Without std the float functions are libm's (in unit tests std is linked
+// anyway, and its inherent methods take precedence).
+#[cfg(not(any(feature = "std", test)))]
+use lumen_math::float::Float as _;
 
 /// A bidirectional reflectance distribution function.
 ///

@@ -61,6 +61,28 @@
 //! let prepared = PreparedLights::new(&model, &lights, &material);
 //! assert_eq!(prepared.shade(p, n, &Viewer::EYE), c); // bit-identical
 //! ```
+//!
+//! # Features
+//!
+//! - `std` (default): the standard library: std's float functions and the
+//!   run-time choice of the AVX2 kernels of [`SoaLights`]. Without it the
+//!   crate is `no_std`, takes its float functions from the libm crate
+//!   (feature `libm`, required then) and picks the AVX2 kernels at compile
+//!   time (when built with `-C target-feature=+avx2`), the portable lanes
+//!   otherwise; both give the same bits. CI builds it so for
+//!   `thumbv7em-none-eabihf`.
+//! - `libm`: the float functions of the libm crate where `std` is off.
+//! - `serde`: `Serialize`/`Deserialize` for lights, materials and models.
+
+// Unit tests link std (the test harness needs it).
+#![cfg_attr(not(any(feature = "std", test)), no_std)]
+
+#[cfg(not(any(feature = "std", feature = "libm")))]
+compile_error!(
+    "lumen-light needs its `std` feature (the default) or, for `no_std` targets, its `libm` feature"
+);
+
+extern crate alloc;
 
 mod brdf;
 mod light;

@@ -25,8 +25,13 @@
 
 use core::f32::consts::PI;
 
+use alloc::vec::Vec;
 use glam::Vec3;
 use lumen_math::Color;
+// Without std the float functions are libm's (in unit tests std is linked
+// anyway, and its inherent methods take precedence).
+#[cfg(not(any(feature = "std", test)))]
+use lumen_math::float::Float as _;
 
 use crate::{Brdf, Light, Material, PreparedLight};
 

@@ -1,8 +1,13 @@
 //! The illumination model: the colour of one surface point, its terms, and a
 //! prepared form of lights and material for per-pixel shading.
 
+use alloc::vec::Vec;
 use glam::Vec3;
 use lumen_math::{Color, clamp01, halfway, reflect};
+// Without std the float functions are libm's (in unit tests std is linked
+// anyway, and its inherent methods take precedence).
+#[cfg(not(any(feature = "std", test)))]
+use lumen_math::float::Float as _;
 
 use crate::{Attenuation, Light, LightModel, Material, SpecularModel, Spot, Viewer, pow};
 

@@ -18,8 +18,13 @@
 // the shape LLVM vectorises.
 #![allow(clippy::needless_range_loop)]
 
+use alloc::vec::Vec;
 use glam::Vec3;
 use lumen_math::clamp01;
+// Without std the float functions are libm's (in unit tests std is linked
+// anyway, and its inherent methods take precedence).
+#[cfg(not(any(feature = "std", test)))]
+use lumen_math::float::Float as _;
 
 use crate::shade::{PreparedLight, PreparedLights, light_contribution};
 use crate::{MAX_LIGHTS, PreparedSpot, SpecularModel, Viewer};
@@ -54,11 +59,19 @@ enum Path {
 }
 
 impl Path {
-    /// The best path this CPU supports.
+    /// The best path this CPU supports: with `std` detected at run time;
+    /// without it (`no_std`) chosen at compile time, AVX2 when the build
+    /// enables it (`-C target-feature=+avx2`).
     fn detect() -> Self {
-        #[cfg(target_arch = "x86_64")]
+        #[cfg(all(target_arch = "x86_64", feature = "std"))]
         {
             if std::arch::is_x86_feature_detected!("avx2") {
+                return Self::Avx2;
+            }
+        }
+        #[cfg(all(target_arch = "x86_64", not(feature = "std")))]
+        {
+            if cfg!(target_feature = "avx2") {
                 return Self::Avx2;
             }
         }
@@ -296,7 +309,8 @@ fn dispatch(
         Path::Plain => groups_plain(prep, kernels, viewer, soa, groups, out),
         #[cfg(target_arch = "x86_64")]
         // SAFETY: `Path::Avx2` is only chosen by `Path::detect` after
-        // `is_x86_feature_detected!("avx2")` returned true on this CPU.
+        // `is_x86_feature_detected!("avx2")` returned true on this CPU (or,
+        // without std, when the build targets AVX2 CPUs).
         Path::Avx2 => unsafe { groups_avx2(prep, kernels, viewer, soa, groups, out) },
     }
 }
@@ -529,6 +543,7 @@ mod avx2;
 /// Two sets of lanes side by side: every operation on both (the lanes
 /// `0 .. S::WIDTH` in the first, the next `S::WIDTH` in the second).
 #[derive(Clone, Copy, Debug)]
+#[cfg_attr(not(target_arch = "x86_64"), allow(dead_code))]
 struct X2<S>(S, S);
 
 macro_rules! pairwise {

@@ -45,8 +45,8 @@ mod tests {
 
     #[test]
     fn conversions() {
-        assert_eq!(Radians::from(Degrees(180.0)).0, std::f32::consts::PI);
-        assert_eq!(Degrees::from(Radians(std::f32::consts::FRAC_PI_2)).0, 90.0);
+        assert_eq!(Radians::from(Degrees(180.0)).0, core::f32::consts::PI);
+        assert_eq!(Degrees::from(Radians(core::f32::consts::FRAC_PI_2)).0, 90.0);
         assert_eq!(Degrees(45.0).to_radians().to_degrees(), Degrees(45.0));
     }
 }

@@ -1,6 +1,10 @@
 //! Linear RGB colours, sRGB encoding and 8-bit quantisation.
 
 use core::ops::{Add, AddAssign, Mul, MulAssign};
+// Without std the float functions are libm's (in unit tests std is linked
+// anyway, and its inherent methods take precedence).
+#[cfg(not(any(feature = "std", test)))]
+use crate::float::Float as _;
 
 /// A linear RGB colour (or intensity) with `f32` channels.
 ///

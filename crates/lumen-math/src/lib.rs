@@ -72,11 +72,36 @@
 //!     assert_eq!(*f, cube.normals.as_ref().unwrap()[a as usize]);
 //! }
 //! ```
+//!
+//! # Features
+//!
+//! - `std` (default): the standard library. Without it the crate is
+//!   `no_std` (it needs `alloc`), takes its float functions from the libm
+//!   crate (feature `libm`, required then) and has no [`budget`] module;
+//!   hash maps become B-tree maps (the same results: they are only looked
+//!   up, never iterated). CI builds it so for `thumbv7em-none-eabihf`.
+//! - `libm`: the float functions (`sqrt`, `sin`, `cos`, ...) of the libm
+//!   crate where `std` is off. With `std` on it changes nothing.
+//! - `serde`: `Serialize`/`Deserialize` for the value types.
+
+// Unit tests link std (the test harness needs it).
+#![cfg_attr(not(any(feature = "std", test)), no_std)]
+
+#[cfg(not(any(feature = "std", feature = "libm")))]
+compile_error!(
+    "lumen-math needs its `std` feature (the default) or, for `no_std` targets, its `libm` feature"
+);
+
+extern crate alloc;
 
 mod angle;
+#[cfg(feature = "std")]
 pub mod budget;
 mod color;
+#[cfg(feature = "libm")]
+pub mod float;
 mod implicit;
+mod map;
 mod mesh;
 mod normal;
 mod procedural;

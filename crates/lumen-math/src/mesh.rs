@@ -3,10 +3,16 @@
 //! transforms and bounds.
 
 use crate::Color;
+use crate::map::FastMap;
 use crate::normal::{flips_winding, normal_matrix, transform_normal};
+use alloc::vec;
+use alloc::vec::Vec;
+use core::fmt;
 use glam::{Mat4, Vec2, Vec3};
-use std::collections::HashMap;
-use std::fmt;
+// Without std the float functions are libm's (in unit tests std is linked
+// anyway, and its inherent methods take precedence).
+#[cfg(not(any(feature = "std", test)))]
+use crate::float::Float as _;
 
 /// An indexed triangle mesh.
 ///
@@ -101,7 +107,7 @@ impl fmt::Display for MeshError {
     }
 }
 
-impl std::error::Error for MeshError {}
+impl core::error::Error for MeshError {}
 
 /// How the face normals around a vertex are weighted when they are averaged
 /// into a vertex normal (see [`Mesh::compute_vertex_normals`]).
@@ -247,37 +253,6 @@ fn canonical_bits(v: f32) -> u32 {
 }
 
 const NONE: u32 = u32::MAX;
-
-/// A small fast hasher for the integer keys of the welding grid and the
-/// vertex-split table (the Fx hash of rustc: rotate, xor, multiply). Not
-/// resistant to adversarial keys, which do not arise here.
-#[derive(Default, Clone, Copy)]
-struct FxHasher(u64);
-
-impl std::hash::Hasher for FxHasher {
-    fn finish(&self) -> u64 {
-        self.0
-    }
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.write_u64(u64::from(b));
-        }
-    }
-    fn write_u32(&mut self, v: u32) {
-        self.write_u64(u64::from(v));
-    }
-    fn write_i64(&mut self, v: i64) {
-        self.write_u64(v as u64);
-    }
-    fn write_u64(&mut self, v: u64) {
-        self.0 = (self.0.rotate_left(5) ^ v).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
-    }
-    fn write_usize(&mut self, v: usize) {
-        self.write_u64(v as u64);
-    }
-}
-
-type FastMap<K, V> = HashMap<K, V, std::hash::BuildHasherDefault<FxHasher>>;
 
 /// The entries of an optional attribute at the given vertices.
 fn gather<T: Copy>(a: Option<&[T]>, at: impl Iterator<Item = usize>) -> Option<Vec<T>> {
@@ -451,8 +426,8 @@ impl Mesh {
         let crease_cos = options
             .crease_angle
             .filter(|a| !a.is_nan())
-            .map(|a| a.clamp(0.0, std::f32::consts::PI))
-            .filter(|&a| a < std::f32::consts::PI)
+            .map(|a| a.clamp(0.0, core::f32::consts::PI))
+            .filter(|&a| a < core::f32::consts::PI)
             .map(f32::cos);
         if let Some(cos) = crease_cos {
             self.creased_normals(options.weighting, groups.as_deref(), cos);
@@ -646,8 +621,7 @@ impl Mesh {
         let n = self.positions.len();
         let mut rep = Vec::with_capacity(n);
         if !(epsilon.is_finite() && epsilon > 0.0) {
-            let mut map: FastMap<[u32; 3], u32> =
-                FastMap::with_capacity_and_hasher(n, Default::default());
+            let mut map: FastMap<[u32; 3], u32> = crate::map::with_capacity(n);
             for (i, p) in self.positions.iter().enumerate() {
                 let i = i as u32;
                 if !p.is_finite() {
@@ -672,8 +646,7 @@ impl Mesh {
         let e = f64::from(epsilon);
         // Each cell holds the first representative in it; `next` chains the
         // others (no allocation per cell).
-        let mut grid: FastMap<[i64; 3], u32> =
-            FastMap::with_capacity_and_hasher(n, Default::default());
+        let mut grid: FastMap<[i64; 3], u32> = crate::map::with_capacity(n);
         let mut next = vec![NONE; n];
         for (i, &p) in self.positions.iter().enumerate() {
             let i = i as u32;

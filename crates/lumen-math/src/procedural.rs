@@ -14,9 +14,15 @@
 //! Texture coordinates follow glTF: `v = 0` is the top of the image.
 
 use crate::Mesh;
+use alloc::string::ToString;
+use alloc::vec;
+use alloc::vec::Vec;
+use core::f64::consts::PI;
 use glam::{Vec2, Vec3};
-use std::collections::HashMap;
-use std::f64::consts::PI;
+// Without std the float functions are libm's (in unit tests std is linked
+// anyway, and its inherent methods take precedence).
+#[cfg(not(any(feature = "std", test)))]
+use crate::float::Float as _;
 
 /// The largest triangle count a generator produces, `2^26`: the clamps on
 /// each generator's parameters keep its triangle count at or below this.
@@ -188,7 +194,8 @@ pub fn icosphere_with_radius(level: u32, radius: f32) -> Mesh {
     let mut verts: Vec<[f64; 3]> = Vec::with_capacity(nv);
     verts.extend(base.iter().map(|&v| unit(v)));
     for _ in 0..level {
-        let mut cache: HashMap<(u32, u32), u32> = HashMap::with_capacity(faces.len() * 3 / 2);
+        let mut cache: crate::map::FastMap<(u32, u32), u32> =
+            crate::map::with_capacity(faces.len() * 3 / 2);
         let mut next = Vec::with_capacity(faces.len() * 4);
         let mut mid = |a: u32, b: u32, verts: &mut Vec<[f64; 3]>| {
             *cache.entry((a.min(b), a.max(b))).or_insert_with(|| {

@@ -3,6 +3,10 @@
 //! normals.
 
 use glam::{Vec3, Vec4};
+// Without std the float functions are libm's (in unit tests std is linked
+// anyway, and its inherent methods take precedence).
+#[cfg(not(any(feature = "std", test)))]
+use crate::float::Float as _;
 
 /// A point or a direction in homogeneous coordinates.
 ///
