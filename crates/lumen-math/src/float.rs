@@ -19,8 +19,6 @@ pub trait Float: Sized {
     fn sqrt(self) -> Self;
     /// `x^y`.
     fn powf(self, y: Self) -> Self;
-    /// `x^n` (as `powf(x, n)`).
-    fn powi(self, n: i32) -> Self;
     /// `2^x`.
     fn exp2(self) -> Self;
     /// `e^x`.
@@ -72,10 +70,6 @@ macro_rules! float_impl {
             #[inline]
             fn powf(self, y: Self) -> Self {
                 libm::$pow(self, y)
-            }
-            #[inline]
-            fn powi(self, n: i32) -> Self {
-                libm::$pow(self, n as $t)
             }
             #[inline]
             fn exp2(self) -> Self {
