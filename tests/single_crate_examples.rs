@@ -20,6 +20,9 @@ const CRATES: &[&str] = &[
     "lumen-shade",
     "lumen-render",
     "lumen-gltf",
+    "lumen-meshio",
+    "lumen-trace",
+    "lumen-serve",
     "lumen-render-cli",
 ];
 

@@ -72,7 +72,8 @@
 //!   otherwise; both give the same bits. CI builds it so for
 //!   `thumbv7em-none-eabihf`.
 //! - `libm`: the float functions of the libm crate where `std` is off.
-//! - `serde`: `Serialize`/`Deserialize` for lights, materials and models.
+//! - `serde`: `Serialize`/`Deserialize` for lights, materials and models
+//!   (with serde's std: not for `no_std` builds).
 
 // Unit tests link std (the test harness needs it).
 #![cfg_attr(not(any(feature = "std", test)), no_std)]

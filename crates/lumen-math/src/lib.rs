@@ -82,7 +82,8 @@
 //!   up, never iterated). CI builds it so for `thumbv7em-none-eabihf`.
 //! - `libm`: the float functions (`sqrt`, `sin`, `cos`, ...) of the libm
 //!   crate where `std` is off. With `std` on it changes nothing.
-//! - `serde`: `Serialize`/`Deserialize` for the value types.
+//! - `serde`: `Serialize`/`Deserialize` for the value types (with serde's
+//!   std: not for `no_std` builds).
 
 // Unit tests link std (the test harness needs it).
 #![cfg_attr(not(any(feature = "std", test)), no_std)]
