@@ -77,11 +77,12 @@
 //!
 //! - `std` (default): the standard library. Without it the crate is
 //!   `no_std` (it needs `alloc`), takes its float functions from the libm
-//!   crate (feature `libm`, required then) and has no [`budget`] module;
+//!   crate (feature `libm`, required then) and has no `budget` module;
 //!   hash maps become B-tree maps (the same results: they are only looked
 //!   up, never iterated). CI builds it so for `thumbv7em-none-eabihf`.
 //! - `libm`: the float functions (`sqrt`, `sin`, `cos`, ...) of the libm
-//!   crate where `std` is off. With `std` on it changes nothing.
+//!   crate where `std` is off (the trait `float::Float`). With `std` on,
+//!   std's functions are used and it only adds the `float` module.
 //! - `serde`: `Serialize`/`Deserialize` for the value types (with serde's
 //!   std: not for `no_std` builds).
 
