@@ -405,7 +405,13 @@ fn prepare_vertices_fma<const N: usize>(vp: &Viewport, pre: &mut [PreVertex], vs
     use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
     const AHEAD: usize = 1024;
     for (i, (p, v)) in pre.iter_mut().zip(vs).enumerate() {
-        _mm_prefetch::<_MM_HINT_T0>(vs.as_ptr().wrapping_add(i + AHEAD) as *const i8);
+        // SAFETY: a prefetch never faults, whatever the address. The block
+        // is for the MSRV: `_mm_prefetch` is an `unsafe fn` up to Rust 1.91
+        // at least (safe in 1.95), so 1.89 needs it and 1.95 calls it unused.
+        #[allow(unsafe_code, unused_unsafe)]
+        unsafe {
+            _mm_prefetch::<_MM_HINT_T0>(vs.as_ptr().wrapping_add(i + AHEAD) as *const i8)
+        };
         *p = PreVertex::with::<true>(vp, v.clip);
     }
 }
