@@ -9,7 +9,7 @@
 //!
 //! ```
 //! use lumen_meshio::{Format, LoadOptions, load_slice};
-//! use lumen_render::math::budget::Budget;
+//! use lumen_meshio::render::math::budget::Budget;
 //!
 //! let obj = b"v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n";
 //! let loaded = load_slice(obj, Format::Obj, None, "square.obj", &LoadOptions::default(),
@@ -89,6 +89,10 @@ use lumen_render::{Camera, Scene};
 
 pub use error::{At, MeshIoError};
 pub use scene::Info;
+
+/// The facade whose `Scene` and `Camera` a load returns, re-exported so
+/// that a user depending only on lumen-meshio can name them.
+pub use lumen_render as render;
 
 /// The most triangles a file may make, by default: 2^24 (about 16.8
 /// million; some 800 MB of mesh).

@@ -27,7 +27,7 @@
 //! use lumen_serve::files::Files;
 //! use lumen_serve::frame::Session;
 //! use lumen_serve::state::State;
-//! use lumen_render::scene_file;
+//! use lumen_serve::render::scene_file;
 //!
 //! let dir = std::env::temp_dir();
 //! let mut session = Session::new(Files::new(&dir, None).unwrap());
@@ -41,7 +41,7 @@
 //! // The exported scene file draws the same pixels.
 //! let toml = session.export(&state).unwrap();
 //! let file = scene_file::parse(&toml, &dir, &mut scene_file::refuse_models).unwrap();
-//! let again = lumen_render::render(&file.scene, &file.camera, &file.options).unwrap();
+//! let again = lumen_serve::render::render(&file.scene, &file.camera, &file.options).unwrap();
 //! assert_eq!(frame, again);
 //! ```
 
@@ -55,6 +55,10 @@ use std::net::{IpAddr, SocketAddr};
 use std::path::PathBuf;
 
 pub use server::Server;
+
+/// The facade the pages render with, re-exported so that a user depending
+/// only on lumen-serve can name its scenes and scene files.
+pub use lumen_render as render;
 
 /// The most tabs served at once (each holds its own buffers and meshes).
 pub const MAX_CLIENTS: usize = 8;

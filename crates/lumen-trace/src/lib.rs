@@ -31,8 +31,7 @@
 //! and pixels.
 //!
 //! ```
-//! use lumen_trace::{Bvh, Ray};
-//! use lumen_math::Vec3;
+//! use lumen_trace::{Bvh, Ray, Vec3};
 //!
 //! // Two triangles making the square [-1, 1]^2 at z = 0.
 //! let (a, b, c, d) = (
@@ -76,3 +75,9 @@ pub use simd::Simd;
 pub use traverse::{Hit, closest_hit_brute_force};
 pub use triangle::{intersect_reference, intersect_triangle};
 pub use wide::Bvh;
+
+/// The crates below, re-exported so that a user depending only on
+/// lumen-trace can name the types of its signatures.
+pub use lumen_light as light;
+pub use lumen_math as math;
+pub use lumen_math::Vec3;
