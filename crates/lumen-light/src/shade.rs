@@ -212,6 +212,7 @@ fn gl_cos_cutoff(cutoff_deg: f32) -> f32 {
 /// needs, computed once (`a_cl a_cm`, `d_cl d_cm`, `s_cl s_cm`, the unit
 /// direction of a distant light, the spot's cosine limits, flags).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct PreparedLight {
     /// True for a distant light (`w = 0`).
     pub directional: bool,

@@ -107,6 +107,16 @@ fn traced_depth_0_equals_phong_raster_on_every_gallery_scene() {
         if shot.options.shading != Shading::Phong || shot.options.renderer != RenderMethod::Raster {
             continue;
         }
+        // The mipmap figure compares texture filters of a plane minified to
+        // the horizon: the rasterizer's mip level comes from each
+        // triangle's screen-space footprint (and its SSAA panel averages
+        // sub-pixel checks), which a ray from the eye through the pixel
+        // centre does not have; the tracer samples the texture at the hit.
+        // That is a sampling difference, not one of the local illumination
+        // this oracle checks.
+        if name == "19-mipmaps.png" {
+            continue;
+        }
         scenes += 1;
         shadowed += check(&format!("{name} #{i}"), shot, &mut totals);
     }
