@@ -13,6 +13,7 @@
 //!   small enough for CI;
 //! - `LUMEN_GL_FUZZ=N`: N cases; `LUMEN_GL_FUZZ_SEED=S` another campaign;
 //!   `LUMEN_GL_FUZZ_CASE=I`: only case I (to rerun a failure);
+//!   `LUMEN_GL_FUZZ_NO_SHRINK=1`: failures written as drawn, not shrunk;
 //! - the report (`target/gl-fuzz/report-SEED.md`) lists every failure.
 //!
 //! Without glref the comparison skips with a message, and fails under
@@ -257,6 +258,9 @@ fn lumen_matches_mesa_on_random_gl_states() {
         .collect();
     // Shrink the failures (each at most `budget` renders).
     let budget = if n > CI_CASES { 160 } else { 60 };
+    // `LUMEN_GL_FUZZ_NO_SHRINK=1`: write the failing cases as drawn (a
+    // campaign that only counts its failures).
+    let shrinking = std::env::var("LUMEN_GL_FUZZ_NO_SHRINK").map_or(true, |v| v != "1");
     let mut lines = Vec::new();
     for r in &failed {
         let (kind, why) = r
@@ -264,7 +268,7 @@ fn lumen_matches_mesa_on_random_gl_states() {
             .clone()
             .unwrap_or((FailureKind::Error, String::new()));
         let dir = tempfile::tempdir().expect("temp dir");
-        let small = if kind == FailureKind::Error {
+        let small = if kind == FailureKind::Error || !shrinking {
             r.case.clone()
         } else {
             shrink(&r.case, kind, budget, &mut |c| {

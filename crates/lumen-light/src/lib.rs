@@ -91,6 +91,7 @@ mod material;
 mod model;
 pub mod pbr;
 mod pow;
+mod pow_llvmpipe;
 mod shade;
 pub mod simd;
 
@@ -108,6 +109,7 @@ pub use material::{Facing, Material, Materials};
 pub use model::{LightModel, SpecularModel, Viewer};
 pub use pbr::{MetallicRoughness, PbrLights};
 pub use pow::pow;
+pub use pow_llvmpipe::pow_llvmpipe;
 pub use shade::{
     LightTerms, MAX_LIGHTS, PreparedLight, PreparedLights, PreparedSpot, ShadeTerms, scene_color,
     shade, shade_terms,

@@ -34,6 +34,7 @@ pub enum SpecularModel {
 /// | `ambient_attenuated` | true | false |
 /// | `specular_needs_lit` | true | false |
 /// | `shininess_zero_is_one` | true | false |
+/// | `llvmpipe_arithmetic` | true | false |
 ///
 /// Both have global ambient 0.2, one-sided lighting and clamping.
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -72,6 +73,25 @@ pub struct LightModel {
     /// Clamp the final colour to `[0, 1]` (NaN becomes 0). Unclamped, a NaN
     /// input propagates to the result.
     pub clamp: bool,
+    /// Mesa's llvmpipe arithmetic, so that the OpenGL preset gives Mesa's
+    /// bits: the specular and spot powers as llvmpipe computes them
+    /// ([`pow_llvmpipe`](crate::pow_llvmpipe): its polynomial `log2` and
+    /// `exp2` with fused multiply-adds, instead of lumen's
+    /// [`pow`](crate::pow), faster for whole exponents; the two agree to
+    /// `1e-5` relative), and, where the lights are prepared as Mesa's
+    /// fixed-function vertex program
+    /// ([`PreparedLights::with_vertex_program_lit`](crate::PreparedLights::with_vertex_program_lit)),
+    /// that program's order of operations (see
+    /// [`PreparedLight::vertex_program`](crate::PreparedLight::vertex_program)).
+    #[cfg_attr(feature = "serde", serde(default = "default_llvmpipe_arithmetic"))]
+    pub llvmpipe_arithmetic: bool,
+}
+
+/// `llvmpipe_arithmetic` of a serialised model that lacks the key: the default
+/// model's (`OPENGL`).
+#[cfg(feature = "serde")]
+fn default_llvmpipe_arithmetic() -> bool {
+    LightModel::OPENGL.llvmpipe_arithmetic
 }
 
 impl LightModel {
@@ -88,6 +108,7 @@ impl LightModel {
         specular_needs_lit: true,
         shininess_zero_is_one: true,
         clamp: true,
+        llvmpipe_arithmetic: true,
     };
 
     /// The lecture's combined formula: Phong's `max(r . v, 0)^alpha` with a
@@ -102,6 +123,7 @@ impl LightModel {
         specular_needs_lit: false,
         shininess_zero_is_one: false,
         clamp: true,
+        llvmpipe_arithmetic: false,
     };
 
     /// The same model with global ambient `a_cs`.
@@ -159,6 +181,13 @@ impl LightModel {
     #[must_use]
     pub fn with_clamp(mut self, clamp: bool) -> Self {
         self.clamp = clamp;
+        self
+    }
+
+    /// The same model with llvmpipe's arithmetic (`true`) or lumen's.
+    #[must_use]
+    pub fn with_llvmpipe_arithmetic(mut self, on: bool) -> Self {
+        self.llvmpipe_arithmetic = on;
         self
     }
 }

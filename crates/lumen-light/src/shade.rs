@@ -9,7 +9,9 @@ use lumen_math::{Color, clamp01, halfway, reflect};
 #[cfg(not(any(feature = "std", test)))]
 use lumen_math::float::Float as _;
 
-use crate::{Attenuation, Light, LightModel, Material, SpecularModel, Spot, Viewer, pow};
+use crate::{
+    Attenuation, Light, LightModel, Material, SpecularModel, Spot, Viewer, pow, pow_llvmpipe,
+};
 
 /// How many lights [`ShadeTerms`] itemises (OpenGL's `GL_MAX_LIGHTS`).
 pub const MAX_LIGHTS: usize = 8;
@@ -106,6 +108,10 @@ pub enum PreparedSpot {
         cos_cutoff: f32,
         /// Spot exponent, `>= 0`.
         exponent: f32,
+        /// The power `sd^exponent` as llvmpipe computes it
+        /// ([`pow_llvmpipe`](crate::pow_llvmpipe)), set from
+        /// [`LightModel::llvmpipe_arithmetic`] by [`PreparedLights::new`].
+        llvmpipe_pow: bool,
     },
     /// glTF's cone: `t = clamp(cd * scale + offset, 0, 1)`, factor `t^2`.
     Cone {
@@ -136,6 +142,7 @@ impl PreparedSpot {
                         direction: direction.normalize_or_zero(),
                         cos_cutoff: gl_cos_cutoff(cutoff_deg),
                         exponent: exponent.max(0.0),
+                        llvmpipe_pow: false,
                     }
                 }
             }
@@ -168,10 +175,15 @@ impl PreparedSpot {
                 direction,
                 cos_cutoff,
                 exponent,
+                llvmpipe_pow,
             } => {
                 let sd = dp3(-l, direction);
                 if sd > cos_cutoff {
-                    pow(sd, exponent)
+                    if llvmpipe_pow {
+                        pow_llvmpipe(sd, exponent)
+                    } else {
+                        pow(sd, exponent)
+                    }
                 } else {
                     0.0
                 }
@@ -247,6 +259,24 @@ pub struct PreparedLight {
     /// [`PreparedLights::with_vertex_program_lit`]. False unless that sets
     /// it.
     pub specular_lit_pow: bool,
+    /// Mesa's fixed-function vertex program's order of operations (set by
+    /// [`PreparedLights::with_vertex_program_lit`] and
+    /// [`PreparedLights::with_vertex_program_shininess_zero`] when the
+    /// model has [`LightModel::llvmpipe_arithmetic`]); `ffvertex_prog.c`'s
+    /// `build_lighting` on llvmpipe, which does not fuse its `MAD`s:
+    ///
+    /// ```text
+    /// d = P - p;  r = 1 / sqrt(d . d);  l = d r          (DP3, RSQ, MUL)
+    /// att = 1 / (k0 (r (1/r)) + (k1 (1/r) + k2 ((1/r)(1/r))))   (RCP, MUL, DP3, RCP)
+    /// c = c + att a;  c = c + (att max(n . l, 0)) d;  c = c + (att s) sp
+    /// ```
+    ///
+    /// (`a`, `d`, `sp` the light-material products, `s` the specular
+    /// factor, `c` starting at the scene colour); otherwise lumen computes
+    /// `l = d / |d|`, `1 / ((k0 + k1 |d|) + (k2 |d|) |d|)` and
+    /// `c = c + att (a + d max(n . l, 0) + sp s)`, as glref's per-pixel
+    /// GLSL does.
+    pub vertex_program: bool,
 }
 
 impl PreparedLight {
@@ -278,7 +308,19 @@ impl PreparedLight {
             has_specular: specular != Color::BLACK,
             specular_nl_power: false,
             specular_lit_pow: false,
+            vertex_program: false,
         }
+    }
+
+    /// [`PreparedLight::new`] for `model`: the spot power as the model
+    /// computes it ([`LightModel::llvmpipe_arithmetic`]).
+    #[must_use]
+    pub(crate) fn for_model(light: &Light, material: &Material, model: &LightModel) -> Self {
+        let mut pl = Self::new(light, material);
+        if let PreparedSpot::Cutoff { llvmpipe_pow, .. } = &mut pl.spot {
+            *llvmpipe_pow = model.llvmpipe_arithmetic;
+        }
+        pl
     }
 
     /// Whether Mesa's fixed-function vertex program computes an attenuation
@@ -308,6 +350,9 @@ impl PreparedLight {
             return (self.to_light, 1.0);
         }
         let d = self.position - p;
+        if self.vertex_program {
+            return self.vertex_program_direction(d);
+        }
         let dist = dp3(d, d).sqrt();
         let l = if dist > 0.0 { d / dist } else { Vec3::ZERO };
         let mut att = if self.has_attenuation {
@@ -322,6 +367,35 @@ impl PreparedLight {
         }
         (l, att)
     }
+
+    /// `l` and the distance attenuation of a positional light as Mesa's
+    /// vertex program computes them (see [`PreparedLight::vertex_program`]),
+    /// for `d = P - p`; `l = 0` at the light's position and a denominator
+    /// that is not positive switches the light off, as
+    /// [`Attenuation::factor`].
+    #[inline(always)]
+    fn vertex_program_direction(&self, d: Vec3) -> (Vec3, f32) {
+        let r = 1.0 / dp3(d, d).sqrt();
+        let finite = (0.0..=f32::MAX).contains(&r);
+        let l = if finite { d * r } else { Vec3::ZERO };
+        let inv = 1.0 / r;
+        let mut att = if self.has_attenuation {
+            let a = self.attenuation;
+            let den = a.constant * (r * inv) + (a.linear * inv + a.quadratic * (inv * inv));
+            let att = if den > 0.0 { 1.0 / den } else { 0.0 };
+            if finite { att } else { 0.0 }
+        } else {
+            1.0
+        };
+        if self.inv_range > 0.0 {
+            // glTF's range window (not an OpenGL state), as in
+            // `direction_and_attenuation`.
+            let q = inv * self.inv_range;
+            let q2 = q * q;
+            att *= clamp01(1.0 - q2 * q2);
+        }
+        (l, att)
+    }
 }
 
 /// The specular factor for cosine `cos` (`n . h` or `r . v`):
@@ -330,52 +404,68 @@ impl PreparedLight {
 /// else 0 where `cos <= 0`.
 #[inline(always)]
 pub(crate) fn specular_factor(model: &LightModel, cos: f32, shininess: f32) -> f32 {
+    let power = |x: f32| {
+        if model.llvmpipe_arithmetic {
+            pow_llvmpipe(x, shininess)
+        } else {
+            pow(x, shininess)
+        }
+    };
     if model.shininess_zero_is_one {
         if shininess == 0.0 {
             1.0
         } else {
-            pow(cos.max(0.0), shininess)
+            power(cos.max(0.0))
         }
     } else if cos > 0.0 {
-        pow(cos, shininess)
+        power(cos)
     } else {
         0.0
     }
 }
 
-/// One light's contribution to the colour at `p` and its terms.
+/// One light added to the colour `acc` at `p`: the new colour and the
+/// light's terms.
 ///
 /// Evaluated exactly as OpenGL (GL 2.1 section 2.14.1, Mesa's order of
 /// operations) when `model` is [`LightModel::OPENGL`]:
 ///
 /// ```text
 /// (l, att) = direction_and_attenuation(p);  att *= spot(l)
-/// nl = n . l
-/// col = a_cl a_cm + d_cl d_cm max(nl, 0)
+/// nl = n . l;  m = max(nl, 0)
 /// h = normalize(l + v);  s = (nl > 0) ? (shininess == 0 ? 1 : max(n . h, 0)^shininess) : 0
-/// col += s_cl s_cm s
-/// contribution = att col
+/// acc + att (a_cl a_cm + d_cl d_cm m + s_cl s_cm s)          (glref's per-pixel GLSL)
+/// ((acc + att a) + (att m) d) + (att s) sp                   (the vertex program)
 /// ```
+///
+/// (the second when [`PreparedLight::vertex_program`] is set).
 #[inline(always)]
-pub(crate) fn light_contribution(
+pub(crate) fn light_accumulate(
     model: &LightModel,
     pl: &PreparedLight,
     shininess: f32,
     p: Vec3,
     n: Vec3,
     v: Vec3,
+    acc: Color,
 ) -> (Color, LightTerms) {
     let (l, attenuation) = pl.direction_and_attenuation(p);
     let spot = pl.spot.factor(l);
     let att = attenuation * spot;
     let nl = dp3(n, l);
+    let m = nl.max(0.0);
     let ambient = pl.ambient;
-    let diffuse = pl.diffuse * nl.max(0.0);
-    let specular = if pl.has_specular && (nl > 0.0 || !model.specular_needs_lit) {
+    let diffuse = pl.diffuse * m;
+    let sf = if pl.has_specular && (nl > 0.0 || !model.specular_needs_lit) {
         if pl.specular_nl_power && shininess == 0.0 {
             // Mesa's `LIT` with `n . l` in every lane (see
             // `PreparedLights::with_vertex_program_shininess_zero`).
-            pl.specular * if nl > 0.0 { pow(nl, nl) } else { 0.0 }
+            let p = if model.llvmpipe_arithmetic {
+                pow_llvmpipe(nl, nl)
+            } else {
+                pow(nl, nl)
+            };
+            if nl > 0.0 { p } else { 0.0 }
         } else {
             let cos = match model.specular {
                 SpecularModel::BlinnPhong => dp3(n, halfway(l, v)),
@@ -385,18 +475,35 @@ pub(crate) fn light_contribution(
                 // Mesa's `LIT` power `max(c, 0)^0`, with llvmpipe's
                 // `pow(0, y) = 0` (see
                 // `PreparedLights::with_vertex_program_lit`).
-                pl.specular * if cos > 0.0 { 1.0 } else { 0.0 }
+                if cos > 0.0 { 1.0 } else { 0.0 }
             } else {
-                pl.specular * specular_factor(model, cos, shininess)
+                specular_factor(model, cos, shininess)
             }
         }
     } else {
+        0.0
+    };
+    let specular = if pl.has_specular && (nl > 0.0 || !model.specular_needs_lit) {
+        pl.specular * sf
+    } else {
         Color::BLACK
     };
-    let (contribution, ambient_term) = if model.ambient_attenuated {
-        (att * (ambient + diffuse + specular), att * ambient)
+    let (sum, ambient_term) = if pl.vertex_program {
+        let a = if model.ambient_attenuated {
+            ambient * att
+        } else {
+            ambient
+        };
+        let mut c = acc + a;
+        c += pl.diffuse * (att * m);
+        if pl.has_specular {
+            c += pl.specular * (att * sf);
+        }
+        (c, a)
+    } else if model.ambient_attenuated {
+        (acc + att * (ambient + diffuse + specular), att * ambient)
     } else {
-        (ambient + att * (diffuse + specular), ambient)
+        (acc + (ambient + att * (diffuse + specular)), ambient)
     };
     let terms = LightTerms {
         ambient: ambient_term,
@@ -406,7 +513,7 @@ pub(crate) fn light_contribution(
         spot,
         n_dot_l: nl,
     };
-    (contribution, terms)
+    (sum, terms)
 }
 
 /// The scene colour `e_cm + a_cm a_cs`: emission plus the global ambient
@@ -477,8 +584,8 @@ pub fn shade(
     let shininess = material.shininess.max(0.0);
     let mut c = scene_color(model, material);
     for light in lights {
-        let pl = PreparedLight::new(light, material);
-        c += light_contribution(model, &pl, shininess, p, n, v).0;
+        let pl = PreparedLight::for_model(light, material, model);
+        c = light_accumulate(model, &pl, shininess, p, n, v, c).0;
     }
     finish(model, c)
 }
@@ -501,7 +608,9 @@ pub fn shade_terms(
     terms_of(
         model,
         material,
-        lights.iter().map(|l| PreparedLight::new(l, material)),
+        lights
+            .iter()
+            .map(|l| PreparedLight::for_model(l, material, model)),
         shininess,
         p,
         n,
@@ -529,8 +638,8 @@ fn terms_of(
     };
     let mut c = scene_color(model, material);
     for pl in lights {
-        let (contribution, terms) = light_contribution(model, &pl, shininess, p, n, v);
-        c += contribution;
+        let (sum, terms) = light_accumulate(model, &pl, shininess, p, n, v, c);
+        c = sum;
         if t.light_count < MAX_LIGHTS {
             t.lights[t.light_count] = terms;
             t.light_count += 1;
@@ -567,7 +676,7 @@ impl PreparedLights {
             material: *material,
             lights: lights
                 .iter()
-                .map(|l| PreparedLight::new(l, material))
+                .map(|l| PreparedLight::for_model(l, material, model))
                 .collect(),
             scene: scene_color(model, material),
             shininess: material.shininess.max(0.0),
@@ -613,8 +722,10 @@ impl PreparedLights {
     #[must_use]
     pub fn with_vertex_program_shininess_zero(mut self) -> Self {
         let on = self.model.shininess_zero_is_one && self.shininess == 0.0;
+        let order = self.model.llvmpipe_arithmetic;
         for pl in &mut self.lights {
             pl.specular_nl_power = on && pl.vertex_program_attenuates();
+            pl.vertex_program = order;
         }
         self
     }
@@ -633,7 +744,11 @@ impl PreparedLights {
     /// s = (n . l > 0) ? ((n . h > 0) ? 1 : 0) : 0      instead of   s = (n . l > 0) ? 1 : 0
     /// ```
     ///
-    /// A material with shininess above 0 is not changed.
+    /// A material with shininess above 0 keeps its specular factor. Under
+    /// [`LightModel::llvmpipe_arithmetic`] both this and
+    /// [`PreparedLights::with_vertex_program_shininess_zero`] also switch
+    /// every light to the vertex program's order of operations
+    /// ([`PreparedLight::vertex_program`]).
     ///
     /// ```
     /// use lumen_light::{Light, LightModel, Material, PreparedLights, Viewer};
@@ -653,8 +768,10 @@ impl PreparedLights {
     #[must_use]
     pub fn with_vertex_program_lit(mut self) -> Self {
         let on = self.model.shininess_zero_is_one && self.shininess == 0.0;
+        let order = self.model.llvmpipe_arithmetic;
         for pl in &mut self.lights {
             pl.specular_lit_pow = on;
+            pl.vertex_program = order;
         }
         self
     }
@@ -704,7 +821,7 @@ impl PreparedLights {
         let v = viewer.view_vector(self.model.local_viewer, p);
         let mut c = self.scene;
         for pl in &self.lights {
-            c += light_contribution(&self.model, pl, self.shininess, p, n, v).0;
+            c = light_accumulate(&self.model, pl, self.shininess, p, n, v, c).0;
         }
         finish(&self.model, c)
     }
@@ -727,11 +844,10 @@ impl PreparedLights {
         let v = viewer.view_vector(self.model.local_viewer, p);
         let mut c = self.scene;
         for (i, pl) in self.lights.iter().enumerate() {
-            let (contribution, terms) =
-                light_contribution(&self.model, pl, self.shininess, p, n, v);
+            let (sum, terms) = light_accumulate(&self.model, pl, self.shininess, p, n, v, c);
             let directional = terms.diffuse != Color::BLACK || terms.specular != Color::BLACK;
             if !directional || visible(i, pl) {
-                c += contribution;
+                c = sum;
             } else {
                 c += terms.ambient;
             }

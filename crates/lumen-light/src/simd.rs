@@ -20,13 +20,13 @@
 
 use alloc::vec::Vec;
 use glam::Vec3;
-use lumen_math::clamp01;
+use lumen_math::{Color, clamp01};
 // Without std the float functions are libm's (in unit tests std is linked
 // anyway, and its inherent methods take precedence).
 #[cfg(not(any(feature = "std", test)))]
 use lumen_math::float::Float as _;
 
-use crate::shade::{PreparedLight, PreparedLights, light_contribution};
+use crate::shade::{PreparedLight, PreparedLights, light_accumulate};
 use crate::{MAX_LIGHTS, PreparedSpot, SpecularModel, Viewer};
 
 /// Points per SIMD group of [`PreparedLights::shade_soa`].
@@ -65,13 +65,15 @@ impl Path {
     fn detect() -> Self {
         #[cfg(all(target_arch = "x86_64", feature = "std"))]
         {
-            if std::arch::is_x86_feature_detected!("avx2") {
+            if std::arch::is_x86_feature_detected!("avx2")
+                && std::arch::is_x86_feature_detected!("fma")
+            {
                 return Self::Avx2;
             }
         }
         #[cfg(all(target_arch = "x86_64", not(feature = "std")))]
         {
-            if cfg!(target_feature = "avx2") {
+            if cfg!(all(target_feature = "avx2", target_feature = "fma")) {
                 return Self::Avx2;
             }
         }
@@ -277,7 +279,7 @@ fn scalar_point(
 }
 
 /// True when `c` is finite and not negative, `-0` included.
-fn plain_positive(c: lumen_math::Color) -> bool {
+fn plain_positive(c: Color) -> bool {
     [c.r, c.g, c.b]
         .iter()
         .all(|x| x.is_finite() && x.is_sign_positive())
@@ -309,8 +311,8 @@ fn dispatch(
         Path::Plain => groups_plain(prep, kernels, viewer, soa, groups, out),
         #[cfg(target_arch = "x86_64")]
         // SAFETY: `Path::Avx2` is only chosen by `Path::detect` after
-        // `is_x86_feature_detected!("avx2")` returned true on this CPU (or,
-        // without std, when the build targets AVX2 CPUs).
+        // `is_x86_feature_detected!("avx2")` and `("fma")` returned true on this CPU (or,
+        // without std, when the build targets AVX2 and FMA CPUs).
         Path::Avx2 => unsafe { groups_avx2(prep, kernels, viewer, soa, groups, out) },
     }
 }
@@ -329,7 +331,7 @@ fn groups_plain(
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 fn groups_avx2(
     prep: &PreparedLights,
     kernels: &[Kernel],
@@ -405,6 +407,9 @@ trait Lanes:
     fn pow_nonneg(self, y: f32) -> Self {
         self.pow(y)
     }
+    /// [`pow_llvmpipe`](crate::pow_llvmpipe)`(x, y)` on the lanes where
+    /// `x >= 0` (not NaN); the other lanes are unspecified.
+    fn pow_llvmpipe_nonneg(self, y: f32) -> Self;
 }
 
 /// The most lanes a [`Lanes`] type has.
@@ -532,6 +537,10 @@ impl Lanes for F8 {
         // Branch-free, so it vectorises.
         self.map(|v| crate::pow(v, y))
     }
+    #[inline(always)]
+    fn pow_llvmpipe_nonneg(self, y: f32) -> Self {
+        self.map(|v| crate::pow_llvmpipe(v, y))
+    }
 }
 
 /// The AVX2 lanes: one `__m256` register, each operation one instruction
@@ -640,6 +649,10 @@ impl<S: Lanes> Lanes for X2<S> {
     #[inline(always)]
     fn pow_nonneg(self, y: f32) -> Self {
         X2(self.0.pow_nonneg(y), self.1.pow_nonneg(y))
+    }
+    #[inline(always)]
+    fn pow_llvmpipe_nonneg(self, y: f32) -> Self {
+        X2(self.0.pow_llvmpipe_nonneg(y), self.1.pow_llvmpipe_nonneg(y))
     }
 }
 
@@ -752,20 +765,66 @@ fn specular8<S: Lanes>(prep: &PreparedLights, cos: S) -> S {
     if !S::any(positive) {
         return S::splat(0.0);
     }
+    let power = |x: S| {
+        if prep.model.llvmpipe_arithmetic {
+            x.pow_llvmpipe_nonneg(s)
+        } else {
+            x.pow_nonneg(s)
+        }
+    };
     if prep.model.shininess_zero_is_one {
-        cos.max0().pow_nonneg(s)
+        power(cos.max0())
     } else {
-        S::select(positive, cos.pow_nonneg(s), S::splat(0.0))
+        S::select(positive, power(cos), S::splat(0.0))
     }
 }
 
-/// One light's contribution given `n . l`, the specular cosine and the
-/// attenuation times spot: the tail of the scalar `light_contribution`,
+/// One light added to `acc` given `n . l`, the specular cosine and the
+/// attenuation times spot: the tail of the scalar `light_accumulate`,
 /// with the specular factor computed on every lane and selected.
 #[inline(always)]
-fn combine8<S: Lanes>(prep: &PreparedLights, pl: &PreparedLight, nl: S, cos: S, att: S) -> [S; 3] {
+fn combine8<S: Lanes>(
+    prep: &PreparedLights,
+    pl: &PreparedLight,
+    nl: S,
+    cos: S,
+    att: S,
+    acc: [S; 3],
+) -> [S; 3] {
     let model = &prep.model;
     let m = nl.max0();
+    let needs_lit = model.specular_needs_lit;
+    let lit = nl.gt(0.0);
+    if pl.vertex_program {
+        // `((acc + att a) + (att m) d) + (att s) sp`, as the scalar code.
+        let sf = if pl.has_specular && (!needs_lit || S::any(lit)) {
+            let f = specular8(prep, cos);
+            if needs_lit {
+                S::select(lit, f, S::splat(0.0))
+            } else {
+                f
+            }
+        } else {
+            S::splat(0.0)
+        };
+        let (am, asf) = (att * m, att * sf);
+        let a = [pl.ambient.r, pl.ambient.g, pl.ambient.b];
+        let d = [pl.diffuse.r, pl.diffuse.g, pl.diffuse.b];
+        let k = [pl.specular.r, pl.specular.g, pl.specular.b];
+        let mut out = acc;
+        for ch in 0..3 {
+            out[ch] = if model.ambient_attenuated {
+                out[ch] + S::splat(a[ch]) * att
+            } else {
+                out[ch] + S::splat(a[ch])
+            };
+            out[ch] = out[ch] + S::splat(d[ch]) * am;
+            if pl.has_specular {
+                out[ch] = out[ch] + S::splat(k[ch]) * asf;
+            }
+        }
+        return out;
+    }
     let diffuse = [
         S::splat(pl.diffuse.r) * m,
         S::splat(pl.diffuse.g) * m,
@@ -776,8 +835,6 @@ fn combine8<S: Lanes>(prep: &PreparedLights, pl: &PreparedLight, nl: S, cos: S, 
         S::splat(pl.ambient.g),
         S::splat(pl.ambient.b),
     ];
-    let needs_lit = model.specular_needs_lit;
-    let lit = nl.gt(0.0);
     // Unlit lanes select 0 whatever the factor is: skip the power when no
     // lane needs it. (No closures or array `map` here: the AVX2 copy must
     // inline every lane operation.)
@@ -808,15 +865,15 @@ fn combine8<S: Lanes>(prep: &PreparedLights, pl: &PreparedLight, nl: S, cos: S, 
     };
     if model.ambient_attenuated {
         [
-            att * (ambient[0] + diffuse[0] + specular[0]),
-            att * (ambient[1] + diffuse[1] + specular[1]),
-            att * (ambient[2] + diffuse[2] + specular[2]),
+            acc[0] + att * (ambient[0] + diffuse[0] + specular[0]),
+            acc[1] + att * (ambient[1] + diffuse[1] + specular[1]),
+            acc[2] + att * (ambient[2] + diffuse[2] + specular[2]),
         ]
     } else {
         [
-            ambient[0] + att * (diffuse[0] + specular[0]),
-            ambient[1] + att * (diffuse[1] + specular[1]),
-            ambient[2] + att * (diffuse[2] + specular[2]),
+            acc[0] + (ambient[0] + att * (diffuse[0] + specular[0])),
+            acc[1] + (ambient[1] + att * (diffuse[1] + specular[1])),
+            acc[2] + (ambient[2] + att * (diffuse[2] + specular[2])),
         ]
     }
 }
@@ -826,6 +883,9 @@ fn combine8<S: Lanes>(prep: &PreparedLights, pl: &PreparedLight, nl: S, cos: S, 
 #[inline(always)]
 fn positional8<S: Lanes>(pl: &PreparedLight, p: V8<S>) -> (V8<S>, S) {
     let d = V8::splat(pl.position).sub(p);
+    if pl.vertex_program {
+        return vertex_program8(pl, d);
+    }
     let dist = d.dp3(d).sqrt();
     let l = V8::select(dist.gt(0.0), d.div(dist), V8::splat(Vec3::ZERO));
     let mut att = if pl.has_attenuation {
@@ -844,6 +904,32 @@ fn positional8<S: Lanes>(pl: &PreparedLight, p: V8<S>) -> (V8<S>, S) {
     (l, att)
 }
 
+/// `l` and the distance attenuation as Mesa's vertex program computes
+/// them, as the scalar `PreparedLight::vertex_program_direction`.
+#[inline(always)]
+fn vertex_program8<S: Lanes>(pl: &PreparedLight, d: V8<S>) -> (V8<S>, S) {
+    let one = S::splat(1.0);
+    let r = one / d.dp3(d).sqrt();
+    let finite = r.within(0.0, f32::MAX);
+    let l = V8::select(finite, d.scale(r), V8::splat(Vec3::ZERO));
+    let inv = one / r;
+    let mut att = if pl.has_attenuation {
+        let a = pl.attenuation;
+        let den = S::splat(a.constant) * (r * inv)
+            + (S::splat(a.linear) * inv + S::splat(a.quadratic) * (inv * inv));
+        let att = S::select(den.gt(0.0), one / den, S::splat(0.0));
+        S::select(finite, att, S::splat(0.0))
+    } else {
+        one
+    };
+    if pl.inv_range > 0.0 {
+        let q = inv * S::splat(pl.inv_range);
+        let q2 = q * q;
+        att = att * (one - q2 * q2).clamp01();
+    }
+    (l, att)
+}
+
 /// The spot factor per lane, as [`PreparedSpot::factor`].
 #[inline(always)]
 fn spot8<S: Lanes>(spot: &PreparedSpot, l: V8<S>) -> S {
@@ -853,12 +939,18 @@ fn spot8<S: Lanes>(spot: &PreparedSpot, l: V8<S>) -> S {
             direction,
             cos_cutoff,
             exponent,
+            llvmpipe_pow,
         } => {
             let sd = l.neg().dp3(V8::splat(direction));
             let inside = sd.gt(cos_cutoff);
             if S::any(inside) {
                 // `sd > cos_cutoff >= 0` on the lanes kept.
-                S::select(inside, sd.pow_nonneg(exponent), S::splat(0.0))
+                let p = if llvmpipe_pow {
+                    sd.pow_llvmpipe_nonneg(exponent)
+                } else {
+                    sd.pow_nonneg(exponent)
+                };
+                S::select(inside, p, S::splat(0.0))
             } else {
                 S::splat(0.0)
             }
@@ -914,16 +1006,20 @@ fn shade_group<S: Lanes>(
         S::splat(prep.scene.b),
     ];
     for (pl, k) in prep.lights.iter().zip(kernels) {
+        let before = acc;
         let (c, ok) = match *k {
             Kernel::Distant { l, att, h: Some(h) } => {
                 let (l, h) = (V8::splat(l), V8::splat(h));
-                (combine8(prep, pl, n.dp3(l), n.dp3(h), S::splat(att)), None)
+                (
+                    combine8(prep, pl, n.dp3(l), n.dp3(h), S::splat(att), acc),
+                    None,
+                )
             }
             Kernel::Distant { l, att, h: None } => {
                 let l = V8::splat(l);
                 let (h, ok) = halfway8(l, v);
                 (
-                    combine8(prep, pl, n.dp3(l), n.dp3(h), S::splat(att)),
+                    combine8(prep, pl, n.dp3(l), n.dp3(h), S::splat(att), acc),
                     Some(ok),
                 )
             }
@@ -944,16 +1040,13 @@ fn shade_group<S: Lanes>(
                     continue;
                 }
                 let (h, ok) = halfway8(l, v);
-                (combine8(prep, pl, n.dp3(l), n.dp3(h), att), Some(ok))
+                (combine8(prep, pl, n.dp3(l), n.dp3(h), att, acc), Some(ok))
             }
         };
-        let c = match ok {
-            Some(ok) if !S::all(ok) => fix_lanes(prep, pl, &p, &n, &v, ok, c),
+        acc = match ok {
+            Some(ok) if !S::all(ok) => fix_lanes(prep, pl, &p, &n, &v, ok, before, c),
             _ => c,
         };
-        for ch in 0..3 {
-            acc[ch] = acc[ch] + c[ch];
-        }
     }
     if model.clamp {
         acc = [acc[0].clamp01(), acc[1].clamp01(), acc[2].clamp01()];
@@ -967,6 +1060,7 @@ fn shade_group<S: Lanes>(
 /// the lanes where `ok` is false: the scalar code for those points.
 #[cold]
 #[inline(never)]
+#[allow(clippy::too_many_arguments)]
 fn fix_lanes<S: Lanes>(
     prep: &PreparedLights,
     pl: &PreparedLight,
@@ -974,6 +1068,7 @@ fn fix_lanes<S: Lanes>(
     n: &V8<S>,
     v: &V8<S>,
     ok: S::Mask,
+    before: [S; 3],
     c: [S; 3],
 ) -> [S; 3] {
     let mut good = [0.0; MAX_WIDTH];
@@ -983,9 +1078,14 @@ fn fix_lanes<S: Lanes>(
     for (o, ch) in out.iter_mut().zip(c) {
         ch.write(o);
     }
+    let mut acc = [[0.0; MAX_WIDTH]; 3];
+    for (o, ch) in acc.iter_mut().zip(before) {
+        ch.write(o);
+    }
     for i in 0..S::WIDTH {
         if good[i] == 0.0 {
-            let (ci, _) = light_contribution(&prep.model, pl, prep.shininess, p[i], n[i], v[i]);
+            let a = Color::new(acc[0][i], acc[1][i], acc[2][i]);
+            let (ci, _) = light_accumulate(&prep.model, pl, prep.shininess, p[i], n[i], v[i], a);
             out[0][i] = ci.r;
             out[1][i] = ci.g;
             out[2][i] = ci.b;

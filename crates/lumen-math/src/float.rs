@@ -55,13 +55,15 @@ pub trait Float: Sized {
     fn fract(self) -> Self;
     /// `sqrt(x^2 + y^2)` without undue overflow.
     fn hypot(self, y: Self) -> Self;
+    /// `self * a + b` with one rounding (a fused multiply-add).
+    fn mul_add(self, a: Self, b: Self) -> Self;
 }
 
 macro_rules! float_impl {
     ($t:ty, $sqrt:ident, $pow:ident, $exp2:ident, $exp:ident, $log:ident, $log2:ident,
      $sin:ident, $cos:ident, $sincos:ident, $tan:ident, $acos:ident, $asin:ident,
      $atan:ident, $atan2:ident, $floor:ident, $ceil:ident, $round:ident, $trunc:ident,
-     $hypot:ident) => {
+     $hypot:ident, $fma:ident) => {
         impl Float for $t {
             #[inline]
             fn sqrt(self) -> Self {
@@ -143,15 +145,19 @@ macro_rules! float_impl {
             fn hypot(self, y: Self) -> Self {
                 libm::$hypot(self, y)
             }
+            #[inline]
+            fn mul_add(self, a: Self, b: Self) -> Self {
+                libm::$fma(self, a, b)
+            }
         }
     };
 }
 
 float_impl!(
     f32, sqrtf, powf, exp2f, expf, logf, log2f, sinf, cosf, sincosf, tanf, acosf, asinf, atanf,
-    atan2f, floorf, ceilf, roundf, truncf, hypotf
+    atan2f, floorf, ceilf, roundf, truncf, hypotf, fmaf
 );
 float_impl!(
     f64, sqrt, pow, exp2, exp, log, log2, sin, cos, sincos, tan, acos, asin, atan, atan2, floor,
-    ceil, round, trunc, hypot
+    ceil, round, trunc, hypot, fma
 );

@@ -17,7 +17,9 @@ use lumen_raster::{
 use crate::vertex::{
     BatchScratch, PostTransform, ShadeCache, Transforms, transform_batch, transform_vertex,
 };
-use crate::{AlphaMode, DebugView, DrawCall, Encoding, FlatSource, Shading, Term, Texture};
+use crate::{
+    AlphaMode, DebugView, DrawCall, Encoding, FlatSource, MatrixArithmetic, Shading, Term, Texture,
+};
 
 /// Picks the smallest lane count of `$sizes` that is `>= lanes`, builds the
 /// post-transform vertices and rasterizes.
@@ -70,13 +72,20 @@ pub fn draw_with(
     call: &DrawCall<'_>,
     cache: &mut ShadeCache,
 ) -> DrawStats {
-    let t = Transforms::with_arithmetic(
+    let mut t = Transforms::with_arithmetic(
         call.model,
         call.view,
         call.projection,
         call.space,
         call.matrix_arithmetic,
     );
+    // Mesa lights flat and Gouraud shading in its fixed-function vertex
+    // program, which transforms and renormalises normals with `DP3`s.
+    t.vertex_program_normals = call.matrix_arithmetic == MatrixArithmetic::OpenGl
+        && matches!(
+            call.shading,
+            Shading::Gouraud | Shading::Flat(FlatSource::LastVertex | FlatSource::FirstVertex)
+        );
     let lights = t.lights(call.lights, call.camera_lights);
     let normals = vertex_normals(call.mesh);
     let ctx = Context {

@@ -37,6 +37,12 @@ pub(crate) struct Transforms {
     pub lighting_from_world: Mat4,
     /// The viewer in lighting space.
     pub viewer: Viewer,
+    /// Normals transformed and renormalised as Mesa's fixed-function vertex
+    /// program does it (three `DP3`s with the rows of the normal matrix,
+    /// then `DP3`, `RSQ`, `MUL`; each `DP3` summed `x + (y + z)`), for the
+    /// per-vertex lighting of [`MatrixArithmetic::OpenGl`]; otherwise as
+    /// glam's `Mat3 * Vec3` and `try_normalize` (sums left to right).
+    pub vertex_program_normals: bool,
 }
 
 impl Transforms {
@@ -97,6 +103,7 @@ impl Transforms {
             lighting_from_eye: lighting_from_eye.as_mat4(),
             lighting_from_world: lighting_from_world.as_mat4(),
             viewer,
+            vertex_program_normals: false,
         }
     }
 
@@ -187,7 +194,19 @@ pub(crate) fn transform_vertex(
     let clip = t.mvp * p.extend(1.0);
     let pos = t.to_lighting.transform_point3(p);
     let nn = normals.get(i).copied().unwrap_or(Vec3::Z);
-    let n = (t.normal * nn).try_normalize().unwrap_or(Vec3::Z);
+    let n = if t.vertex_program_normals {
+        let m = &t.normal;
+        let row = |c: usize| m.x_axis[c] * nn.x + (m.y_axis[c] * nn.y + m.z_axis[c] * nn.z);
+        let v = Vec3::new(row(0), row(1), row(2));
+        let rcp = 1.0 / (v.x * v.x + (v.y * v.y + v.z * v.z)).sqrt();
+        if rcp.is_finite() && rcp > 0.0 {
+            v * rcp
+        } else {
+            Vec3::Z
+        }
+    } else {
+        (t.normal * nn).try_normalize().unwrap_or(Vec3::Z)
+    };
     (clip, pos, n)
 }
 
@@ -255,17 +274,29 @@ pub(crate) fn transform_batch<const B: usize>(
         affine(&t.to_lighting, c, &mut out[..len]);
     }
     let m = &t.normal;
+    let dp3 = t.vertex_program_normals;
     for (c, out) in [&mut *mx, &mut *my, &mut *mz].into_iter().enumerate() {
         let (a, b, cc) = (m.x_axis[c], m.y_axis[c], m.z_axis[c]);
-        for (k, o) in out.iter_mut().enumerate().take(len) {
-            *o = a * nx[k] + b * ny[k] + cc * nz[k];
+        if dp3 {
+            for (k, o) in out.iter_mut().enumerate().take(len) {
+                *o = a * nx[k] + (b * ny[k] + cc * nz[k]);
+            }
+        } else {
+            for (k, o) in out.iter_mut().enumerate().take(len) {
+                *o = a * nx[k] + b * ny[k] + cc * nz[k];
+            }
         }
     }
     let [ox, oy, oz] = nrm;
     let (ox, oy, oz) = (&mut ox[..len], &mut oy[..len], &mut oz[..len]);
     for k in 0..len {
         let (x, y, z) = (mx[k], my[k], mz[k]);
-        let rcp = 1.0 / (x * x + y * y + z * z).sqrt();
+        let l2 = if dp3 {
+            x * x + (y * y + z * z)
+        } else {
+            x * x + y * y + z * z
+        };
+        let rcp = 1.0 / l2.sqrt();
         let good = rcp.is_finite() && rcp > 0.0;
         ox[k] = if good { x * rcp } else { 0.0 };
         oy[k] = if good { y * rcp } else { 0.0 };

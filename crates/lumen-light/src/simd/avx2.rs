@@ -8,8 +8,9 @@ use core::arch::x86_64::*;
 /// Eight lanes in an AVX register.
 ///
 /// Only created inside `groups_avx2`, which runs only after
-/// `is_x86_feature_detected!("avx2")` returned true: every `unsafe`
-/// block below calls an AVX/AVX2 intrinsic, which needs exactly that.
+/// `is_x86_feature_detected!("avx2")` and `("fma")` returned true: every
+/// `unsafe` block below calls an AVX, AVX2 or FMA intrinsic, which needs
+/// exactly that.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Y8(__m256);
 
@@ -121,6 +122,82 @@ impl Y8 {
     }
 }
 
+impl Y8 {
+    /// `a b + c` with one rounding.
+    #[inline(always)]
+    fn fma(a: Y8, b: Y8, c: Y8) -> Y8 {
+        // SAFETY: FMA is present (see `Y8`).
+        Y8(unsafe { _mm256_fmadd_ps(a.0, b.0, c.0) })
+    }
+
+    /// `poly` of `pow_llvmpipe.rs`, the same fused operations per lane.
+    #[inline(always)]
+    fn poly_llvmpipe<const N: usize>(u: Y8, c: &[f32; N]) -> Y8 {
+        let u2 = u * u;
+        let mut even: Option<Y8> = None;
+        let mut odd: Option<Y8> = None;
+        let mut k = N;
+        while k > 0 {
+            k -= 1;
+            let slot = if k.is_multiple_of(2) {
+                &mut even
+            } else {
+                &mut odd
+            };
+            *slot = Some(match *slot {
+                Some(acc) => Y8::fma(u2, acc, Y8::splat(c[k])),
+                None => Y8::splat(c[k]),
+            });
+        }
+        match (odd, even) {
+            (Some(o), Some(e)) => Y8::fma(o, u, e),
+            (None, Some(e)) => e,
+            _ => Y8::splat(0.0),
+        }
+    }
+
+    /// `pow_llvmpipe(x, y)` of `pow_llvmpipe.rs` for lanes `x >= 0`, the
+    /// same operations per lane.
+    #[inline(always)]
+    fn pow_llvmpipe_lanes(self, y: f32) -> Y8 {
+        use crate::pow_llvmpipe::{EXP2_POLY, LOG2_POLY};
+        // SAFETY: AVX2 is present (see `Y8`).
+        let (e, m) = unsafe {
+            let bits = self.bits();
+            let e = _mm256_sub_epi32(
+                _mm256_srli_epi32::<23>(_mm256_and_si256(bits, Self::isplat(0x7f80_0000))),
+                Self::isplat(127),
+            );
+            let m = Self::from_bits(_mm256_or_si256(
+                _mm256_and_si256(bits, Self::isplat(0x007f_ffff)),
+                Self::isplat(0x3f80_0000),
+            ));
+            (Y8(_mm256_cvtepi32_ps(e)), m)
+        };
+        let one = Y8::splat(1.0);
+        let s = (m - one) / (m + one);
+        let l = Y8::fma(s, Y8::poly_llvmpipe(s * s, &LOG2_POLY), e);
+        let t = l * Y8::splat(y);
+        let t = Y8::minps(Y8::splat(128.0), Y8::maxps(Y8::splat(-126.999_99), t));
+        // SAFETY: AVX is present (see `Y8`).
+        let fl = Y8(unsafe { _mm256_floor_ps(t.0) });
+        let f = t - fl;
+        // SAFETY: AVX2 is present (see `Y8`).
+        let scale = Self::from_bits(unsafe {
+            _mm256_slli_epi32::<23>(_mm256_add_epi32(
+                _mm256_cvttps_epi32(fl.0),
+                Self::isplat(127),
+            ))
+        });
+        let r = scale * Y8::poly_llvmpipe(f, &EXP2_POLY);
+        Y8::blend(
+            self.cmp::<_CMP_LT_OQ>(Y8::splat(f32::MIN_POSITIVE)),
+            Y8::splat(0.0),
+            r,
+        )
+    }
+}
+
 impl Lanes for Y8 {
     type Mask = __m256;
     const WIDTH: usize = LANES;
@@ -212,6 +289,10 @@ impl Lanes for Y8 {
             Y8::splat(f32::NAN),
             r,
         )
+    }
+    #[inline(always)]
+    fn pow_llvmpipe_nonneg(self, y: f32) -> Self {
+        self.pow_llvmpipe_lanes(y)
     }
     #[inline(always)]
     fn pow_nonneg(self, y: f32) -> Self {

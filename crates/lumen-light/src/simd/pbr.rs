@@ -132,14 +132,14 @@ impl PbrLights {
             Path::Plain => shade_group_lanes::<F8>(self, group),
             #[cfg(target_arch = "x86_64")]
             // SAFETY: `Path::Avx2` is only chosen by `Path::detect` after
-            // `is_x86_feature_detected!("avx2")` returned true on this CPU.
+            // `is_x86_feature_detected!("avx2")` and `("fma")` returned true on this CPU.
             Path::Avx2 => unsafe { shade_group_avx2(self, group) },
         }
     }
 }
 
 #[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
+#[target_feature(enable = "avx2,fma")]
 fn shade_group_avx2(lights: &PbrLights, group: &PbrGroup) -> PbrGroupShade {
     shade_group_lanes::<super::avx2::Y8>(lights, group)
 }

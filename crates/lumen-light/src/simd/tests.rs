@@ -172,7 +172,7 @@ proptest! {
     #[test]
     fn shade_soa_equals_shade_bit_for_bit(
         lights in prop::collection::vec(light(), 0..9),
-        flags in 0u8..64,
+        flags in 0u8..128,
         shininess in prop::sample::select(vec![0.0f32, 1.0, 5.0, 20.0, 128.0]),
         seed in 0.0f32..10.0,
         count in 0usize..40,
@@ -185,6 +185,7 @@ proptest! {
             shininess_zero_is_one: flags & 8 != 0,
             clamp: flags & 16 != 0,
             specular: if flags & 32 != 0 { SpecularModel::Phong } else { SpecularModel::BlinnPhong },
+            llvmpipe_arithmetic: flags & 64 != 0,
             ..LightModel::OPENGL
         };
         let m = Material {
