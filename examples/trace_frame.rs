@@ -183,17 +183,59 @@ impl Camera {
         }
     }
 
+    /// The per-frame tables of [`Rays`].
+    fn tables(&self) -> Rays {
+        let us = (0..self.w)
+            .map(|x| (2.0 * f64::from(x) + 1.0) / f64::from(self.w) - 1.0)
+            .collect();
+        let rows = (0..self.h)
+            .map(|row| {
+                let y = f64::from(self.h - 1 - row);
+                let v = (2.0 * y + 1.0) / f64::from(self.h) - 1.0;
+                if self.perspective {
+                    self.d0 + v * self.dy
+                } else {
+                    self.o0 + v * self.oy
+                }
+            })
+            .collect();
+        Rays {
+            us,
+            rows,
+            perspective: self.perspective,
+            o: self.o0.as_vec3(),
+            d: self.d0.as_vec3(),
+            step: if self.perspective { self.dx } else { self.ox },
+            near: self.near,
+            far: self.far,
+        }
+    }
+}
+
+/// The rays of [`Camera`], with traceref's brackets: `u` per column and
+/// the bracket `d0 + v dy` (ortho: `o0 + v oy`) per row, made once per frame
+/// (inside the timed pass, as traceref makes its row brackets); then
+/// `dir = float(bracket + u dx)`, the same `f64` operations as computing
+/// each pixel's ray alone.
+struct Rays {
+    us: Vec<f64>,
+    rows: Vec<DVec3>,
+    perspective: bool,
+    o: Vec3,
+    d: Vec3,
+    step: DVec3,
+    near: f32,
+    far: f32,
+}
+
+impl Rays {
     #[inline]
     fn ray(&self, x: u32, row: u32) -> Ray {
-        let y = f64::from(self.h - 1 - row);
-        let u = (2.0 * f64::from(x) + 1.0) / f64::from(self.w) - 1.0;
-        let v = (2.0 * y + 1.0) / f64::from(self.h) - 1.0;
+        let b = self.rows[row as usize] + self.us[x as usize] * self.step;
         if self.perspective {
-            let d = (self.d0 + v * self.dy) + u * self.dx;
-            Ray::new(self.o0.as_vec3(), d.as_vec3()).with_range(self.near, self.far)
+            Ray::new(self.o, b.as_vec3()).with_range(self.near, self.far)
         } else {
-            let o = (self.o0 + v * self.oy) + u * self.ox;
-            Ray::new(o.as_vec3(), self.d0.as_vec3()).with_range(self.near, self.far)
+            Ray::new(b.as_vec3(), self.d).with_range(self.near, self.far)
         }
     }
 }
@@ -260,8 +302,11 @@ fn run(args: &Args) -> Result<(), String> {
     let mut occluded: Vec<[bool; 64]> = vec![[false; 64]; tiles];
     let frames = args.frames.unwrap_or(gl.frames) as usize;
     let (mut prim_ms, mut shad_ms) = (Vec::new(), Vec::new());
+    // Light 0's direction for w = 0 (traceref normalises it once too).
+    let light_dir = Vec3::new(light[0], light[1], light[2]).normalize();
     for frame in 0..=frames {
         let t = Instant::now();
+        let rays_of = cam.tables();
         pool.install(|| {
             hits.par_iter_mut()
                 .with_max_len(1)
@@ -278,9 +323,9 @@ fn run(args: &Args) -> Result<(), String> {
                         let rays: [Ray; 8] = core::array::from_fn(|k| {
                             let (x, y) = pix(k as u32);
                             if inside(k as u32) {
-                                cam.ray(x, y)
+                                rays_of.ray(x, y)
                             } else {
-                                cam.ray(bx, by)
+                                rays_of.ray(bx, by)
                             }
                         });
                         let hits = bvh.closest_hit8(&rays);
@@ -298,6 +343,7 @@ fn run(args: &Args) -> Result<(), String> {
         });
         let pm = t.elapsed().as_secs_f64() * 1e3;
         let t = Instant::now();
+        let rays_of = cam.tables();
         pool.install(|| {
             occluded
                 .par_iter_mut()
@@ -307,13 +353,10 @@ fn run(args: &Args) -> Result<(), String> {
                 .for_each(|(i, (occ, hit))| {
                     let (bx, by) = ((i as u32 % tiles_x) * TILE, (i as u32 / tiles_x) * TILE);
                     let shadow_ray = |x: u32, y: u32, th: f32| {
-                        let r = cam.ray(x, y);
+                        let r = rays_of.ray(x, y);
                         let p = r.origin + th * r.direction;
                         let (d, t_far) = if light[3] == 0.0 {
-                            (
-                                Vec3::new(light[0], light[1], light[2]).normalize(),
-                                f32::INFINITY,
-                            )
+                            (light_dir, f32::INFINITY)
                         } else {
                             let d = Vec3::new(light[0], light[1], light[2]) - p;
                             (d.normalize(), d.length())

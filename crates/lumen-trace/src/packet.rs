@@ -1,15 +1,38 @@
 //! Packets of 8 coherent rays through the wide BVH with AVX2 (one ray per
-//! lane): each box and each triangle is loaded once for 8 rays.
+//! lane): each node and each triangle is loaded once for 8 rays.
 //!
 //! A packet runs here when its 8 rays are valid and share the direction's
 //! octant and the watertight test's axis permutation (neighbouring pixels
 //! nearly always do); otherwise, and on CPUs without AVX2, the 8 rays are
-//! traced one by one. Every lane's triangle test is the single ray's,
-//! operation for operation (no fused multiply-add, the division exact),
-//! and the lanes' hits are merged with the single ray's rule (nearest `t`,
-//! ties to the smallest index). A packet visits every box that one of its
-//! rays enters, a superset of each ray's own visit, so its answers are
-//! each ray's [`Bvh::closest_hit`] and [`Bvh::any_hit`], bit for bit.
+//! traced one by one.
+//!
+//! **Nodes: one conservative test for the whole packet** (the packet's
+//! frustum, as Embree's coherent packets do). Per axis `a`, with the
+//! lanes' origins in `[o_lo, o_hi]` and inverse directions in
+//! `[inv_lo, inv_hi]` (one sign, the octant's), a node's 8 children are
+//! tested at once against the interval of the lanes' slab distances:
+//!
+//! ```text
+//! near plane N: tn_a = min((N - o_n) inv_lo, (N - o_n) inv_hi),  o_n = o_hi if inv > 0 else o_lo
+//! far plane F:  tf_a = max((F - o_f) inv_lo, (F - o_f) inv_hi),  o_f = o_lo if inv > 0 else o_hi
+//! tn = max(tn_x, tn_y, tn_z, min of the lanes' box_min)
+//! tf = min(min(tf_x, tf_y, tf_z) * (1 + 2 gamma_3), max of the lanes' box t_max)
+//! entered = tn <= tf
+//! ```
+//!
+//! Every operation is the single ray's (`(plane - o) inv`, rounded the
+//! same way), and rounding is monotone, so `tn` is at most and `tf` at
+//! least what any lane computes for itself: a child that one lane enters
+//! is entered by the packet. The packet visits a superset of each lane's
+//! own nodes, and `tn` is a lower bound of every lane's entry (the key of
+//! the nearest-first order, and of skipping a popped child entered beyond
+//! every lane's nearest hit).
+//!
+//! **Triangles: exact per lane.** Every lane's triangle test is the single
+//! ray's, operation for operation (no fused multiply-add, the division
+//! exact), and the lanes' hits are merged with the single ray's rule
+//! (nearest `t`, ties to the smallest index). So the answers are each
+//! ray's [`Bvh::closest_hit`] and [`Bvh::any_hit`], bit for bit.
 //!
 //! The `#[inline(always)]` helpers hold intrinsics in `unsafe` blocks: they
 //! are called only from this module's `#[target_feature(enable = "avx2")]`
@@ -22,17 +45,14 @@ use std::arch::x86_64::*;
 
 use crate::Ray;
 use crate::traverse::{Hit, ROBUST};
-use crate::wide::{BLOCK, Bvh, EMPTY, LEAF, WIDTH, leaf_blocks};
+use crate::wide::{BLOCK, Bvh, LEAF, WIDTH, leaf_blocks};
 use glam::Vec3;
 
-/// Per-lane ray data as vectors.
+/// Per-lane data of the triangle test: the watertight test's sheared
+/// frame (origin along kx, ky, kz, and S) and `t_min`.
 struct Lanes {
-    o: [__m256; 3],
-    inv: [__m256; 3],
-    box_min: __m256,
     t_min: __m256,
     widen_abs: __m256,
-    // Sheared frame: origin along kx, ky, kz, and S.
     okx: __m256,
     oky: __m256,
     okz: __m256,
@@ -41,123 +61,226 @@ struct Lanes {
     sz: __m256,
 }
 
-/// The packet's shared traversal order and permutation.
-struct Packet {
-    l: Lanes,
+/// The packet's node test (module doc), every value broadcast: per axis
+/// the origin bound for the near and far planes and the inverse
+/// direction's bounds; the rows of the near and far planes; the lowest
+/// `box_min`.
+struct Frustum {
+    o_near: [__m256; 3],
+    o_far: [__m256; 3],
+    inv_lo: [__m256; 3],
+    inv_hi: [__m256; 3],
     near: [usize; 3],
     far: [usize; 3],
+    box_min: __m256,
+}
+
+/// The packet's shared data.
+struct Packet {
+    l: Lanes,
+    f: Frustum,
     k: (usize, usize, usize),
 }
 
-/// The 8 rays' data as lanes, when they share the octant and the
-/// watertight permutation (else `None`: trace them one by one). The rays
-/// are valid. Each lane's values are those of `RayPre::new` (the same
-/// operations: `1 / safe(d)`, `S = (d_kx / d_kz, d_ky / d_kz, 1 / d_kz)`).
-#[target_feature(enable = "avx2,fma")]
-fn setup(rays: &[Ray; 8], bounds: Option<(Vec3, Vec3)>) -> Option<Packet> {
-    // Transpose: row r = field r of the 8 rays.
-    let mut a = [[0.0f32; 8]; 8];
-    for (k, r) in rays.iter().enumerate() {
-        let f = [
-            r.origin.x,
-            r.origin.y,
-            r.origin.z,
-            r.direction.x,
-            r.direction.y,
-            r.direction.z,
-            r.t_min,
-            r.t_max,
-        ];
-        for (row, x) in f.into_iter().enumerate() {
-            a[row][k] = x;
-        }
+/// Every lane set to the smallest lane of `v`.
+#[inline(always)]
+fn bcast_min(v: __m256) -> __m256 {
+    unsafe {
+        let v = _mm256_min_ps(v, _mm256_permute2f128_ps::<0x01>(v, v));
+        let v = _mm256_min_ps(v, _mm256_shuffle_ps::<0x4e>(v, v));
+        _mm256_min_ps(v, _mm256_shuffle_ps::<0xb1>(v, v))
     }
-    let v = |r: usize| unsafe_load(&a[r]);
-    let o = [v(0), v(1), v(2)];
-    let d = [v(3), v(4), v(5)];
-    let sign = _mm256_set1_ps(-0.0);
-    let minpos = _mm256_set1_ps(f32::MIN_POSITIVE);
-    let abs = d.map(|x| _mm256_andnot_ps(sign, x));
-    let inv = [0, 1, 2].map(|i| {
-        let small = _mm256_cmp_ps::<_CMP_LT_OQ>(abs[i], minpos);
-        let repl = _mm256_or_ps(minpos, _mm256_and_ps(d[i], sign));
-        _mm256_div_ps(_mm256_set1_ps(1.0), _mm256_blendv_ps(d[i], repl, small))
-    });
-    let mut near = [0; 3];
-    let mut far = [0; 3];
-    for i in 0..3 {
-        let neg = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LT_OQ>(inv[i], _mm256_setzero_ps()));
-        match neg {
-            0 => (near[i], far[i]) = (2 * i, 2 * i + 1),
-            0xff => (near[i], far[i]) = (2 * i + 1, 2 * i),
-            _ => return None,
-        }
-    }
-    // kz: the axis of the largest |d| (x on ties with y and z, then y).
-    let x_max = _mm256_movemask_ps(_mm256_and_ps(
-        _mm256_cmp_ps::<_CMP_GE_OQ>(abs[0], abs[1]),
-        _mm256_cmp_ps::<_CMP_GE_OQ>(abs[0], abs[2]),
-    ));
-    let y_max = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_GE_OQ>(abs[1], abs[2]));
-    let kz = match (x_max, y_max) {
-        (0xff, _) => 0,
-        (0, 0xff) => 1,
-        (0, 0) => 2,
-        _ => return None,
-    };
-    let mut kx = (kz + 1) % 3;
-    let mut ky = (kx + 1) % 3;
-    // d_kz is never 0 (the largest component of a valid direction), so
-    // its sign is that of inv_kz, the same in every lane.
-    if near[kz] == 2 * kz + 1 {
-        core::mem::swap(&mut kx, &mut ky);
-    }
-    let (lo, hi) = bounds.unwrap_or((Vec3::ZERO, Vec3::ZERO));
-    let s = lo.abs().max(hi.abs()).max_element();
-    let s = _mm256_max_ps(
-        _mm256_set1_ps(s),
-        _mm256_max_ps(
-            _mm256_max_ps(_mm256_andnot_ps(sign, o[0]), _mm256_andnot_ps(sign, o[1])),
-            _mm256_andnot_ps(sign, o[2]),
-        ),
-    );
-    let dmax = _mm256_max_ps(_mm256_max_ps(abs[0], abs[1]), abs[2]);
-    let e = _mm256_div_ps(_mm256_mul_ps(_mm256_set1_ps(16.0 * f32::EPSILON), s), dmax);
-    let e = _mm256_blendv_ps(
-        e,
-        _mm256_set1_ps(f32::INFINITY),
-        _mm256_cmp_ps::<_CMP_UNORD_Q>(e, e),
-    );
-    let t_min = v(6);
-    let box_min = _mm256_sub_ps(
-        _mm256_sub_ps(
-            t_min,
-            _mm256_mul_ps(_mm256_andnot_ps(sign, t_min), _mm256_set1_ps(1.0 / 1024.0)),
-        ),
-        e,
-    );
-    let dkz_inv = _mm256_div_ps(_mm256_set1_ps(1.0), d[kz]);
-    Some(Packet {
-        l: Lanes {
-            o,
-            inv,
-            box_min,
-            t_min,
-            widen_abs: e,
-            okx: o[kx],
-            oky: o[ky],
-            okz: o[kz],
-            sx: _mm256_div_ps(d[kx], d[kz]),
-            sy: _mm256_div_ps(d[ky], d[kz]),
-            sz: dkz_inv,
-        },
-        near,
-        far,
-        k: (kx, ky, kz),
-    })
 }
 
-/// Whether these (valid) rays go as one packet.
+/// Every lane set to the largest lane of `v`.
+#[inline(always)]
+fn bcast_max(v: __m256) -> __m256 {
+    unsafe {
+        let v = _mm256_max_ps(v, _mm256_permute2f128_ps::<0x01>(v, v));
+        let v = _mm256_max_ps(v, _mm256_shuffle_ps::<0x4e>(v, v));
+        _mm256_max_ps(v, _mm256_shuffle_ps::<0xb1>(v, v))
+    }
+}
+
+/// The 8 rays as 8 rows of lanes: origin x, y, z, direction x, y, z,
+/// `t_min`, `t_max` (an 8 x 8 transpose; [`Ray`] is `repr(C)`, 8 floats).
+#[inline(always)]
+fn transpose(rays: &[Ray; 8]) -> [__m256; 8] {
+    const _: () = assert!(size_of::<Ray>() == 32);
+    unsafe {
+        let p = rays.as_ptr().cast::<f32>();
+        let r = [
+            _mm256_loadu_ps(p),
+            _mm256_loadu_ps(p.add(8)),
+            _mm256_loadu_ps(p.add(16)),
+            _mm256_loadu_ps(p.add(24)),
+            _mm256_loadu_ps(p.add(32)),
+            _mm256_loadu_ps(p.add(40)),
+            _mm256_loadu_ps(p.add(48)),
+            _mm256_loadu_ps(p.add(56)),
+        ];
+        let t0 = _mm256_unpacklo_ps(r[0], r[1]);
+        let t1 = _mm256_unpackhi_ps(r[0], r[1]);
+        let t2 = _mm256_unpacklo_ps(r[2], r[3]);
+        let t3 = _mm256_unpackhi_ps(r[2], r[3]);
+        let t4 = _mm256_unpacklo_ps(r[4], r[5]);
+        let t5 = _mm256_unpackhi_ps(r[4], r[5]);
+        let t6 = _mm256_unpacklo_ps(r[6], r[7]);
+        let t7 = _mm256_unpackhi_ps(r[6], r[7]);
+        let s0 = _mm256_shuffle_ps::<0x44>(t0, t2);
+        let s1 = _mm256_shuffle_ps::<0xee>(t0, t2);
+        let s2 = _mm256_shuffle_ps::<0x44>(t1, t3);
+        let s3 = _mm256_shuffle_ps::<0xee>(t1, t3);
+        let s4 = _mm256_shuffle_ps::<0x44>(t4, t6);
+        let s5 = _mm256_shuffle_ps::<0xee>(t4, t6);
+        let s6 = _mm256_shuffle_ps::<0x44>(t5, t7);
+        let s7 = _mm256_shuffle_ps::<0xee>(t5, t7);
+        [
+            _mm256_permute2f128_ps::<0x20>(s0, s4),
+            _mm256_permute2f128_ps::<0x20>(s1, s5),
+            _mm256_permute2f128_ps::<0x20>(s2, s6),
+            _mm256_permute2f128_ps::<0x20>(s3, s7),
+            _mm256_permute2f128_ps::<0x31>(s0, s4),
+            _mm256_permute2f128_ps::<0x31>(s1, s5),
+            _mm256_permute2f128_ps::<0x31>(s2, s6),
+            _mm256_permute2f128_ps::<0x31>(s3, s7),
+        ]
+    }
+}
+
+/// The 8 rays' data as lanes, when they are all valid ([`Ray::is_valid`])
+/// and share the octant and the watertight permutation (else `None`: trace
+/// them one by one), with their `t_max`. Each lane's values are those of
+/// `RayPre::new` (the same operations: `1 / safe(d)`,
+/// `S = (d_kx / d_kz, d_ky / d_kz, 1 / d_kz)`). Inlined into the AVX2
+/// functions (module doc).
+#[inline(always)]
+fn setup(rays: &[Ray; 8], bounds: Option<(Vec3, Vec3)>) -> Option<(Packet, __m256)> {
+    // SAFETY: only called from the AVX2 functions (module doc).
+    unsafe {
+        let [ox, oy, oz, dx, dy, dz, t_min, t_max] = transpose(rays);
+        let o = [ox, oy, oz];
+        let d = [dx, dy, dz];
+        let sign = _mm256_set1_ps(-0.0);
+        let zero = _mm256_setzero_ps();
+        let inf = _mm256_set1_ps(f32::INFINITY);
+        // Ray::is_valid per lane: finite origin and direction, a non-zero
+        // direction, t_min <= t_max (neither NaN).
+        let valid = _mm256_and_ps(
+            _mm256_and_ps(
+                _mm256_and_ps(finite_lanes(ox), finite_lanes(oy)),
+                _mm256_and_ps(finite_lanes(oz), finite_lanes(dx)),
+            ),
+            _mm256_and_ps(
+                _mm256_and_ps(finite_lanes(dy), finite_lanes(dz)),
+                _mm256_and_ps(
+                    _mm256_cmp_ps::<_CMP_LE_OQ>(t_min, t_max),
+                    _mm256_or_ps(
+                        _mm256_or_ps(
+                            _mm256_cmp_ps::<_CMP_NEQ_OQ>(dx, zero),
+                            _mm256_cmp_ps::<_CMP_NEQ_OQ>(dy, zero),
+                        ),
+                        _mm256_cmp_ps::<_CMP_NEQ_OQ>(dz, zero),
+                    ),
+                ),
+            ),
+        );
+        if _mm256_movemask_ps(valid) != 0xff {
+            return None;
+        }
+        let abs = [
+            _mm256_andnot_ps(sign, dx),
+            _mm256_andnot_ps(sign, dy),
+            _mm256_andnot_ps(sign, dz),
+        ];
+        let inv = [safe_inv(dx), safe_inv(dy), safe_inv(dz)];
+        let mut near = [0; 3];
+        let mut far = [0; 3];
+        let mut o_near = [zero; 3];
+        let mut o_far = [zero; 3];
+        for i in 0..3 {
+            let neg = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LT_OQ>(inv[i], zero));
+            let (lo, hi) = (bcast_min(o[i]), bcast_max(o[i]));
+            match neg {
+                0 => {
+                    (near[i], far[i]) = (2 * i, 2 * i + 1);
+                    (o_near[i], o_far[i]) = (hi, lo);
+                }
+                0xff => {
+                    (near[i], far[i]) = (2 * i + 1, 2 * i);
+                    (o_near[i], o_far[i]) = (lo, hi);
+                }
+                _ => return None,
+            }
+        }
+        // kz: the axis of the largest |d| (x on ties with y and z, then y).
+        let x_max = _mm256_movemask_ps(_mm256_and_ps(
+            _mm256_cmp_ps::<_CMP_GE_OQ>(abs[0], abs[1]),
+            _mm256_cmp_ps::<_CMP_GE_OQ>(abs[0], abs[2]),
+        ));
+        let y_max = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_GE_OQ>(abs[1], abs[2]));
+        let kz = match (x_max, y_max) {
+            (0xff, _) => 0,
+            (0, 0xff) => 1,
+            (0, 0) => 2,
+            _ => return None,
+        };
+        let mut kx = (kz + 1) % 3;
+        let mut ky = (kx + 1) % 3;
+        // d_kz is never 0 (the largest component of a valid direction), so
+        // its sign is that of inv_kz, the same in every lane.
+        if near[kz] == 2 * kz + 1 {
+            core::mem::swap(&mut kx, &mut ky);
+        }
+        let (lo, hi) = bounds.unwrap_or((Vec3::ZERO, Vec3::ZERO));
+        let s = lo.abs().max(hi.abs()).max_element();
+        let s = _mm256_max_ps(
+            _mm256_set1_ps(s),
+            _mm256_max_ps(
+                _mm256_max_ps(_mm256_andnot_ps(sign, o[0]), _mm256_andnot_ps(sign, o[1])),
+                _mm256_andnot_ps(sign, o[2]),
+            ),
+        );
+        let dmax = _mm256_max_ps(_mm256_max_ps(abs[0], abs[1]), abs[2]);
+        let e = _mm256_div_ps(_mm256_mul_ps(_mm256_set1_ps(16.0 * f32::EPSILON), s), dmax);
+        let e = _mm256_blendv_ps(e, inf, _mm256_cmp_ps::<_CMP_UNORD_Q>(e, e));
+        let box_min = _mm256_sub_ps(
+            _mm256_sub_ps(
+                t_min,
+                _mm256_mul_ps(_mm256_andnot_ps(sign, t_min), _mm256_set1_ps(1.0 / 1024.0)),
+            ),
+            e,
+        );
+        let dkz_inv = _mm256_div_ps(_mm256_set1_ps(1.0), d[kz]);
+        Some((
+            Packet {
+                l: Lanes {
+                    t_min,
+                    widen_abs: e,
+                    okx: o[kx],
+                    oky: o[ky],
+                    okz: o[kz],
+                    sx: _mm256_div_ps(d[kx], d[kz]),
+                    sy: _mm256_div_ps(d[ky], d[kz]),
+                    sz: dkz_inv,
+                },
+                f: Frustum {
+                    o_near,
+                    o_far,
+                    inv_lo: [bcast_min(inv[0]), bcast_min(inv[1]), bcast_min(inv[2])],
+                    inv_hi: [bcast_max(inv[0]), bcast_max(inv[1]), bcast_max(inv[2])],
+                    near,
+                    far,
+                    box_min: bcast_min(box_min),
+                },
+                k: (kx, ky, kz),
+            },
+            t_max,
+        ))
+    }
+}
+
+/// Whether these rays go as one packet.
 #[target_feature(enable = "avx2,fma")]
 pub(crate) fn is_packet(rays: &[Ray; 8], bounds: Option<(Vec3, Vec3)>) -> bool {
     setup(rays, bounds).is_some()
@@ -175,75 +298,78 @@ fn widen_hi(l: &Lanes, t: __m256) -> __m256 {
     }
 }
 
-/// The largest lane of `v` among `mask`'s lanes (`-inf` when none).
+/// A node's 8 children against the packet's frustum (module doc), on
+/// `[box_min, b_max]` (`b_max` the largest lane's, broadcast): the mask of
+/// the children entered and their entry bounds `tn`.
 #[inline(always)]
-fn hmax(v: __m256, mask: u32) -> f32 {
-    let mut a = [0.0f32; 8];
-    // SAFETY: 8 floats.
-    unsafe { _mm256_storeu_ps(a.as_mut_ptr(), v) };
-    let mut m = f32::NEG_INFINITY;
-    for (k, x) in a.iter().enumerate() {
-        if mask & (1 << k) != 0 {
-            m = m.max(*x);
-        }
-    }
-    m
-}
-
-/// The smallest lane of `v` (masked lanes hold `+inf`).
-#[inline(always)]
-fn hmin(v: __m256) -> f32 {
-    unsafe {
-        let a = _mm_min_ps(_mm256_castps256_ps128(v), _mm256_extractf128_ps::<1>(v));
-        let b = _mm_min_ps(a, _mm_movehl_ps(a, a));
-        let c = _mm_min_ss(b, _mm_shuffle_ps::<1>(b, b));
-        _mm_cvtss_f32(c)
-    }
-}
-
-/// `(plane - o) inv` per lane.
-#[inline(always)]
-fn slab(plane: f32, o: __m256, inv: __m256) -> __m256 {
-    unsafe { _mm256_mul_ps(_mm256_sub_ps(_mm256_set1_ps(plane), o), inv) }
-}
-
-/// One child box against the 8 lanes: `(mask of lanes entering, their
-/// entry distances)`.
-#[inline(always)]
-fn child_box(
-    n: &crate::wide::WideNode,
-    i: usize,
-    l: &Lanes,
-    near: &[usize; 3],
-    far: &[usize; 3],
-    b_max: __m256,
-) -> (u32, __m256) {
+fn node_box(n: &crate::wide::WideNode, f: &Frustum, b_max: __m256, tn: &mut [f32; WIDTH]) -> u32 {
+    // SAFETY: the rows are 32-byte aligned (`WideNode` is `align(32)` and
+    // each row 32 bytes), `tn` is 8 floats.
     unsafe {
         let t_near = _mm256_max_ps(
             _mm256_max_ps(
-                _mm256_max_ps(
-                    slab(n.b[near[0]][i], l.o[0], l.inv[0]),
-                    slab(n.b[near[1]][i], l.o[1], l.inv[1]),
-                ),
-                slab(n.b[near[2]][i], l.o[2], l.inv[2]),
+                _mm256_max_ps(plane_lo(n, f, 0), plane_lo(n, f, 1)),
+                plane_lo(n, f, 2),
             ),
-            l.box_min,
+            f.box_min,
         );
         let t_far = _mm256_min_ps(
             _mm256_mul_ps(
                 _mm256_min_ps(
-                    _mm256_min_ps(
-                        slab(n.b[far[0]][i], l.o[0], l.inv[0]),
-                        slab(n.b[far[1]][i], l.o[1], l.inv[1]),
-                    ),
-                    slab(n.b[far[2]][i], l.o[2], l.inv[2]),
+                    _mm256_min_ps(plane_hi(n, f, 0), plane_hi(n, f, 1)),
+                    plane_hi(n, f, 2),
                 ),
                 _mm256_set1_ps(ROBUST),
             ),
             b_max,
         );
-        let m = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(t_near, t_far)) as u32;
-        (m, t_near)
+        _mm256_storeu_ps(tn.as_mut_ptr(), t_near);
+        _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(t_near, t_far)) as u32
+    }
+}
+
+/// The lower bound of the lanes' distances to the near plane of axis `a`
+/// of the 8 children (module doc).
+#[inline(always)]
+fn plane_lo(n: &crate::wide::WideNode, f: &Frustum, a: usize) -> __m256 {
+    // SAFETY: as in `node_box`.
+    unsafe {
+        let d = _mm256_sub_ps(_mm256_load_ps(n.b[f.near[a]].as_ptr()), f.o_near[a]);
+        _mm256_min_ps(_mm256_mul_ps(d, f.inv_lo[a]), _mm256_mul_ps(d, f.inv_hi[a]))
+    }
+}
+
+/// The upper bound of the lanes' distances to the far plane of axis `a`.
+#[inline(always)]
+fn plane_hi(n: &crate::wide::WideNode, f: &Frustum, a: usize) -> __m256 {
+    // SAFETY: as in `node_box`.
+    unsafe {
+        let d = _mm256_sub_ps(_mm256_load_ps(n.b[f.far[a]].as_ptr()), f.o_far[a]);
+        _mm256_max_ps(_mm256_mul_ps(d, f.inv_lo[a]), _mm256_mul_ps(d, f.inv_hi[a]))
+    }
+}
+
+/// Per lane: all ones when `x` is finite.
+#[inline(always)]
+fn finite_lanes(x: __m256) -> __m256 {
+    unsafe {
+        _mm256_cmp_ps::<_CMP_LT_OQ>(
+            _mm256_andnot_ps(_mm256_set1_ps(-0.0), x),
+            _mm256_set1_ps(f32::INFINITY),
+        )
+    }
+}
+
+/// `1 / safe(d)` per lane: components below `f32::MIN_POSITIVE` in
+/// magnitude replaced by `±f32::MIN_POSITIVE` (`RayPre::new`).
+#[inline(always)]
+fn safe_inv(d: __m256) -> __m256 {
+    unsafe {
+        let sign = _mm256_set1_ps(-0.0);
+        let minpos = _mm256_set1_ps(f32::MIN_POSITIVE);
+        let small = _mm256_cmp_ps::<_CMP_LT_OQ>(_mm256_andnot_ps(sign, d), minpos);
+        let repl = _mm256_or_ps(minpos, _mm256_and_ps(d, sign));
+        _mm256_div_ps(_mm256_set1_ps(1.0), _mm256_blendv_ps(d, repl, small))
     }
 }
 
@@ -311,9 +437,21 @@ fn cross_f64(p: __m256, q: __m256, r: __m256, s: __m256) -> __m256 {
     }
 }
 
+/// One triangle's hit in the 8 lanes: the mask of the lanes hit, and per
+/// lane `t`, `V`, `W` and `1 / det` (so `b1 = V / det`, `b2 = W / det`).
+struct TriHit {
+    mask: u32,
+    t: __m256,
+    v: __m256,
+    w: __m256,
+    inv: __m256,
+}
+
 /// One triangle against the 8 lanes, the watertight test of
 /// `ShearedRay::intersect` per lane (with its `f64` recomputation when
-/// one of `U, V, W` is exactly 0): `(mask hit, t, b1, b2)`.
+/// one of `U, V, W` is exactly 0). Lanes in `skip` need no answer: when
+/// the signs of `U, V, W` reject every other lane, the division is not
+/// done and the mask is 0.
 #[inline(always)]
 fn triangle(
     b: &crate::wide::TriBlock,
@@ -321,7 +459,8 @@ fn triangle(
     l: &Lanes,
     k: (usize, usize, usize),
     t_max: __m256,
-) -> (u32, __m256, __m256, __m256) {
+    skip: u32,
+) -> TriHit {
     unsafe {
         let (ax, ay, az) = sheared(&b.v[0], lane, l, k);
         let (bx, by, bz) = sheared(&b.v[1], lane, l, k);
@@ -363,9 +502,19 @@ fn triangle(
             ),
             _mm256_cmp_ps::<_CMP_GT_OQ>(w, z),
         );
+        let mixed = _mm256_and_ps(neg, pos);
+        if (_mm256_movemask_ps(mixed) as u32 | skip) == 0xff {
+            return TriHit {
+                mask: 0,
+                t: z,
+                v: z,
+                w: z,
+                inv: z,
+            };
+        }
         let det = _mm256_add_ps(_mm256_add_ps(u, vv), w);
         let bad = _mm256_or_ps(
-            _mm256_and_ps(neg, pos),
+            mixed,
             _mm256_or_ps(
                 _mm256_cmp_ps::<_CMP_EQ_OQ>(det, z),
                 _mm256_cmp_ps::<_CMP_UNORD_Q>(det, det),
@@ -382,102 +531,107 @@ fn triangle(
             _mm256_cmp_ps::<_CMP_LE_OQ>(t, t_max),
         );
         let ok = _mm256_andnot_ps(bad, inside);
-        (
-            _mm256_movemask_ps(ok) as u32,
+        TriHit {
+            mask: _mm256_movemask_ps(ok) as u32 & !skip,
             t,
-            _mm256_mul_ps(vv, inv),
-            _mm256_mul_ps(w, inv),
-        )
+            v: vv,
+            w,
+            inv,
+        }
     }
 }
 
 /// Deep enough for any tree (see `wide_traverse.rs`).
 const STACK: usize = 7 * 96 + WIDTH;
 
-/// The nearest hits of 8 rays (valid, [`uniform`]).
+/// Sorts the entered children of `n` (`mask`, entry bounds `tn`) nearest
+/// first, pushes all but the nearest (farthest first) and returns the
+/// nearest.
+#[inline(always)]
+fn descend(n: &crate::wide::WideNode, mut mask: u32, tn: &[f32; WIDTH], stack: &mut Stack) -> u32 {
+    let first = mask.trailing_zeros() as usize;
+    mask &= mask - 1;
+    if mask == 0 {
+        return n.child[first];
+    }
+    let mut c = [(0u32, 0.0f32); WIDTH];
+    c[0] = (n.child[first], tn[first]);
+    let mut len = 1;
+    while mask != 0 {
+        let i = mask.trailing_zeros() as usize;
+        mask &= mask - 1;
+        let e = (n.child[i], tn[i]);
+        let mut j = len;
+        while j > 0 && c[j - 1].1 < e.1 {
+            c[j] = c[j - 1];
+            j -= 1;
+        }
+        c[j] = e;
+        len += 1;
+    }
+    for &e in &c[..len - 1] {
+        stack.push(e);
+    }
+    c[len - 1].0
+}
+
+/// The nearest hits of 8 rays, or `None` when they do not go as one
+/// packet ([`setup`]).
 #[target_feature(enable = "avx2,fma")]
 pub(crate) fn closest8(bvh: &Bvh, rays: &[Ray; 8]) -> Option<[Option<Hit>; 8]> {
-    let Packet { l, near, far, k } = setup(rays, bvh.bounds())?;
-    let t0: [f32; 8] = core::array::from_fn(|i| rays[i].t_max);
+    let (Packet { l, f, k }, t0) = setup(rays, bvh.bounds())?;
     // Per lane: nearest t so far, its triangle (i32::MAX = none) and
     // barycentrics.
-    let mut t_max = unsafe_load(&t0);
+    let mut t_max = t0;
     let mut prim = _mm256_set1_epi32(i32::MAX);
     let mut b1 = _mm256_setzero_ps();
     let mut b2 = _mm256_setzero_ps();
-    let mut b_max = widen_hi(&l, t_max);
-    let mut b_max_hi = hmax(b_max, 0xff);
+    let mut b_max = bcast_max(widen_hi(&l, t_max));
+    let mut b_max_hi = _mm256_cvtss_f32(b_max);
     let mut stack = Stack::new();
+    let mut tn = [0.0f32; WIDTH];
     let mut code = 0u32;
     loop {
         if code & LEAF == 0 {
             let n = &bvh.nodes[code as usize];
-            let mut c = [(0u32, 0.0f32); WIDTH];
-            let mut len = 0;
-            for i in 0..WIDTH {
-                if n.child[i] == EMPTY {
-                    break;
-                }
-                let (m, tn) = child_box(n, i, &l, &near, &far, b_max);
-                if m == 0 {
-                    continue;
-                }
-                let key = hmin(_mm256_blendv_ps(
-                    _mm256_set1_ps(f32::INFINITY),
-                    tn,
-                    mask_of(m),
-                ));
-                let e = (n.child[i], key);
-                let mut j = len;
-                while j > 0 && c[j - 1].1 < e.1 {
-                    c[j] = c[j - 1];
-                    j -= 1;
-                }
-                c[j] = e;
-                len += 1;
-            }
-            if len > 0 {
-                for &e in &c[..len - 1] {
-                    stack.push(e);
-                }
-                code = c[len - 1].0;
+            let mask = node_box(n, &f, b_max, &mut tn);
+            if mask != 0 {
+                code = descend(n, mask, &tn, &mut stack);
                 continue;
             }
         } else {
             let (first, count) = leaf_blocks(code);
+            let mut accepted = false;
             for b in &bvh.blocks[first..first + count] {
                 for lane in 0..BLOCK {
                     let id = b.id[lane];
                     if id == u32::MAX {
                         break;
                     }
-                    let (ok, t, nb1, nb2) = triangle(b, lane, &l, k, t_max);
-                    let mut accept = 0;
-                    if ok != 0 {
-                        {
-                            let idv = _mm256_set1_epi32(id as i32);
-                            let closer = _mm256_cmp_ps::<_CMP_LT_OQ>(t, t_max);
-                            let tie = _mm256_and_ps(
-                                _mm256_cmp_ps::<_CMP_EQ_OQ>(t, t_max),
-                                _mm256_castsi256_ps(_mm256_cmpgt_epi32(prim, idv)),
-                            );
-                            let acc = _mm256_and_ps(_mm256_or_ps(closer, tie), mask_of(ok));
-                            accept = _mm256_movemask_ps(acc) as u32;
-                            t_max = _mm256_blendv_ps(t_max, t, acc);
-                            b1 = _mm256_blendv_ps(b1, nb1, acc);
-                            b2 = _mm256_blendv_ps(b2, nb2, acc);
-                            prim = _mm256_castps_si256(_mm256_blendv_ps(
-                                _mm256_castsi256_ps(prim),
-                                _mm256_castsi256_ps(idv),
-                                acc,
-                            ));
-                        }
-                    }
-                    if accept != 0 {
-                        b_max = widen_hi(&l, t_max);
-                        b_max_hi = hmax(b_max, 0xff);
+                    let h = triangle(b, lane, &l, k, t_max, 0);
+                    if h.mask != 0 {
+                        let idv = _mm256_set1_epi32(id as i32);
+                        let closer = _mm256_cmp_ps::<_CMP_LT_OQ>(h.t, t_max);
+                        let tie = _mm256_and_ps(
+                            _mm256_cmp_ps::<_CMP_EQ_OQ>(h.t, t_max),
+                            _mm256_castsi256_ps(_mm256_cmpgt_epi32(prim, idv)),
+                        );
+                        let acc = _mm256_and_ps(_mm256_or_ps(closer, tie), mask_of(h.mask));
+                        t_max = _mm256_blendv_ps(t_max, h.t, acc);
+                        b1 = _mm256_blendv_ps(b1, _mm256_mul_ps(h.v, h.inv), acc);
+                        b2 = _mm256_blendv_ps(b2, _mm256_mul_ps(h.w, h.inv), acc);
+                        prim = _mm256_castps_si256(_mm256_blendv_ps(
+                            _mm256_castsi256_ps(prim),
+                            _mm256_castsi256_ps(idv),
+                            acc,
+                        ));
+                        accepted = true;
                     }
                 }
+            }
+            if accepted {
+                b_max = bcast_max(widen_hi(&l, t_max));
+                b_max_hi = _mm256_cvtss_f32(b_max);
             }
         }
         loop {
@@ -493,43 +647,36 @@ pub(crate) fn closest8(bvh: &Bvh, rays: &[Ray; 8]) -> Option<[Option<Hit>; 8]> {
     }
 }
 
-/// True per lane when the ray hits anything (valid, [`uniform`] rays).
+/// True per lane when the ray hits anything, or `None` when the rays do
+/// not go as one packet ([`setup`]). A lane stops testing triangles at its
+/// first hit, the packet when every lane has one.
 #[target_feature(enable = "avx2,fma")]
 pub(crate) fn any8(bvh: &Bvh, rays: &[Ray; 8]) -> Option<u32> {
-    let Packet { l, near, far, k } = setup(rays, bvh.bounds())?;
-    let t0: [f32; 8] = core::array::from_fn(|i| rays[i].t_max);
-    let t_max = unsafe_load(&t0);
-    let b_max = widen_hi(&l, t_max);
+    let (Packet { l, f, k }, t_max) = setup(rays, bvh.bounds())?;
+    let b_max = bcast_max(widen_hi(&l, t_max));
     let mut done = 0u32;
     let mut stack = Stack::new();
+    let mut tn = [0.0f32; WIDTH];
     let mut code = 0u32;
     loop {
         if code & LEAF == 0 {
             let n = &bvh.nodes[code as usize];
-            for i in 0..WIDTH {
-                if n.child[i] == EMPTY {
-                    break;
-                }
-                let (m, _) = child_box(n, i, &l, &near, &far, b_max);
-                if m & !done != 0 {
-                    stack.push((n.child[i], 0.0));
-                }
+            let mask = node_box(n, &f, b_max, &mut tn);
+            if mask != 0 {
+                code = descend(n, mask, &tn, &mut stack);
+                continue;
             }
         } else {
             let (first, count) = leaf_blocks(code);
-            'blocks: for b in &bvh.blocks[first..first + count] {
+            for b in &bvh.blocks[first..first + count] {
                 for lane in 0..BLOCK {
                     if b.id[lane] == u32::MAX {
                         break;
                     }
-                    let (ok, _, _, _) = triangle(b, lane, &l, k, t_max);
-                    done |= ok;
+                    done |= triangle(b, lane, &l, k, t_max, done).mask;
                     if done == 0xff {
                         return Some(done);
                     }
-                }
-                if done == 0xff {
-                    break 'blocks;
                 }
             }
         }
@@ -538,12 +685,6 @@ pub(crate) fn any8(bvh: &Bvh, rays: &[Ray; 8]) -> Option<u32> {
             None => return Some(done),
         }
     }
-}
-
-#[inline(always)]
-fn unsafe_load(a: &[f32; 8]) -> __m256 {
-    // SAFETY: 8 floats; only called inside the AVX2 functions.
-    unsafe { _mm256_loadu_ps(a.as_ptr()) }
 }
 
 /// The lane mask `m` as a vector of all-ones / zero lanes.

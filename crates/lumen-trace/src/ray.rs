@@ -5,7 +5,10 @@ use glam::Vec3;
 /// A ray `p(t) = origin + t direction`, alive on `t` in `[t_min, t_max]`.
 ///
 /// `direction` need not be unit length; `t` is in units of its length.
+/// The layout is `repr(C)`, 8 floats (origin, direction, `t_min`, `t_max`),
+/// so 8 rays load as an 8 x 8 block into the packet traversal's lanes.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C)]
 pub struct Ray {
     /// The origin.
     pub origin: Vec3,

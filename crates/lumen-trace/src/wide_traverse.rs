@@ -338,8 +338,9 @@ impl Bvh {
     #[must_use]
     pub fn closest_hit8(&self, rays: &[Ray; 8]) -> [Option<Hit>; 8] {
         #[cfg(target_arch = "x86_64")]
-        if self.simd == Simd::Avx2 && !self.nodes.is_empty() && rays.iter().all(Ray::is_valid) {
-            // SAFETY: `simd` is Avx2 only when AVX2 was detected.
+        if self.simd == Simd::Avx2 && !self.nodes.is_empty() {
+            // SAFETY: `simd` is Avx2 only when AVX2 was detected. The
+            // packet checks that every ray is valid (else `None`).
             if let Some(hits) = unsafe { crate::packet::closest8(self, rays) } {
                 return hits;
             }
@@ -353,7 +354,7 @@ impl Bvh {
     #[must_use]
     pub fn traces_as_packet(&self, rays: &[Ray; 8]) -> bool {
         #[cfg(target_arch = "x86_64")]
-        if self.simd == Simd::Avx2 && !self.nodes.is_empty() && rays.iter().all(Ray::is_valid) {
+        if self.simd == Simd::Avx2 && !self.nodes.is_empty() {
             // SAFETY: as in `closest_hit8`.
             return unsafe { crate::packet::is_packet(rays, self.bounds()) };
         }
@@ -366,7 +367,7 @@ impl Bvh {
     #[must_use]
     pub fn any_hit8(&self, rays: &[Ray; 8]) -> u8 {
         #[cfg(target_arch = "x86_64")]
-        if self.simd == Simd::Avx2 && !self.nodes.is_empty() && rays.iter().all(Ray::is_valid) {
+        if self.simd == Simd::Avx2 && !self.nodes.is_empty() {
             // SAFETY: `simd` is Avx2 only when AVX2 was detected.
             if let Some(mask) = unsafe { crate::packet::any8(self, rays) } {
                 return mask as u8;
