@@ -3,7 +3,7 @@
 //! into 8-wide nodes; its own traversal (`traverse.rs`) is kept as the
 //! reference the wide one is tested against.
 
-use glam::Vec3;
+use glam::{Vec3, Vec4};
 
 /// Why a BVH was not built.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -113,29 +113,63 @@ pub struct BinaryBvh {
     pub(crate) input_count: usize,
 }
 
+/// A triangle's box during the build, 32 bytes in two 4-float vectors
+/// (SSE on x86-64: a box grows by one `min` and one `max`): `lo.w` holds
+/// the caller's index as the bits `index + 2^23` (a normal float, never a
+/// denormal that would slow the arithmetic on `w`), `hi.w` is 0. The centroid is the box
+/// centre `lo / 2 + hi / 2` (halved first so huge coordinates never
+/// overflow), computed where needed.
 #[derive(Clone, Copy, Debug)]
 struct PrimRef {
-    lo: Vec3,
-    hi: Vec3,
-    c: Vec3,
-    id: u32,
+    lo: Vec4,
+    hi: Vec4,
 }
 
+impl PrimRef {
+    #[inline(always)]
+    fn id(&self) -> u32 {
+        self.lo.w.to_bits() - ID_BIAS
+    }
+    /// The centroid (its `w` is meaningless).
+    #[inline(always)]
+    fn c(&self) -> Vec4 {
+        self.lo * 0.5 + self.hi * 0.5
+    }
+    /// The centroid's coordinate along `A`.
+    #[inline(always)]
+    fn c_along<const A: usize>(&self) -> f32 {
+        let (lo, hi) = match A {
+            0 => (self.lo.x, self.hi.x),
+            1 => (self.lo.y, self.hi.y),
+            _ => (self.lo.z, self.hi.z),
+        };
+        lo * 0.5 + hi * 0.5
+    }
+}
+
+/// Added to an index before its bits go into `PrimRef::lo.w` (indices are
+/// below `2^30`, so the float is normal and finite).
+const ID_BIAS: u32 = 1 << 23;
+
+/// A box (or centroid bounds) in 4-float vectors; `w` is ignored (the
+/// references' index bits flow through it).
 #[derive(Clone, Copy, Debug)]
 struct Aabb {
-    lo: Vec3,
-    hi: Vec3,
+    lo: Vec4,
+    hi: Vec4,
 }
 
 impl Aabb {
     const EMPTY: Self = Self {
-        lo: Vec3::splat(f32::INFINITY),
-        hi: Vec3::splat(f32::NEG_INFINITY),
+        lo: Vec4::splat(f32::INFINITY),
+        hi: Vec4::splat(f32::NEG_INFINITY),
     };
-    fn grow(&mut self, lo: Vec3, hi: Vec3) {
+    #[inline(always)]
+    fn grow(&mut self, lo: Vec4, hi: Vec4) {
         self.lo = self.lo.min(lo);
         self.hi = self.hi.max(hi);
     }
+    #[inline(always)]
     fn union(&self, o: &Self) -> Self {
         Self {
             lo: self.lo.min(o.lo),
@@ -143,10 +177,17 @@ impl Aabb {
         }
     }
     /// Half the surface area (enough for cost ratios); 0 when empty.
+    #[inline(always)]
     fn area(&self) -> f32 {
-        let d = (self.hi - self.lo).max(Vec3::ZERO);
+        let d = (self.hi - self.lo).max(Vec4::ZERO);
         let a = d.x * d.y + d.y * d.z + d.z * d.x;
         if a.is_finite() { a } else { f32::MAX }
+    }
+    fn lo3(&self) -> Vec3 {
+        self.lo.truncate()
+    }
+    fn hi3(&self) -> Vec3 {
+        self.hi.truncate()
     }
 }
 
@@ -204,22 +245,26 @@ impl BinaryBvh {
                 limit: options.max_bytes,
             });
         }
-        let mut refs: Vec<PrimRef> = crate::par::filter_map_collect(triangles, |i, t| {
+        // One reference per triangle, written in place in parallel; those
+        // of triangles with a non-finite vertex (marked by a NaN) are then
+        // removed, keeping the order.
+        let mut refs: Vec<PrimRef> = crate::par::map_collect(triangles, |i, t| {
             if !(t[0].is_finite() && t[1].is_finite() && t[2].is_finite()) {
-                return None;
+                return PrimRef {
+                    lo: Vec4::NAN,
+                    hi: Vec4::NAN,
+                };
             }
             let lo = t[0].min(t[1]).min(t[2]);
             let hi = t[0].max(t[1]).max(t[2]);
-            // The centroid as the box centre; halve first so huge
-            // coordinates never overflow.
-            let c = lo * 0.5 + hi * 0.5;
-            Some(PrimRef {
-                lo,
-                hi,
-                c,
-                id: i as u32,
-            })
+            PrimRef {
+                lo: lo.extend(f32::from_bits(i as u32 + ID_BIAS)),
+                hi: hi.extend(0.0),
+            }
         });
+        if refs.iter().any(|r| r.lo.x.is_nan()) {
+            refs.retain(|r| !r.lo.x.is_nan());
+        }
         let mut bvh = BinaryBvh {
             nodes: Vec::new(),
             tris: Vec::new(),
@@ -233,8 +278,8 @@ impl BinaryBvh {
         let root = build_node(&mut refs, 0, 0, bounds);
         bvh.nodes.reserve(2 * refs.len());
         flatten(&root, &mut bvh.nodes);
-        bvh.ids = refs.iter().map(|r| r.id).collect();
-        bvh.tris = bvh.ids.iter().map(|&i| triangles[i as usize]).collect();
+        bvh.ids = crate::par::map_collect(&refs, |_, r| r.id());
+        bvh.tris = crate::par::map_collect(&bvh.ids, |_, &i| triangles[i as usize]);
         Ok(bvh)
     }
 
@@ -307,7 +352,8 @@ fn bounds_seq(refs: &[PrimRef]) -> (Aabb, Aabb) {
     let mut cb = Aabb::EMPTY;
     for r in refs {
         bb.grow(r.lo, r.hi);
-        cb.grow(r.c, r.c);
+        let c = r.c();
+        cb.grow(c, c);
     }
     (bb, cb)
 }
@@ -321,7 +367,9 @@ fn build_node(refs: &mut [PrimRef], start: usize, depth: usize, (bb, cb): (Aabb,
         start: start as u32,
         count: n as u32,
     };
-    if n <= 2 {
+    // At most one block: a split costs C_t + (A_L + A_R) / A >= 1 =
+    // B(n), never less, so this is a leaf (what the SAH below decides).
+    if n <= crate::wide::BLOCK {
         return leaf(bb);
     }
     let ext = cb.hi - cb.lo;
@@ -345,8 +393,12 @@ fn build_node(refs: &mut [PrimRef], start: usize, depth: usize, (bb, cb): (Aabb,
                 return leaf(bb);
             }
             let lo = cb.lo[axis];
-            let mid = partition(refs, |r| bin_of(r.c[axis], lo, s.scale) < s.bin);
-            (mid, s.left, s.right)
+            let (mid, lc, rc) = match axis {
+                0 => partition::<0>(refs, lo, s.scale, s.bin),
+                1 => partition::<1>(refs, lo, s.scale, s.bin),
+                _ => partition::<2>(refs, lo, s.scale, s.bin),
+            };
+            (mid, (s.left, lc), (s.right, rc))
         }
         None if n <= MAX_LEAF => return leaf(bb),
         // All centroids in one bin (or coincident): split by order.
@@ -378,10 +430,59 @@ fn blocks(n: u32) -> f32 {
     n.div_ceil(crate::wide::BLOCK as u32) as f32
 }
 
-#[inline]
+/// The bin of a centroid coordinate `c` on `[lo, ..]`: `(c - lo) scale`,
+/// truncated, at most `BINS - 1` (`c >= lo`, so never negative; a
+/// conversion to `i32` is cheaper than to `usize` and equal here).
+#[inline(always)]
 fn bin_of(c: f32, lo: f32, scale: f32) -> usize {
-    let b = ((c - lo) * scale) as usize;
-    b.min(BINS - 1)
+    (((c - lo) * scale) as i32).clamp(0, BINS as i32 - 1) as usize
+}
+
+/// One set of bins: boxes and counts.
+type Bins = ([Aabb; BINS], [u32; BINS]);
+
+const NO_BINS: Bins = ([Aabb::EMPTY; BINS], [0; BINS]);
+
+#[inline(always)]
+fn bin_one<const A: usize>(bins: &mut Bins, r: &PrimRef, lo: f32, scale: f32) {
+    let b = bin_of(r.c_along::<A>(), lo, scale);
+    bins.0[b].grow(r.lo, r.hi);
+    bins.1[b] += 1;
+}
+
+/// Bins the references' boxes and counts along `A`.
+///
+/// Neighbouring references usually fall into the same bin, so one set of
+/// bins makes every update wait for the previous one (a store and its
+/// reload); the references go alternately into two sets, merged at the
+/// end (`min`, `max` and counts: exact, the same bins either way).
+fn bin_along<const A: usize>(refs: &[PrimRef], lo: f32, scale: f32) -> Bins {
+    let mut a = NO_BINS;
+    if refs.len() < 32 {
+        for r in refs {
+            bin_one::<A>(&mut a, r, lo, scale);
+        }
+        return a;
+    }
+    let mut b = NO_BINS;
+    let pairs = refs.chunks_exact(2);
+    if let [r] = pairs.remainder() {
+        bin_one::<A>(&mut a, r, lo, scale);
+    }
+    for p in pairs {
+        bin_one::<A>(&mut a, &p[0], lo, scale);
+        bin_one::<A>(&mut b, &p[1], lo, scale);
+    }
+    merge_bins(a, &b)
+}
+
+#[inline(always)]
+fn merge_bins(mut a: Bins, b: &Bins) -> Bins {
+    for i in 0..BINS {
+        a.0[i] = a.0[i].union(&b.0[i]);
+        a.1[i] += b.1[i];
+    }
+    a
 }
 
 /// A split found by [`best_split`].
@@ -390,10 +491,11 @@ struct Split {
     /// The first bin of the right side.
     bin: usize,
     scale: f32,
-    /// The box and centroid bounds of each side (the union of its bins',
-    /// so exactly what [`bounds_of`] would find for it).
-    left: (Aabb, Aabb),
-    right: (Aabb, Aabb),
+    /// The box of each side (the union of its bins', so exactly what
+    /// [`bounds_of`] would find for it; the centroid bounds come from the
+    /// partition).
+    left: Aabb,
+    right: Aabb,
 }
 
 /// The best split of `refs` along `axis`, or `None` when the centroids do
@@ -404,35 +506,17 @@ fn best_split(refs: &[PrimRef], bb: &Aabb, cb: &Aabb, axis: usize) -> Option<Spl
         return None;
     }
     let scale = BINS as f32 * (1.0 - 1e-6) / extent;
-    let bin = |refs: &[PrimRef]| {
-        let mut boxes = [Aabb::EMPTY; BINS];
-        let mut cents = [Aabb::EMPTY; BINS];
-        let mut counts = [0u32; BINS];
-        for r in refs {
-            let b = bin_of(r.c[axis], cb.lo[axis], scale);
-            boxes[b].grow(r.lo, r.hi);
-            cents[b].grow(r.c, r.c);
-            counts[b] += 1;
-        }
-        (boxes, cents, counts)
+    let lo = cb.lo[axis];
+    let bin = |refs: &[PrimRef]| match axis {
+        0 => bin_along::<0>(refs, lo, scale),
+        1 => bin_along::<1>(refs, lo, scale),
+        _ => bin_along::<2>(refs, lo, scale),
     };
     // Large nodes are binned in parallel pieces, merged exactly.
-    let (boxes, cents, counts) = if refs.len() < 4 * PAR_CHUNK {
+    let (boxes, counts) = if refs.len() < 4 * PAR_CHUNK {
         bin(refs)
     } else {
-        crate::par::map_reduce(
-            refs,
-            PAR_CHUNK,
-            bin,
-            |(mut b, mut e, mut c), (b2, e2, c2)| {
-                for i in 0..BINS {
-                    b[i] = b[i].union(&b2[i]);
-                    e[i] = e[i].union(&e2[i]);
-                    c[i] += c2[i];
-                }
-                (b, e, c)
-            },
-        )?
+        crate::par::map_reduce(refs, PAR_CHUNK, bin, |a, b| merge_bins(a, &b))?
     };
     // Right-side sweeps: area and count of bins i.. .
     let mut right_area = [0.0f32; BINS];
@@ -462,11 +546,7 @@ fn best_split(refs: &[PrimRef], bb: &Aabb, cb: &Aabb, axis: usize) -> Option<Spl
         }
     }
     let (cost, bin) = best?;
-    let side = |r: core::ops::Range<usize>| {
-        r.fold((Aabb::EMPTY, Aabb::EMPTY), |(b, c), i| {
-            (b.union(&boxes[i]), c.union(&cents[i]))
-        })
-    };
+    let side = |r: core::ops::Range<usize>| r.fold(Aabb::EMPTY, |b, i| b.union(&boxes[i]));
     Some(Split {
         cost,
         bin,
@@ -476,35 +556,52 @@ fn best_split(refs: &[PrimRef], bb: &Aabb, cb: &Aabb, axis: usize) -> Option<Spl
     })
 }
 
-/// Moves the refs for which `left` holds to the front, returns how many.
-fn partition(refs: &mut [PrimRef], left: impl Fn(&PrimRef) -> bool) -> usize {
+/// Moves the refs whose centroid along `A` falls in a bin below `bin` to
+/// the front: how many, and the centroid bounds of each side (exact, so
+/// the same as [`bounds_of`] of each side).
+fn partition<const A: usize>(
+    refs: &mut [PrimRef],
+    lo: f32,
+    scale: f32,
+    bin: usize,
+) -> (usize, Aabb, Aabb) {
+    let mut left = Aabb::EMPTY;
+    let mut right = Aabb::EMPTY;
     let mut i = 0;
     let mut j = refs.len();
     while i < j {
-        if left(&refs[i]) {
+        let c = refs[i].c();
+        let along = match A {
+            0 => c.x,
+            1 => c.y,
+            _ => c.z,
+        };
+        if bin_of(along, lo, scale) < bin {
+            left.grow(c, c);
             i += 1;
         } else {
+            right.grow(c, c);
             j -= 1;
             refs.swap(i, j);
         }
     }
-    i
+    (i, left, right)
 }
 
 fn flatten(t: &Tmp, out: &mut Vec<Node>) {
     match t {
         Tmp::Leaf { bb, start, count } => out.push(Node {
-            lo: bb.lo,
+            lo: bb.lo3(),
             a: *start,
-            hi: bb.hi,
+            hi: bb.hi3(),
             b: *count,
         }),
         Tmp::Inner { bb, axis, kids } => {
             let me = out.len();
             out.push(Node {
-                lo: bb.lo,
+                lo: bb.lo3(),
                 a: 0,
-                hi: bb.hi,
+                hi: bb.hi3(),
                 b: axis << 30,
             });
             flatten(&kids.0, out);

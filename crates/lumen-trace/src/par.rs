@@ -61,27 +61,19 @@ pub(crate) fn for_each_mut<T: Send>(items: &mut [T], f: impl Fn(usize, &mut T) +
     }
 }
 
-/// `items.iter().filter_map(f).collect()`, in order (in parallel with
-/// rayon).
-pub(crate) fn filter_map_collect<T: Sync, R: Send>(
+/// `items.iter().enumerate().map(f).collect()`, in order (in parallel with
+/// rayon, each result written in place).
+pub(crate) fn map_collect<T: Sync, R: Send>(
     items: &[T],
-    f: impl Fn(usize, &T) -> Option<R> + Sync + Send,
+    f: impl Fn(usize, &T) -> R + Sync + Send,
 ) -> Vec<R> {
     #[cfg(feature = "rayon")]
     {
         use rayon::prelude::*;
-        items
-            .par_iter()
-            .enumerate()
-            .filter_map(|(i, t)| f(i, t))
-            .collect()
+        items.par_iter().enumerate().map(|(i, t)| f(i, t)).collect()
     }
     #[cfg(not(feature = "rayon"))]
     {
-        items
-            .iter()
-            .enumerate()
-            .filter_map(|(i, t)| f(i, t))
-            .collect()
+        items.iter().enumerate().map(|(i, t)| f(i, t)).collect()
     }
 }
