@@ -242,6 +242,117 @@ impl Rays {
 
 const TILE: u32 = 8;
 
+/// The 8 packets of 4x2 pixels of the tile at `(bx, by)`, lane `k` =
+/// pixel `(k mod 4, k div 4)`, as traceref's rtcIntersect8; lanes outside
+/// the image repeat the tile's first pixel and are not stored.
+fn primary_tile(
+    bvh: &Bvh,
+    rays_of: &Rays,
+    (w, h): (u32, u32),
+    (bx, by): (u32, u32),
+    out: &mut [(f32, u32); 64],
+) {
+    for p in 0..8u32 {
+        let (px, py) = (bx + (p % 2) * 4, by + (p / 2) * 2);
+        let mut inside = 0u32;
+        let mut rays = [rays_of.ray(bx, by); 8];
+        for (k, ray) in rays.iter_mut().enumerate() {
+            let (x, y) = (px + k as u32 % 4, py + k as u32 / 4);
+            if x < w && y < h {
+                inside |= 1 << k;
+                *ray = rays_of.ray(x, y);
+            }
+        }
+        let hits = bvh.closest_hit8(&rays);
+        let base = ((py - by) * TILE + px - bx) as usize;
+        for (k, hit) in hits.iter().enumerate() {
+            if inside & (1 << k) != 0 {
+                out[base + (k / 4) * TILE as usize + k % 4] = match hit {
+                    Some(hit) => (hit.t, hit.prim),
+                    None => (f32::NAN, u32::MAX),
+                };
+            }
+        }
+    }
+}
+
+/// Light 0 and the shadow rays' `t_min`.
+struct Shadow {
+    light: [f32; 4],
+    dir: Vec3,
+    eps: f32,
+}
+
+impl Shadow {
+    /// The shadow ray from the hit at `t` on `primary`.
+    #[inline]
+    fn ray(&self, primary: &Ray, t: f32) -> Ray {
+        let p = primary.origin + t * primary.direction;
+        let (d, t_far) = if self.light[3] == 0.0 {
+            (self.dir, f32::INFINITY)
+        } else {
+            let d = Vec3::new(self.light[0], self.light[1], self.light[2]) - p;
+            (d.normalize(), d.length())
+        };
+        Ray::new(p, d).with_range(self.eps, t_far)
+    }
+}
+
+/// The same 4x2 packets of the tile with only the lanes that hit; the
+/// others repeat a lane that hit and are not stored (a packet without a
+/// hit is skipped).
+fn shadow_tile(
+    bvh: &Bvh,
+    rays_of: &Rays,
+    shadow: &Shadow,
+    (w, h): (u32, u32),
+    (bx, by): (u32, u32),
+    hit: &[(f32, u32); 64],
+    occ: &mut [bool; 64],
+) {
+    for p in 0..8u32 {
+        let (px, py) = (bx + (p % 2) * 4, by + (p / 2) * 2);
+        let base = ((py - by) * TILE + px - bx) as usize;
+        let slot = |k: usize| base + (k / 4) * TILE as usize + k % 4;
+        let mut inside = 0u32;
+        let mut lit = 0u32;
+        for k in 0..8 {
+            let (x, y) = (px + k as u32 % 4, py + k as u32 / 4);
+            if x < w && y < h {
+                inside |= 1 << k;
+                if !hit[slot(k)].0.is_nan() {
+                    lit |= 1 << k;
+                }
+            }
+        }
+        if lit == 0 {
+            for k in 0..8 {
+                if inside & (1 << k) != 0 {
+                    occ[slot(k)] = false;
+                }
+            }
+            continue;
+        }
+        let first = lit.trailing_zeros() as usize;
+        let ray_of = |k: usize| {
+            let (x, y) = (px + k as u32 % 4, py + k as u32 / 4);
+            shadow.ray(&rays_of.ray(x, y), hit[slot(k)].0)
+        };
+        let mut rays = [ray_of(first); 8];
+        for (k, ray) in rays.iter_mut().enumerate() {
+            if k != first && lit & (1 << k) != 0 {
+                *ray = ray_of(k);
+            }
+        }
+        let mask = u32::from(bvh.any_hit8(&rays));
+        for k in 0..8 {
+            if inside & (1 << k) != 0 {
+                occ[slot(k)] = lit & mask & (1 << k) != 0;
+            }
+        }
+    }
+}
+
 fn run(args: &Args) -> Result<(), String> {
     let overrides: Vec<&str> = args.overrides.iter().map(String::as_str).collect();
     let gl = GlScene::load(&args.scene, &overrides).map_err(|e| e.to_string())?;
@@ -302,8 +413,12 @@ fn run(args: &Args) -> Result<(), String> {
     let mut occluded: Vec<[bool; 64]> = vec![[false; 64]; tiles];
     let frames = args.frames.unwrap_or(gl.frames) as usize;
     let (mut prim_ms, mut shad_ms) = (Vec::new(), Vec::new());
-    // Light 0's direction for w = 0 (traceref normalises it once too).
-    let light_dir = Vec3::new(light[0], light[1], light[2]).normalize();
+    let shadow = Shadow {
+        light,
+        // Light 0's direction for w = 0 (traceref normalises it once too).
+        dir: Vec3::new(light[0], light[1], light[2]).normalize(),
+        eps,
+    };
     for frame in 0..=frames {
         let t = Instant::now();
         let rays_of = cam.tables();
@@ -313,32 +428,7 @@ fn run(args: &Args) -> Result<(), String> {
                 .enumerate()
                 .for_each(|(i, out)| {
                     let (bx, by) = ((i as u32 % tiles_x) * TILE, (i as u32 / tiles_x) * TILE);
-                    // 8 packets of 4x2 pixels, lane k = (k % 4, k / 4), as
-                    // traceref's rtcIntersect8; lanes outside the image
-                    // repeat the tile's first pixel and are not stored.
-                    for p in 0..8 {
-                        let (px, py) = (bx + (p % 2) * 4, by + (p / 2) * 2);
-                        let pix = |k: u32| (px + k % 4, py + k / 4);
-                        let inside = |k: u32| pix(k).0 < w && pix(k).1 < h;
-                        let rays: [Ray; 8] = core::array::from_fn(|k| {
-                            let (x, y) = pix(k as u32);
-                            if inside(k as u32) {
-                                rays_of.ray(x, y)
-                            } else {
-                                rays_of.ray(bx, by)
-                            }
-                        });
-                        let hits = bvh.closest_hit8(&rays);
-                        for (k, hit) in hits.iter().enumerate() {
-                            if inside(k as u32) {
-                                let (x, y) = pix(k as u32);
-                                out[((y - by) * TILE + x - bx) as usize] = match hit {
-                                    Some(hit) => (hit.t, hit.prim),
-                                    None => (f32::NAN, u32::MAX),
-                                };
-                            }
-                        }
-                    }
+                    primary_tile(&bvh, &rays_of, (w, h), (bx, by), out);
                 });
         });
         let pm = t.elapsed().as_secs_f64() * 1e3;
@@ -352,48 +442,7 @@ fn run(args: &Args) -> Result<(), String> {
                 .enumerate()
                 .for_each(|(i, (occ, hit))| {
                     let (bx, by) = ((i as u32 % tiles_x) * TILE, (i as u32 / tiles_x) * TILE);
-                    let shadow_ray = |x: u32, y: u32, th: f32| {
-                        let r = rays_of.ray(x, y);
-                        let p = r.origin + th * r.direction;
-                        let (d, t_far) = if light[3] == 0.0 {
-                            (light_dir, f32::INFINITY)
-                        } else {
-                            let d = Vec3::new(light[0], light[1], light[2]) - p;
-                            (d.normalize(), d.length())
-                        };
-                        Ray::new(p, d).with_range(eps, t_far)
-                    };
-                    // The same 4x2 packets, with only the lanes that hit;
-                    // the others repeat a lane that hit and are not stored.
-                    for p in 0..8 {
-                        let (px, py) = (bx + (p % 2) * 4, by + (p / 2) * 2);
-                        let slot = |k: u32| {
-                            let (x, y) = (px + k % 4, py + k / 4);
-                            let s = ((y - by) * TILE + x - bx) as usize;
-                            (x < w && y < h && !hit[s].0.is_nan()).then_some((x, y, s))
-                        };
-                        let Some(first) = (0..8).find_map(slot) else {
-                            for k in 0..8 {
-                                let (x, y) = (px + k % 4, py + k / 4);
-                                if x < w && y < h {
-                                    occ[((y - by) * TILE + x - bx) as usize] = false;
-                                }
-                            }
-                            continue;
-                        };
-                        let rays: [Ray; 8] = core::array::from_fn(|k| {
-                            let (x, y, s) = slot(k as u32).unwrap_or(first);
-                            shadow_ray(x, y, hit[s].0)
-                        });
-                        let mask = bvh.any_hit8(&rays);
-                        for k in 0..8u32 {
-                            let (x, y) = (px + k % 4, py + k / 4);
-                            if x < w && y < h {
-                                let s = ((y - by) * TILE + x - bx) as usize;
-                                occ[s] = slot(k).is_some() && mask & (1 << k) != 0;
-                            }
-                        }
-                    }
+                    shadow_tile(&bvh, &rays_of, &shadow, (w, h), (bx, by), hit, occ);
                 });
         });
         let sm = t.elapsed().as_secs_f64() * 1e3;

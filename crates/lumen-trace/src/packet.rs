@@ -48,9 +48,13 @@ use crate::traverse::{Hit, ROBUST};
 use crate::wide::{BLOCK, Bvh, LEAF, WIDTH, leaf_blocks};
 use glam::Vec3;
 
-/// Per-lane data of the triangle test: the watertight test's sheared
-/// frame (origin along kx, ky, kz, and S) and `t_min`.
+/// Per-lane data: the origin, inverse direction and box `t_min` the
+/// frustum is made of ([`frustum`]), and the triangle test's sheared frame
+/// (origin along kx, ky, kz, and S) and `t_min`.
 struct Lanes {
+    o: [__m256; 3],
+    inv: [__m256; 3],
+    box_min: __m256,
     t_min: __m256,
     widen_abs: __m256,
     okx: __m256,
@@ -90,6 +94,18 @@ fn bcast_min(v: __m256) -> __m256 {
         let v = _mm256_min_ps(v, _mm256_shuffle_ps::<0x4e>(v, v));
         _mm256_min_ps(v, _mm256_shuffle_ps::<0xb1>(v, v))
     }
+}
+
+/// Every lane set to the smallest lane of `v` outside `off`.
+#[inline(always)]
+fn masked_min(v: __m256, off: __m256) -> __m256 {
+    unsafe { bcast_min(_mm256_blendv_ps(v, _mm256_set1_ps(f32::INFINITY), off)) }
+}
+
+/// Every lane set to the largest lane of `v` outside `off`.
+#[inline(always)]
+fn masked_max(v: __m256, off: __m256) -> __m256 {
+    unsafe { bcast_max(_mm256_blendv_ps(v, _mm256_set1_ps(f32::NEG_INFINITY), off)) }
 }
 
 /// Every lane set to the largest lane of `v`.
@@ -196,20 +212,11 @@ fn setup(rays: &[Ray; 8], bounds: Option<(Vec3, Vec3)>) -> Option<(Packet, __m25
         let inv = [safe_inv(dx), safe_inv(dy), safe_inv(dz)];
         let mut near = [0; 3];
         let mut far = [0; 3];
-        let mut o_near = [zero; 3];
-        let mut o_far = [zero; 3];
         for i in 0..3 {
             let neg = _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LT_OQ>(inv[i], zero));
-            let (lo, hi) = (bcast_min(o[i]), bcast_max(o[i]));
             match neg {
-                0 => {
-                    (near[i], far[i]) = (2 * i, 2 * i + 1);
-                    (o_near[i], o_far[i]) = (hi, lo);
-                }
-                0xff => {
-                    (near[i], far[i]) = (2 * i + 1, 2 * i);
-                    (o_near[i], o_far[i]) = (lo, hi);
-                }
+                0 => (near[i], far[i]) = (2 * i, 2 * i + 1),
+                0xff => (near[i], far[i]) = (2 * i + 1, 2 * i),
                 _ => return None,
             }
         }
@@ -252,31 +259,59 @@ fn setup(rays: &[Ray; 8], bounds: Option<(Vec3, Vec3)>) -> Option<(Packet, __m25
             e,
         );
         let dkz_inv = _mm256_div_ps(_mm256_set1_ps(1.0), d[kz]);
+        let l = Lanes {
+            o,
+            inv,
+            box_min,
+            t_min,
+            widen_abs: e,
+            okx: o[kx],
+            oky: o[ky],
+            okz: o[kz],
+            sx: _mm256_div_ps(d[kx], d[kz]),
+            sy: _mm256_div_ps(d[ky], d[kz]),
+            sz: dkz_inv,
+        };
+        let f = frustum(&l, near, far, 0xff);
         Some((
             Packet {
-                l: Lanes {
-                    t_min,
-                    widen_abs: e,
-                    okx: o[kx],
-                    oky: o[ky],
-                    okz: o[kz],
-                    sx: _mm256_div_ps(d[kx], d[kz]),
-                    sy: _mm256_div_ps(d[ky], d[kz]),
-                    sz: dkz_inv,
-                },
-                f: Frustum {
-                    o_near,
-                    o_far,
-                    inv_lo: [bcast_min(inv[0]), bcast_min(inv[1]), bcast_min(inv[2])],
-                    inv_hi: [bcast_max(inv[0]), bcast_max(inv[1]), bcast_max(inv[2])],
-                    near,
-                    far,
-                    box_min: bcast_min(box_min),
-                },
+                l,
+                f,
                 k: (kx, ky, kz),
             },
             t_max,
         ))
+    }
+}
+
+/// The frustum (module doc) of the lanes in `active` (not 0): the bounds
+/// of their origins, inverse directions and box `t_min`.
+#[inline(always)]
+fn frustum(l: &Lanes, near: [usize; 3], far: [usize; 3], active: u32) -> Frustum {
+    unsafe {
+        let off = mask_of(!active & 0xff);
+        let inf = _mm256_set1_ps(f32::INFINITY);
+        let mut o_near = [inf; 3];
+        let mut o_far = [inf; 3];
+        let mut inv_lo = [inf; 3];
+        let mut inv_hi = [inf; 3];
+        for i in 0..3 {
+            let (a, b) = (masked_min(l.o[i], off), masked_max(l.o[i], off));
+            // inv > 0: the near plane's lowest distance is from the
+            // highest origin, the far plane's highest from the lowest.
+            (o_near[i], o_far[i]) = if near[i] == 2 * i { (b, a) } else { (a, b) };
+            inv_lo[i] = masked_min(l.inv[i], off);
+            inv_hi[i] = masked_max(l.inv[i], off);
+        }
+        Frustum {
+            o_near,
+            o_far,
+            inv_lo,
+            inv_hi,
+            near,
+            far,
+            box_min: masked_min(l.box_min, off),
+        }
     }
 }
 
@@ -652,9 +687,11 @@ pub(crate) fn closest8(bvh: &Bvh, rays: &[Ray; 8]) -> Option<[Option<Hit>; 8]> {
 /// first hit, the packet when every lane has one.
 #[target_feature(enable = "avx2,fma")]
 pub(crate) fn any8(bvh: &Bvh, rays: &[Ray; 8]) -> Option<u32> {
-    let (Packet { l, f, k }, t_max) = setup(rays, bvh.bounds())?;
+    let (Packet { l, mut f, k }, t_max) = setup(rays, bvh.bounds())?;
     let b_max = bcast_max(widen_hi(&l, t_max));
     let mut done = 0u32;
+    // The `done` lanes the frustum last left out.
+    let mut narrowed = 0u32;
     let mut stack = Stack::new();
     let mut tn = [0.0f32; WIDTH];
     let mut code = 0u32;
@@ -678,6 +715,12 @@ pub(crate) fn any8(bvh: &Bvh, rays: &[Ray; 8]) -> Option<u32> {
                         return Some(done);
                     }
                 }
+            }
+            // Lanes that found a hit need no more nodes: the frustum of
+            // the others is narrower.
+            if done != narrowed {
+                narrowed = done;
+                f = frustum(&l, f.near, f.far, !done & 0xff);
             }
         }
         match stack.pop() {
