@@ -154,7 +154,7 @@ const ID_BIAS: u32 = 1 << 23;
 /// A box (or centroid bounds) in 4-float vectors; `w` is ignored (the
 /// references' index bits flow through it).
 #[derive(Clone, Copy, Debug)]
-struct Aabb {
+pub(crate) struct Aabb {
     lo: Vec4,
     hi: Vec4,
 }
@@ -191,7 +191,9 @@ impl Aabb {
     }
 }
 
-enum Tmp {
+/// The build's tree, before [`flatten`]: what [`BinaryBvh`] stores as
+/// nodes, and what the wide BVH collapses directly (`BinaryView`).
+pub(crate) enum Tmp {
     Leaf {
         bb: Aabb,
         start: u32,
@@ -202,6 +204,85 @@ enum Tmp {
         axis: u32,
         kids: Box<(Tmp, Tmp)>,
     },
+}
+
+/// A built tree and its triangles in leaf order: the binary BVH's parts
+/// before its nodes are flattened.
+pub(crate) struct Tree {
+    pub root: Option<Tmp>,
+    pub tris: Vec<[Vec3; 3]>,
+    pub ids: Vec<u32>,
+    pub input_count: usize,
+}
+
+/// A binary tree as the wide collapse reads it: each node's box, leaf
+/// range and children. Implemented by [`BinaryBvh`] (node indices) and by
+/// the build's [`Tree`] (so [`crate::Bvh::build`] needs no flat binary
+/// nodes); the same tree gives the same answers either way.
+pub(crate) trait BinaryView: Sync {
+    type N: Copy + Send + Sync;
+    /// The root (the tree is not empty).
+    fn root(&self) -> Self::N;
+    /// `(lo, hi)` of the node's box.
+    fn bounds(&self, n: Self::N) -> (Vec3, Vec3);
+    /// `(first triangle, count)` of a leaf, `None` for an interior node.
+    fn leaf(&self, n: Self::N) -> Option<(usize, usize)>;
+    /// An interior node's two children.
+    fn kids(&self, n: Self::N) -> [Self::N; 2];
+    fn tris(&self) -> &[[Vec3; 3]];
+    fn ids(&self) -> &[u32];
+}
+
+impl BinaryView for &BinaryBvh {
+    type N = usize;
+    fn root(&self) -> usize {
+        0
+    }
+    fn bounds(&self, n: usize) -> (Vec3, Vec3) {
+        (self.nodes[n].lo, self.nodes[n].hi)
+    }
+    fn leaf(&self, n: usize) -> Option<(usize, usize)> {
+        let node = &self.nodes[n];
+        (node.count() > 0).then_some((node.a as usize, node.count() as usize))
+    }
+    fn kids(&self, n: usize) -> [usize; 2] {
+        [n + 1, self.nodes[n].a as usize]
+    }
+    fn tris(&self) -> &[[Vec3; 3]] {
+        &self.tris
+    }
+    fn ids(&self) -> &[u32] {
+        &self.ids
+    }
+}
+
+impl<'a> BinaryView for &'a Tree {
+    type N = &'a Tmp;
+    fn root(&self) -> &'a Tmp {
+        self.root.as_ref().expect("a non-empty tree")
+    }
+    fn bounds(&self, n: &'a Tmp) -> (Vec3, Vec3) {
+        let (Tmp::Leaf { bb, .. } | Tmp::Inner { bb, .. }) = n;
+        (bb.lo3(), bb.hi3())
+    }
+    fn leaf(&self, n: &'a Tmp) -> Option<(usize, usize)> {
+        match n {
+            Tmp::Leaf { start, count, .. } => Some((*start as usize, *count as usize)),
+            Tmp::Inner { .. } => None,
+        }
+    }
+    fn kids(&self, n: &'a Tmp) -> [&'a Tmp; 2] {
+        match n {
+            Tmp::Inner { kids, .. } => [&kids.0, &kids.1],
+            Tmp::Leaf { .. } => unreachable!("kids of a leaf"),
+        }
+    }
+    fn tris(&self) -> &[[Vec3; 3]] {
+        &self.tris
+    }
+    fn ids(&self) -> &[u32] {
+        &self.ids
+    }
 }
 
 impl BinaryBvh {
@@ -239,6 +320,27 @@ impl BinaryBvh {
         needed: u64,
         options: &BuildOptions,
     ) -> Result<Self, BuildError> {
+        let tree = Self::build_tree(triangles, needed, options)?;
+        let mut nodes = Vec::new();
+        if let Some(root) = &tree.root {
+            nodes.reserve(2 * tree.ids.len());
+            flatten(root, &mut nodes);
+        }
+        Ok(BinaryBvh {
+            nodes,
+            tris: tree.tris,
+            ids: tree.ids,
+            input_count: tree.input_count,
+        })
+    }
+
+    /// The tree of [`BinaryBvh::build_checked`] before its nodes are
+    /// flattened.
+    pub(crate) fn build_tree(
+        triangles: &[[Vec3; 3]],
+        needed: u64,
+        options: &BuildOptions,
+    ) -> Result<Tree, BuildError> {
         if needed > options.max_bytes || triangles.len() >= COUNT_MASK as usize {
             return Err(BuildError::TooLarge {
                 needed,
@@ -265,22 +367,20 @@ impl BinaryBvh {
         if refs.iter().any(|r| r.lo.x.is_nan()) {
             refs.retain(|r| !r.lo.x.is_nan());
         }
-        let mut bvh = BinaryBvh {
-            nodes: Vec::new(),
+        let mut tree = Tree {
+            root: None,
             tris: Vec::new(),
             ids: Vec::new(),
             input_count: triangles.len(),
         };
         if refs.is_empty() {
-            return Ok(bvh);
+            return Ok(tree);
         }
         let bounds = bounds_of(&refs);
-        let root = build_node(&mut refs, 0, 0, bounds);
-        bvh.nodes.reserve(2 * refs.len());
-        flatten(&root, &mut bvh.nodes);
-        bvh.ids = crate::par::map_collect(&refs, |_, r| r.id());
-        bvh.tris = crate::par::map_collect(&bvh.ids, |_, &i| triangles[i as usize]);
-        Ok(bvh)
+        tree.root = Some(build_node(&mut refs, 0, 0, bounds));
+        tree.ids = crate::par::map_collect(&refs, |_, r| r.id());
+        tree.tris = crate::par::map_collect(&tree.ids, |_, &i| triangles[i as usize]);
+        Ok(tree)
     }
 
     /// The number of triangles given to the build (also those left out).

@@ -5,7 +5,7 @@
 
 use glam::Vec3;
 
-use crate::bvh::{BinaryBvh, BuildError, BuildOptions, MAX_LEAF, Node};
+use crate::bvh::{BinaryBvh, BinaryView, BuildError, BuildOptions, MAX_LEAF};
 use crate::simd::Simd;
 
 /// Triangles per leaf block (the lanes of one triangle test).
@@ -139,8 +139,12 @@ impl Bvh {
                 limit: options.max_bytes,
             });
         }
-        let binary = BinaryBvh::build_checked(triangles, needed, options)?;
-        Ok(Self::collapse(&binary))
+        // Collapsed straight from the build's tree (no flat binary nodes).
+        let tree = BinaryBvh::build_tree(triangles, needed, options)?;
+        if tree.root.is_none() {
+            return Ok(Self::empty(tree.input_count));
+        }
+        Ok(Self::collapse_view(&tree, tree.input_count))
     }
 
     /// Collapses a binary tree into the wide one.
@@ -150,48 +154,61 @@ impl Bvh {
     }
 
     fn collapse(bin: &BinaryBvh) -> Self {
-        let mut out = Self {
+        if bin.nodes.is_empty() {
+            return Self::empty(bin.input_count);
+        }
+        Self::collapse_view(bin, bin.input_count)
+    }
+
+    fn empty(input_count: usize) -> Self {
+        Self {
             nodes: Vec::new(),
             blocks: Vec::new(),
-            input_count: bin.input_count,
-            bounds: bin.bounds(),
+            input_count,
+            bounds: None,
             simd: Simd::detect(),
-        };
-        if bin.nodes.is_empty() {
-            return out;
         }
-        out.nodes.reserve(bin.nodes.len() / 4 + 1);
-        out.blocks.reserve(bin.tris.len() / 2 + 1);
-        let root = &bin.nodes[0];
-        if root.count() > 0 {
+    }
+
+    /// Collapses a non-empty binary tree (flat [`BinaryBvh`] nodes or the
+    /// build's own tree: the same wide tree).
+    fn collapse_view<V: BinaryView>(bin: V, input_count: usize) -> Self {
+        let root = bin.root();
+        let mut out = Self::empty(input_count);
+        out.bounds = Some(bin.bounds(root));
+        let tris = bin.tris().len();
+        out.nodes.reserve(tris / 8 + 1);
+        out.blocks.reserve(tris / 2 + 1);
+        if bin.leaf(root).is_some() {
             // A single leaf: a root node with one child.
             out.nodes.push(empty_node());
-            let code = out.push_leaf(bin, root);
-            set_child(&mut out.nodes[0], 0, root, code);
+            let code = out.push_leaf(&bin, root);
+            set_child(&mut out.nodes[0], 0, bin.bounds(root), code);
         } else {
-            out.collapse_inner(bin, 0);
+            out.collapse_inner(&bin, root);
         }
         out
     }
 
     /// Appends the wide node of the binary interior node `i` (and, depth
     /// first, its subtree); returns its index.
-    fn collapse_inner(&mut self, bin: &BinaryBvh, i: usize) -> u32 {
-        let kids = |j: usize| [j + 1, bin.nodes[j].a as usize];
-        let mut children = [0usize; WIDTH];
-        [children[0], children[1]] = kids(i);
+    fn collapse_inner<V: BinaryView>(&mut self, bin: &V, i: V::N) -> u32 {
+        let mut children = [i; WIDTH];
+        [children[0], children[1]] = bin.kids(i);
         let mut len = 2;
         while len < WIDTH {
             // Open the interior child of largest area (the first on ties).
             let mut open: Option<(usize, f32)> = None;
             for (k, &j) in children[..len].iter().enumerate() {
-                let n = &bin.nodes[j];
-                if n.count() == 0 && open.is_none_or(|(_, a)| area(n) > a) {
-                    open = Some((k, area(n)));
+                if bin.leaf(j).is_none() {
+                    let a = area(bin.bounds(j));
+                    if open.is_none_or(|(_, b)| a > b) {
+                        open = Some((k, a));
+                    }
                 }
             }
             let Some((k, _)) = open else { break };
-            let [l, r] = kids(children[k]);
+            let [l, r] = bin.kids(children[k]);
             children.copy_within(k + 1..len, k + 2);
             children[k] = l;
             children[k + 1] = r;
@@ -201,35 +218,34 @@ impl Bvh {
         let me = self.nodes.len();
         self.nodes.push(empty_node());
         for (slot, &j) in children.iter().enumerate() {
-            let n = &bin.nodes[j];
-            let code = if n.count() > 0 {
-                self.push_leaf(bin, n)
+            let code = if bin.leaf(j).is_some() {
+                self.push_leaf(bin, j)
             } else {
                 self.collapse_inner(bin, j)
             };
-            set_child(&mut self.nodes[me], slot, n, code);
+            set_child(&mut self.nodes[me], slot, bin.bounds(j), code);
         }
         me as u32
     }
 
     /// Appends the blocks of the binary leaf `n`; returns its code.
-    fn push_leaf(&mut self, bin: &BinaryBvh, n: &Node) -> u32 {
+    fn push_leaf<V: BinaryView>(&mut self, bin: &V, n: V::N) -> u32 {
         let first = self.blocks.len();
-        let start = n.a as usize;
-        let count = n.count() as usize;
-        debug_assert!(count <= MAX_LEAF);
+        let (start, count) = bin.leaf(n).unwrap_or((0, 0));
+        debug_assert!((1..=MAX_LEAF).contains(&count));
+        let (tris, ids) = (bin.tris(), bin.ids());
         for c0 in (start..start + count).step_by(BLOCK) {
             let mut b = TriBlock {
                 v: [[[f32::NAN; BLOCK]; 3]; 3],
                 id: [u32::MAX; BLOCK],
             };
             for (lane, k) in (c0..(c0 + BLOCK).min(start + count)).enumerate() {
-                for (vi, p) in bin.tris[k].iter().enumerate() {
+                for (vi, p) in tris[k].iter().enumerate() {
                     b.v[vi][0][lane] = p.x;
                     b.v[vi][1][lane] = p.y;
                     b.v[vi][2][lane] = p.z;
                 }
-                b.id[lane] = bin.ids[k];
+                b.id[lane] = ids[k];
             }
             self.blocks.push(b);
         }
@@ -299,15 +315,15 @@ fn empty_node() -> WideNode {
     }
 }
 
-fn set_child(w: &mut WideNode, slot: usize, n: &Node, code: u32) {
+fn set_child(w: &mut WideNode, slot: usize, (lo, hi): (Vec3, Vec3), code: u32) {
     for axis in 0..3 {
-        w.b[2 * axis][slot] = n.lo[axis];
-        w.b[2 * axis + 1][slot] = n.hi[axis];
+        w.b[2 * axis][slot] = lo[axis];
+        w.b[2 * axis + 1][slot] = hi[axis];
     }
     w.child[slot] = code;
 }
 
-fn area(n: &Node) -> f32 {
-    let d = (n.hi - n.lo).max(Vec3::ZERO);
+fn area((lo, hi): (Vec3, Vec3)) -> f32 {
+    let d = (hi - lo).max(Vec3::ZERO);
     d.x * d.y + d.y * d.z + d.z * d.x
 }

@@ -10,7 +10,7 @@ use proptest::prelude::*;
 /// A closed sphere and a jittered sheet beside it (so shadow rays from the
 /// sphere run along and across other surfaces).
 fn scene(seed: u64, sheet: usize) -> Vec<[Vec3; 3]> {
-    let m = if seed % 2 == 0 {
+    let m = if seed.is_multiple_of(2) {
         uv_sphere(24, 13)
     } else {
         icosphere(2)
