@@ -659,33 +659,60 @@ fn best_split(refs: &[PrimRef], bb: &Aabb, cb: &Aabb, axis: usize) -> Option<Spl
 /// Moves the refs whose centroid along `A` falls in a bin below `bin` to
 /// the front: how many, and the centroid bounds of each side (exact, so
 /// the same as [`bounds_of`] of each side).
+///
+/// Hoare's scheme: a scan from the front stops at a reference of the
+/// right side, one from the back at a reference of the left side, the two
+/// are swapped; each reference is read and classified once, and a swapped
+/// one is never read again.
 fn partition<const A: usize>(
     refs: &mut [PrimRef],
     lo: f32,
     scale: f32,
     bin: usize,
 ) -> (usize, Aabb, Aabb) {
-    let mut left = Aabb::EMPTY;
-    let mut right = Aabb::EMPTY;
-    let mut i = 0;
-    let mut j = refs.len();
-    while i < j {
-        let c = refs[i].c();
+    let side = |r: &PrimRef| {
+        let c = r.c();
         let along = match A {
             0 => c.x,
             1 => c.y,
             _ => c.z,
         };
-        if bin_of(along, lo, scale) < bin {
+        (bin_of(along, lo, scale) < bin, c)
+    };
+    let mut left = Aabb::EMPTY;
+    let mut right = Aabb::EMPTY;
+    let mut i = 0;
+    let mut j = refs.len();
+    loop {
+        // refs[..i] are left and refs[j..] right.
+        let ci = loop {
+            if i == j {
+                return (i, left, right);
+            }
+            let (is_left, c) = side(&refs[i]);
+            if !is_left {
+                break c;
+            }
             left.grow(c, c);
             i += 1;
-        } else {
-            right.grow(c, c);
+        };
+        right.grow(ci, ci);
+        // refs[i] is right; find a left one from the back.
+        let cj = loop {
             j -= 1;
-            refs.swap(i, j);
-        }
+            if j == i {
+                return (i, left, right);
+            }
+            let (is_left, c) = side(&refs[j]);
+            if is_left {
+                break c;
+            }
+            right.grow(c, c);
+        };
+        left.grow(cj, cj);
+        refs.swap(i, j);
+        i += 1;
     }
-    (i, left, right)
 }
 
 fn flatten(t: &Tmp, out: &mut Vec<Node>) {
