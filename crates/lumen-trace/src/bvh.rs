@@ -206,13 +206,13 @@ pub(crate) enum Tmp {
     },
 }
 
-/// A built tree and its triangles in leaf order: the binary BVH's parts
-/// before its nodes are flattened.
-pub(crate) struct Tree {
+/// A built tree over the caller's triangles, with their indices in leaf
+/// order: the binary BVH's parts before its nodes are flattened and its
+/// triangles copied into leaf order (the wide BVH needs neither).
+pub(crate) struct Tree<'a> {
     pub root: Option<Tmp>,
-    pub tris: Vec<[Vec3; 3]>,
+    pub input: &'a [[Vec3; 3]],
     pub ids: Vec<u32>,
-    pub input_count: usize,
 }
 
 /// A binary tree as the wide collapse reads it: each node's box, leaf
@@ -229,8 +229,10 @@ pub(crate) trait BinaryView: Sync {
     fn leaf(&self, n: Self::N) -> Option<(usize, usize)>;
     /// An interior node's two children.
     fn kids(&self, n: Self::N) -> [Self::N; 2];
-    fn tris(&self) -> &[[Vec3; 3]];
-    fn ids(&self) -> &[u32];
+    /// The `k`-th triangle in leaf order and the caller's index of it.
+    fn tri(&self, k: usize) -> ([Vec3; 3], u32);
+    /// The number of triangles in the leaves.
+    fn tri_count(&self) -> usize;
 }
 
 impl BinaryView for &BinaryBvh {
@@ -248,15 +250,15 @@ impl BinaryView for &BinaryBvh {
     fn kids(&self, n: usize) -> [usize; 2] {
         [n + 1, self.nodes[n].a as usize]
     }
-    fn tris(&self) -> &[[Vec3; 3]] {
-        &self.tris
+    fn tri(&self, k: usize) -> ([Vec3; 3], u32) {
+        (self.tris[k], self.ids[k])
     }
-    fn ids(&self) -> &[u32] {
-        &self.ids
+    fn tri_count(&self) -> usize {
+        self.ids.len()
     }
 }
 
-impl<'a> BinaryView for &'a Tree {
+impl<'a> BinaryView for &'a Tree<'_> {
     type N = &'a Tmp;
     fn root(&self) -> &'a Tmp {
         self.root.as_ref().expect("a non-empty tree")
@@ -277,11 +279,12 @@ impl<'a> BinaryView for &'a Tree {
             Tmp::Leaf { .. } => unreachable!("kids of a leaf"),
         }
     }
-    fn tris(&self) -> &[[Vec3; 3]] {
-        &self.tris
+    fn tri(&self, k: usize) -> ([Vec3; 3], u32) {
+        let id = self.ids[k];
+        (self.input[id as usize], id)
     }
-    fn ids(&self) -> &[u32] {
-        &self.ids
+    fn tri_count(&self) -> usize {
+        self.ids.len()
     }
 }
 
@@ -326,21 +329,22 @@ impl BinaryBvh {
             nodes.reserve(2 * tree.ids.len());
             flatten(root, &mut nodes);
         }
+        let tris = crate::par::map_collect(&tree.ids, |_, &i| triangles[i as usize]);
         Ok(BinaryBvh {
             nodes,
-            tris: tree.tris,
+            tris,
             ids: tree.ids,
-            input_count: tree.input_count,
+            input_count: triangles.len(),
         })
     }
 
     /// The tree of [`BinaryBvh::build_checked`] before its nodes are
     /// flattened.
-    pub(crate) fn build_tree(
-        triangles: &[[Vec3; 3]],
+    pub(crate) fn build_tree<'a>(
+        triangles: &'a [[Vec3; 3]],
         needed: u64,
         options: &BuildOptions,
-    ) -> Result<Tree, BuildError> {
+    ) -> Result<Tree<'a>, BuildError> {
         if needed > options.max_bytes || triangles.len() >= COUNT_MASK as usize {
             return Err(BuildError::TooLarge {
                 needed,
@@ -369,9 +373,8 @@ impl BinaryBvh {
         }
         let mut tree = Tree {
             root: None,
-            tris: Vec::new(),
+            input: triangles,
             ids: Vec::new(),
-            input_count: triangles.len(),
         };
         if refs.is_empty() {
             return Ok(tree);
@@ -379,7 +382,6 @@ impl BinaryBvh {
         let bounds = bounds_of(&refs);
         tree.root = Some(build_node(&mut refs, 0, 0, bounds));
         tree.ids = crate::par::map_collect(&refs, |_, r| r.id());
-        tree.tris = crate::par::map_collect(&tree.ids, |_, &i| triangles[i as usize]);
         Ok(tree)
     }
 

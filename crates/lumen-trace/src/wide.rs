@@ -142,9 +142,9 @@ impl Bvh {
         // Collapsed straight from the build's tree (no flat binary nodes).
         let tree = BinaryBvh::build_tree(triangles, needed, options)?;
         if tree.root.is_none() {
-            return Ok(Self::empty(tree.input_count));
+            return Ok(Self::empty(triangles.len()));
         }
-        Ok(Self::collapse_view(&tree, tree.input_count))
+        Ok(Self::collapse_view(&tree, triangles.len()))
     }
 
     /// Collapses a binary tree into the wide one.
@@ -176,7 +176,7 @@ impl Bvh {
         let root = bin.root();
         let mut out = Self::empty(input_count);
         out.bounds = Some(bin.bounds(root));
-        let tris = bin.tris().len();
+        let tris = bin.tri_count();
         out.nodes.reserve(tris / 8 + 1);
         out.blocks.reserve(tris / 2 + 1);
         if bin.leaf(root).is_some() {
@@ -233,19 +233,19 @@ impl Bvh {
         let first = self.blocks.len();
         let (start, count) = bin.leaf(n).unwrap_or((0, 0));
         debug_assert!((1..=MAX_LEAF).contains(&count));
-        let (tris, ids) = (bin.tris(), bin.ids());
         for c0 in (start..start + count).step_by(BLOCK) {
             let mut b = TriBlock {
                 v: [[[f32::NAN; BLOCK]; 3]; 3],
                 id: [u32::MAX; BLOCK],
             };
             for (lane, k) in (c0..(c0 + BLOCK).min(start + count)).enumerate() {
-                for (vi, p) in tris[k].iter().enumerate() {
+                let (tri, id) = bin.tri(k);
+                for (vi, p) in tri.iter().enumerate() {
                     b.v[vi][0][lane] = p.x;
                     b.v[vi][1][lane] = p.y;
                     b.v[vi][2][lane] = p.z;
                 }
-                b.id[lane] = ids[k];
+                b.id[lane] = id;
             }
             self.blocks.push(b);
         }
