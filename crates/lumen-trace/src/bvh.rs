@@ -352,10 +352,12 @@ impl BinaryBvh {
             });
         }
         // One reference per triangle, written in place in parallel; those
-        // of triangles with a non-finite vertex (marked by a NaN) are then
-        // removed, keeping the order.
+        // of triangles with a non-finite vertex (marked by a NaN, and by
+        // the flag) are then removed, keeping the order.
+        let non_finite = core::sync::atomic::AtomicBool::new(false);
         let mut refs: Vec<PrimRef> = crate::par::map_collect(triangles, |i, t| {
             if !(t[0].is_finite() && t[1].is_finite() && t[2].is_finite()) {
+                non_finite.store(true, core::sync::atomic::Ordering::Relaxed);
                 return PrimRef {
                     lo: Vec4::NAN,
                     hi: Vec4::NAN,
@@ -368,7 +370,7 @@ impl BinaryBvh {
                 hi: hi.extend(0.0),
             }
         });
-        if refs.iter().any(|r| r.lo.x.is_nan()) {
+        if non_finite.into_inner() {
             refs.retain(|r| !r.lo.x.is_nan());
         }
         let mut tree = Tree {
