@@ -229,14 +229,58 @@ struct Rays {
 }
 
 impl Rays {
+    /// The ray of the bracket `b` (of the pixel's row) and the column's
+    /// `u`; `P`: the camera is perspective.
+    #[inline(always)]
+    fn ray_of<const P: bool>(&self, b: DVec3, u: f64) -> Ray {
+        let b = (b + u * self.step).as_vec3();
+        if P {
+            Ray::new(self.o, b).with_range(self.near, self.far)
+        } else {
+            Ray::new(b, self.d).with_range(self.near, self.far)
+        }
+    }
+
     #[inline]
     fn ray(&self, x: u32, row: u32) -> Ray {
-        let b = self.rows[row as usize] + self.us[x as usize] * self.step;
+        let (b, u) = (self.rows[row as usize], self.us[x as usize]);
         if self.perspective {
-            Ray::new(self.o, b.as_vec3()).with_range(self.near, self.far)
+            self.ray_of::<true>(b, u)
         } else {
-            Ray::new(b.as_vec3(), self.d).with_range(self.near, self.far)
+            self.ray_of::<false>(b, u)
         }
+    }
+
+    /// The 4x2 packet at `(px, py)`: lane `k` = pixel `(px + k mod 4,
+    /// py + k div 4)`, each ray [`Rays::ray`]'s; lanes outside the image
+    /// (not in the returned mask) repeat pixel `first`.
+    #[inline(always)]
+    fn packet(
+        &self,
+        (px, py): (u32, u32),
+        (w, h): (u32, u32),
+        first: (u32, u32),
+    ) -> ([Ray; 8], u32) {
+        if px + 4 <= w && py + 2 <= h {
+            let (x, y) = (px as usize, py as usize);
+            let (us, rows) = (&self.us[x..x + 4], &self.rows[y..y + 2]);
+            let rays = if self.perspective {
+                core::array::from_fn(|k| self.ray_of::<true>(rows[k / 4], us[k % 4]))
+            } else {
+                core::array::from_fn(|k| self.ray_of::<false>(rows[k / 4], us[k % 4]))
+            };
+            return (rays, 0xff);
+        }
+        let mut rays = [self.ray(first.0, first.1); 8];
+        let mut inside = 0;
+        for (k, ray) in rays.iter_mut().enumerate() {
+            let (x, y) = (px + k as u32 % 4, py + k as u32 / 4);
+            if x < w && y < h {
+                inside |= 1 << k;
+                *ray = self.ray(x, y);
+            }
+        }
+        (rays, inside)
     }
 }
 
@@ -245,29 +289,23 @@ const TILE: u32 = 8;
 /// The 8 packets of 4x2 pixels of the tile at `(bx, by)`, lane `k` =
 /// pixel `(k mod 4, k div 4)`, as traceref's rtcIntersect8; lanes outside
 /// the image repeat the tile's first pixel and are not stored.
+#[inline(never)]
 fn primary_tile(
     bvh: &Bvh,
     rays_of: &Rays,
-    (w, h): (u32, u32),
+    size: (u32, u32),
     (bx, by): (u32, u32),
     out: &mut [(f32, u32); 64],
 ) {
     for p in 0..8u32 {
         let (px, py) = (bx + (p % 2) * 4, by + (p / 2) * 2);
-        let mut inside = 0u32;
-        let mut rays = [rays_of.ray(bx, by); 8];
-        for (k, ray) in rays.iter_mut().enumerate() {
-            let (x, y) = (px + k as u32 % 4, py + k as u32 / 4);
-            if x < w && y < h {
-                inside |= 1 << k;
-                *ray = rays_of.ray(x, y);
-            }
-        }
+        let (rays, inside) = rays_of.packet((px, py), size, (bx, by));
         let hits = bvh.closest_hit8(&rays);
         let base = ((py - by) * TILE + px - bx) as usize;
+        let rows = &mut out[base..base + TILE as usize + 4];
         for (k, hit) in hits.iter().enumerate() {
             if inside & (1 << k) != 0 {
-                out[base + (k / 4) * TILE as usize + k % 4] = match hit {
+                rows[(k / 4) * TILE as usize + k % 4] = match hit {
                     Some(hit) => (hit.t, hit.prim),
                     None => (f32::NAN, u32::MAX),
                 };
@@ -301,6 +339,7 @@ impl Shadow {
 /// The same 4x2 packets of the tile with only the lanes that hit; the
 /// others repeat a lane that hit and are not stored (a packet without a
 /// hit is skipped).
+#[inline(never)]
 fn shadow_tile(
     bvh: &Bvh,
     rays_of: &Rays,
