@@ -1,0 +1,125 @@
+//! Occlusion of 8 rays as one packet ([`any8`]): the frustum culls nodes,
+//! and a leaf's triangles are tested only in the lanes whose own ray
+//! enters its box (the single ray's box test, lane by lane), so a leaf that
+//! only the frustum reaches costs no triangle test. The answers are each
+//! ray's [`Bvh::any_hit`], bit for bit (the parent module's doc).
+#![allow(unsafe_code)]
+#![allow(clippy::undocumented_unsafe_blocks)]
+
+use std::arch::x86_64::*;
+
+use super::lanes::{Frustum, Lanes, Packet, bcast_max, frustum, setup, widen_hi};
+use super::{Stack, node_box, triangle};
+use crate::Ray;
+use crate::traverse::ROBUST;
+use crate::wide::{BLOCK, Bvh, LEAF, WIDTH, leaf_blocks};
+
+/// Per lane: whether that lane's ray enters slot `i` of `n` on
+/// `[box_min, b_max]` (`b_max` per lane): the single ray's node test
+/// (`Kernel::node`), operation for operation, in the lanes of the 8 rays.
+/// A leaf that a lane does not enter holds no hit of that lane's ray
+/// (its own traversal never tests it), so its triangles skip that lane.
+#[inline(always)]
+fn lanes_entering(
+    n: &crate::wide::WideNode,
+    i: usize,
+    l: &Lanes,
+    f: &Frustum,
+    b_max: __m256,
+) -> u32 {
+    unsafe {
+        let slab = |row: usize, a: usize| {
+            _mm256_mul_ps(_mm256_sub_ps(_mm256_set1_ps(n.b[row][i]), l.o[a]), l.inv[a])
+        };
+        let t_near = _mm256_max_ps(
+            _mm256_max_ps(
+                _mm256_max_ps(slab(f.near[0], 0), slab(f.near[1], 1)),
+                slab(f.near[2], 2),
+            ),
+            l.box_min,
+        );
+        let t_far = _mm256_min_ps(
+            _mm256_mul_ps(
+                _mm256_min_ps(
+                    _mm256_min_ps(slab(f.far[0], 0), slab(f.far[1], 1)),
+                    slab(f.far[2], 2),
+                ),
+                _mm256_set1_ps(ROBUST),
+            ),
+            b_max,
+        );
+        _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_LE_OQ>(t_near, t_far)) as u32
+    }
+}
+
+/// True per lane when the ray hits anything, or `None` when the rays do
+/// not go as one packet ([`setup`]). A lane stops testing triangles at its
+/// first hit, the packet when every lane has one.
+#[target_feature(enable = "avx2,fma")]
+pub(crate) fn any8(bvh: &Bvh, rays: &[Ray; 8]) -> Option<u32> {
+    let (Packet { l, mut f, k }, t_max) = setup(rays, bvh.bounds())?;
+    let lane_max = widen_hi(&l, t_max);
+    let b_max = bcast_max(lane_max);
+    let mut done = 0u32;
+    // The `done` lanes the frustum last left out.
+    let mut narrowed = 0u32;
+    let mut stack = Stack::new();
+    let mut tn = [0.0f32; WIDTH];
+    let mut code = 0u32;
+    // Where `code` sits: `8 node + slot` of its parent (its box).
+    let mut at = 0u32;
+    loop {
+        if code & LEAF == 0 {
+            let n = &bvh.nodes[code as usize];
+            let mask = node_box(n, &f, b_max, &mut tn);
+            if mask != 0 {
+                (code, at) = descend_any(code, n, mask, &mut stack);
+                continue;
+            }
+        } else {
+            // Only the lanes that enter the leaf's box test its triangles.
+            let n = &bvh.nodes[(at >> 3) as usize];
+            let skip = done | (!lanes_entering(n, (at & 7) as usize, &l, &f, lane_max) & 0xff);
+            if skip != 0xff {
+                let (first, count) = leaf_blocks(code);
+                for b in &bvh.blocks[first..first + count] {
+                    for lane in 0..BLOCK {
+                        if b.id[lane] == u32::MAX {
+                            break;
+                        }
+                        done |= triangle(b, lane, &l, k, t_max, skip | done).mask;
+                        if done == 0xff {
+                            return Some(done);
+                        }
+                    }
+                }
+                // Lanes that found a hit need no more nodes: the frustum of
+                // the others is narrower.
+                if done != narrowed {
+                    narrowed = done;
+                    f = frustum(&l, f.near, f.far, !done & 0xff);
+                }
+            }
+        }
+        match stack.pop() {
+            Some((c, a)) => (code, at) = (c, a.to_bits()),
+            None => return Some(done),
+        }
+    }
+}
+
+/// [`descend`] for [`any8`]: the entered children of node `me` (`n`,
+/// `mask`) pushed in slot order (an occlusion answer does not depend on
+/// the order) but the first, which is returned; each with `8 me + slot`
+/// (in the entry key's bits), where its box is.
+#[inline(always)]
+fn descend_any(me: u32, n: &crate::wide::WideNode, mut mask: u32, stack: &mut Stack) -> (u32, u32) {
+    let first = mask.trailing_zeros();
+    mask &= mask - 1;
+    while mask != 0 {
+        let i = mask.trailing_zeros();
+        mask &= mask - 1;
+        stack.push((n.child[i as usize], f32::from_bits(8 * me + i)));
+    }
+    (n.child[first as usize], 8 * me + first)
+}
