@@ -322,17 +322,35 @@ struct Shadow {
 }
 
 impl Shadow {
-    /// The shadow ray from the hit at `t` on `primary`.
-    #[inline]
-    fn ray(&self, primary: &Ray, t: f32) -> Ray {
+    /// The shadow ray from the hit at `t` on `primary`; `D`: light 0 is
+    /// distant (`w = 0`).
+    #[inline(always)]
+    fn ray<const D: bool>(&self, primary: &Ray, t: f32) -> Ray {
         let p = primary.origin + t * primary.direction;
-        let (d, t_far) = if self.light[3] == 0.0 {
+        let (d, t_far) = if D {
             (self.dir, f32::INFINITY)
         } else {
             let d = Vec3::new(self.light[0], self.light[1], self.light[2]) - p;
             (d.normalize(), d.length())
         };
         Ray::new(p, d).with_range(self.eps, t_far)
+    }
+
+    /// The shadow rays of a packet: lane `k` from `primary[src[k]]` and
+    /// its hit at `t[src[k]]`.
+    #[inline(always)]
+    fn packet(&self, primary: &[Ray; 8], t: &[f32; 8], src: &[usize; 8]) -> [Ray; 8] {
+        let mut rays = *primary;
+        if self.light[3] == 0.0 {
+            for (ray, &s) in rays.iter_mut().zip(src) {
+                *ray = self.ray::<true>(&primary[s & 7], t[s & 7]);
+            }
+        } else {
+            for (ray, &s) in rays.iter_mut().zip(src) {
+                *ray = self.ray::<false>(&primary[s & 7], t[s & 7]);
+            }
+        }
+        rays
     }
 }
 
@@ -344,7 +362,7 @@ fn shadow_tile(
     bvh: &Bvh,
     rays_of: &Rays,
     shadow: &Shadow,
-    (w, h): (u32, u32),
+    size: (u32, u32),
     (bx, by): (u32, u32),
     hit: &[(f32, u32); 64],
     occ: &mut [bool; 64],
@@ -352,18 +370,16 @@ fn shadow_tile(
     for p in 0..8u32 {
         let (px, py) = (bx + (p % 2) * 4, by + (p / 2) * 2);
         let base = ((py - by) * TILE + px - bx) as usize;
-        let slot = |k: usize| base + (k / 4) * TILE as usize + k % 4;
-        let mut inside = 0u32;
+        let hit = &hit[base..base + TILE as usize + 4];
+        let occ = &mut occ[base..base + TILE as usize + 4];
+        let slot = |k: usize| (k / 4) * TILE as usize + k % 4;
+        let t: [f32; 8] = core::array::from_fn(|k| hit[slot(k)].0);
+        let (primary, inside) = rays_of.packet((px, py), size, (bx, by));
         let mut lit = 0u32;
-        for k in 0..8 {
-            let (x, y) = (px + k as u32 % 4, py + k as u32 / 4);
-            if x < w && y < h {
-                inside |= 1 << k;
-                if !hit[slot(k)].0.is_nan() {
-                    lit |= 1 << k;
-                }
-            }
+        for (k, t) in t.iter().enumerate() {
+            lit |= u32::from(!t.is_nan()) << k;
         }
+        lit &= inside;
         if lit == 0 {
             for k in 0..8 {
                 if inside & (1 << k) != 0 {
@@ -373,16 +389,13 @@ fn shadow_tile(
             continue;
         }
         let first = lit.trailing_zeros() as usize;
-        let ray_of = |k: usize| {
-            let (x, y) = (px + k as u32 % 4, py + k as u32 / 4);
-            shadow.ray(&rays_of.ray(x, y), hit[slot(k)].0)
-        };
-        let mut rays = [ray_of(first); 8];
-        for (k, ray) in rays.iter_mut().enumerate() {
-            if k != first && lit & (1 << k) != 0 {
-                *ray = ray_of(k);
+        let mut src = [first; 8];
+        for (k, s) in src.iter_mut().enumerate() {
+            if lit & (1 << k) != 0 {
+                *s = k;
             }
         }
+        let rays = shadow.packet(&primary, &t, &src);
         let mask = u32::from(bvh.any_hit8(&rays));
         for k in 0..8 {
             if inside & (1 << k) != 0 {
