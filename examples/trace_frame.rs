@@ -374,7 +374,13 @@ fn shadow_tile(
         let occ = &mut occ[base..base + TILE as usize + 4];
         let slot = |k: usize| (k / 4) * TILE as usize + k % 4;
         let t: [f32; 8] = core::array::from_fn(|k| hit[slot(k)].0);
-        let (primary, inside) = rays_of.packet((px, py), size, (bx, by));
+        let inside = if px + 4 <= size.0 && py + 2 <= size.1 {
+            0xff
+        } else {
+            (0..8u32).fold(0, |m, k| {
+                m | (u32::from(px + k % 4 < size.0 && py + k / 4 < size.1) << k)
+            })
+        };
         let mut lit = 0u32;
         for (k, t) in t.iter().enumerate() {
             lit |= u32::from(!t.is_nan()) << k;
@@ -388,6 +394,7 @@ fn shadow_tile(
             }
             continue;
         }
+        let (primary, _) = rays_of.packet((px, py), size, (bx, by));
         let first = lit.trailing_zeros() as usize;
         let mut src = [first; 8];
         for (k, s) in src.iter_mut().enumerate() {
