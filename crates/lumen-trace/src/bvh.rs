@@ -87,8 +87,9 @@ pub(crate) const STACK: usize = 128;
 /// [`BinaryBvh::any_hit`]) is the simple reference the wide one is tested
 /// and benchmarked against; renderers use [`crate::Bvh`].
 ///
-/// Built by binned SAH: at each node the triangles' centroids are sorted
-/// into 16 bins along the longest axis of their bounds, and the split
+/// Built by binned SAH: at each node of `N` triangles the centroids are
+/// sorted into `min(16, 4 + N / 20)` bins along the longest axis of their
+/// bounds, and the split
 /// between bins with the least surface-area cost
 /// `C = C_t + (A_L B(N_L) + A_R B(N_R)) / A` is taken (`A` the surface area
 /// of a box, `N` a triangle count, `B(N) = ceil(N / 4)` the number of
@@ -498,9 +499,9 @@ fn build_node(refs: &mut [PrimRef], start: usize, depth: usize, (bb, cb): (Aabb,
             }
             let lo = cb.lo[axis];
             let (mid, lc, rc) = match axis {
-                0 => partition::<0>(refs, lo, s.scale, s.bin),
-                1 => partition::<1>(refs, lo, s.scale, s.bin),
-                _ => partition::<2>(refs, lo, s.scale, s.bin),
+                0 => partition::<0>(refs, lo, (s.scale, s.last), s.bin),
+                1 => partition::<1>(refs, lo, (s.scale, s.last), s.bin),
+                _ => partition::<2>(refs, lo, (s.scale, s.last), s.bin),
             };
             (mid, (s.left, lc), (s.right, rc))
         }
@@ -535,11 +536,19 @@ fn blocks(n: u32) -> f32 {
 }
 
 /// The bin of a centroid coordinate `c` on `[lo, ..]`: `(c - lo) scale`,
-/// truncated, at most `BINS - 1` (`c >= lo`, so never negative; a
+/// truncated, at most `last` (`c >= lo`, so never negative; a
 /// conversion to `i32` is cheaper than to `usize` and equal here).
 #[inline(always)]
-fn bin_of(c: f32, lo: f32, scale: f32) -> usize {
-    (((c - lo) * scale) as i32).clamp(0, BINS as i32 - 1) as usize
+fn bin_of(c: f32, lo: f32, scale: f32, last: i32) -> usize {
+    (((c - lo) * scale) as i32).clamp(0, last) as usize
+}
+
+/// The number of bins for a node of `n` references: `min(16, 4 + n / 20)`
+/// (Embree's rule, capped at [`BINS`]): a small node has few distinct
+/// split positions, and its sweeps cost per bin.
+#[inline]
+fn bins_for(n: usize) -> usize {
+    (4 + n / 20).min(BINS)
 }
 
 /// One set of bins: boxes and counts.
@@ -548,8 +557,8 @@ type Bins = ([Aabb; BINS], [u32; BINS]);
 const NO_BINS: Bins = ([Aabb::EMPTY; BINS], [0; BINS]);
 
 #[inline(always)]
-fn bin_one<const A: usize>(bins: &mut Bins, r: &PrimRef, lo: f32, scale: f32) {
-    let b = bin_of(r.c_along::<A>(), lo, scale);
+fn bin_one<const A: usize>(bins: &mut Bins, r: &PrimRef, lo: f32, scale: f32, last: i32) {
+    let b = bin_of(r.c_along::<A>(), lo, scale, last);
     bins.0[b].grow(r.lo, r.hi);
     bins.1[b] += 1;
 }
@@ -560,22 +569,22 @@ fn bin_one<const A: usize>(bins: &mut Bins, r: &PrimRef, lo: f32, scale: f32) {
 /// bins makes every update wait for the previous one (a store and its
 /// reload); the references go alternately into two sets, merged at the
 /// end (`min`, `max` and counts: exact, the same bins either way).
-fn bin_along<const A: usize>(refs: &[PrimRef], lo: f32, scale: f32) -> Bins {
+fn bin_along<const A: usize>(refs: &[PrimRef], lo: f32, scale: f32, last: i32) -> Bins {
     let mut a = NO_BINS;
     if refs.len() < 32 {
         for r in refs {
-            bin_one::<A>(&mut a, r, lo, scale);
+            bin_one::<A>(&mut a, r, lo, scale, last);
         }
         return a;
     }
     let mut b = NO_BINS;
     let pairs = refs.chunks_exact(2);
     if let [r] = pairs.remainder() {
-        bin_one::<A>(&mut a, r, lo, scale);
+        bin_one::<A>(&mut a, r, lo, scale, last);
     }
     for p in pairs {
-        bin_one::<A>(&mut a, &p[0], lo, scale);
-        bin_one::<A>(&mut b, &p[1], lo, scale);
+        bin_one::<A>(&mut a, &p[0], lo, scale, last);
+        bin_one::<A>(&mut b, &p[1], lo, scale, last);
     }
     merge_bins(a, &b)
 }
@@ -595,6 +604,8 @@ struct Split {
     /// The first bin of the right side.
     bin: usize,
     scale: f32,
+    /// The last bin (their number minus 1, [`bins_for`]).
+    last: i32,
     /// The box of each side (the union of its bins', so exactly what
     /// [`bounds_of`] would find for it; the centroid bounds come from the
     /// partition).
@@ -609,12 +620,14 @@ fn best_split(refs: &[PrimRef], bb: &Aabb, cb: &Aabb, axis: usize) -> Option<Spl
     if extent.is_nan() || extent <= 0.0 || !extent.is_finite() {
         return None;
     }
-    let scale = BINS as f32 * (1.0 - 1e-6) / extent;
+    let nb = bins_for(refs.len());
+    let last = nb as i32 - 1;
+    let scale = nb as f32 * (1.0 - 1e-6) / extent;
     let lo = cb.lo[axis];
     let bin = |refs: &[PrimRef]| match axis {
-        0 => bin_along::<0>(refs, lo, scale),
-        1 => bin_along::<1>(refs, lo, scale),
-        _ => bin_along::<2>(refs, lo, scale),
+        0 => bin_along::<0>(refs, lo, scale, last),
+        1 => bin_along::<1>(refs, lo, scale, last),
+        _ => bin_along::<2>(refs, lo, scale, last),
     };
     // Large nodes are binned in parallel pieces, merged exactly.
     let (boxes, counts) = if refs.len() < 4 * PAR_CHUNK {
@@ -627,7 +640,7 @@ fn best_split(refs: &[PrimRef], bb: &Aabb, cb: &Aabb, axis: usize) -> Option<Spl
     let mut right_count = [0u32; BINS];
     let mut acc = Aabb::EMPTY;
     let mut cnt = 0;
-    for i in (1..BINS).rev() {
+    for i in (1..nb).rev() {
         acc.grow(boxes[i].lo, boxes[i].hi);
         cnt += counts[i];
         right_area[i] = acc.area();
@@ -637,7 +650,7 @@ fn best_split(refs: &[PrimRef], bb: &Aabb, cb: &Aabb, axis: usize) -> Option<Spl
     let mut best: Option<(f32, usize)> = None;
     let mut acc = Aabb::EMPTY;
     let mut cnt = 0;
-    for i in 1..BINS {
+    for i in 1..nb {
         acc.grow(boxes[i - 1].lo, boxes[i - 1].hi);
         cnt += counts[i - 1];
         if cnt == 0 || right_count[i] == 0 {
@@ -655,8 +668,9 @@ fn best_split(refs: &[PrimRef], bb: &Aabb, cb: &Aabb, axis: usize) -> Option<Spl
         cost,
         bin,
         scale,
+        last,
         left: side(0..bin),
-        right: side(bin..BINS),
+        right: side(bin..nb),
     })
 }
 
@@ -671,7 +685,7 @@ fn best_split(refs: &[PrimRef], bb: &Aabb, cb: &Aabb, axis: usize) -> Option<Spl
 fn partition<const A: usize>(
     refs: &mut [PrimRef],
     lo: f32,
-    scale: f32,
+    (scale, last): (f32, i32),
     bin: usize,
 ) -> (usize, Aabb, Aabb) {
     let side = |r: &PrimRef| {
@@ -681,7 +695,7 @@ fn partition<const A: usize>(
             1 => c.y,
             _ => c.z,
         };
-        (bin_of(along, lo, scale) < bin, c)
+        (bin_of(along, lo, scale, last) < bin, c)
     };
     let mut left = Aabb::EMPTY;
     let mut right = Aabb::EMPTY;
