@@ -536,11 +536,13 @@ fn blocks(n: u32) -> f32 {
 }
 
 /// The bin of a centroid coordinate `c` on `[lo, ..]`: `(c - lo) scale`,
-/// truncated, at most `last` (`c >= lo`, so never negative; a
-/// conversion to `i32` is cheaper than to `usize` and equal here).
+/// truncated, at most `last` (`c >= lo`, so never negative). Clamped to
+/// `[0, last]` as a float before the truncation (the same bin as
+/// clamping after it, for these finite values), so the conversion needs
+/// no saturation.
 #[inline(always)]
-fn bin_of(c: f32, lo: f32, scale: f32, last: i32) -> usize {
-    (((c - lo) * scale) as i32).clamp(0, last) as usize
+fn bin_of(c: f32, lo: f32, scale: f32, last: f32) -> usize {
+    ((c - lo) * scale).max(0.0).min(last) as i32 as usize
 }
 
 /// The number of bins for a node of `n` references: `min(16, 4 + n / 20)`
@@ -557,7 +559,7 @@ type Bins = ([Aabb; BINS], [u32; BINS]);
 const NO_BINS: Bins = ([Aabb::EMPTY; BINS], [0; BINS]);
 
 #[inline(always)]
-fn bin_one<const A: usize>(bins: &mut Bins, r: &PrimRef, lo: f32, scale: f32, last: i32) {
+fn bin_one<const A: usize>(bins: &mut Bins, r: &PrimRef, lo: f32, scale: f32, last: f32) {
     let b = bin_of(r.c_along::<A>(), lo, scale, last);
     bins.0[b].grow(r.lo, r.hi);
     bins.1[b] += 1;
@@ -569,7 +571,7 @@ fn bin_one<const A: usize>(bins: &mut Bins, r: &PrimRef, lo: f32, scale: f32, la
 /// bins makes every update wait for the previous one (a store and its
 /// reload); the references go alternately into two sets, merged at the
 /// end (`min`, `max` and counts: exact, the same bins either way).
-fn bin_along<const A: usize>(refs: &[PrimRef], lo: f32, scale: f32, last: i32) -> Bins {
+fn bin_along<const A: usize>(refs: &[PrimRef], lo: f32, scale: f32, last: f32) -> Bins {
     let mut a = NO_BINS;
     if refs.len() < 32 {
         for r in refs {
@@ -605,7 +607,7 @@ struct Split {
     bin: usize,
     scale: f32,
     /// The last bin (their number minus 1, [`bins_for`]).
-    last: i32,
+    last: f32,
     /// The box of each side (the union of its bins', so exactly what
     /// [`bounds_of`] would find for it; the centroid bounds come from the
     /// partition).
@@ -621,7 +623,7 @@ fn best_split(refs: &[PrimRef], bb: &Aabb, cb: &Aabb, axis: usize) -> Option<Spl
         return None;
     }
     let nb = bins_for(refs.len());
-    let last = nb as i32 - 1;
+    let last = (nb - 1) as f32;
     let scale = nb as f32 * (1.0 - 1e-6) / extent;
     let lo = cb.lo[axis];
     let bin = |refs: &[PrimRef]| match axis {
@@ -685,7 +687,7 @@ fn best_split(refs: &[PrimRef], bb: &Aabb, cb: &Aabb, axis: usize) -> Option<Spl
 fn partition<const A: usize>(
     refs: &mut [PrimRef],
     lo: f32,
-    (scale, last): (f32, i32),
+    (scale, last): (f32, f32),
     bin: usize,
 ) -> (usize, Aabb, Aabb) {
     let side = |r: &PrimRef| {
