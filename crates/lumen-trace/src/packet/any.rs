@@ -73,7 +73,7 @@ pub(crate) fn any8(bvh: &Bvh, rays: &[Ray; 8]) -> Option<u32> {
             let n = &bvh.nodes[code as usize];
             let mask = node_box(n, &f, b_max, &mut tn);
             if mask != 0 {
-                (code, at) = descend_any(code, n, mask, &mut stack);
+                (code, at) = descend_any(code, n, mask, &tn, &mut stack);
                 continue;
             }
         } else {
@@ -109,17 +109,40 @@ pub(crate) fn any8(bvh: &Bvh, rays: &[Ray; 8]) -> Option<u32> {
 }
 
 /// [`descend`] for [`any8`]: the entered children of node `me` (`n`,
-/// `mask`) pushed in slot order (an occlusion answer does not depend on
-/// the order) but the first, which is returned; each with `8 me + slot`
-/// (in the entry key's bits), where its box is.
+/// `mask`, entry bounds `tn`) pushed farthest first but the nearest, which
+/// is returned (an occluder near the origin ends a lane soonest); each
+/// with `8 me + slot` (in the entry key's bits), where its box is.
 #[inline(always)]
-fn descend_any(me: u32, n: &crate::wide::WideNode, mut mask: u32, stack: &mut Stack) -> (u32, u32) {
+fn descend_any(
+    me: u32,
+    n: &crate::wide::WideNode,
+    mut mask: u32,
+    tn: &[f32; WIDTH],
+    stack: &mut Stack,
+) -> (u32, u32) {
     let first = mask.trailing_zeros();
     mask &= mask - 1;
+    if mask == 0 {
+        return (n.child[first as usize], 8 * me + first);
+    }
+    let mut c = [(0u32, 0.0f32); WIDTH];
+    c[0] = (first, tn[first as usize]);
+    let mut len = 1;
     while mask != 0 {
         let i = mask.trailing_zeros();
         mask &= mask - 1;
+        let e = (i, tn[i as usize]);
+        let mut j = len;
+        while j > 0 && c[j - 1].1 < e.1 {
+            c[j] = c[j - 1];
+            j -= 1;
+        }
+        c[j] = e;
+        len += 1;
+    }
+    for &(i, _) in &c[..len - 1] {
         stack.push((n.child[i as usize], f32::from_bits(8 * me + i)));
     }
-    (n.child[first as usize], 8 * me + first)
+    let i = c[len - 1].0;
+    (n.child[i as usize], 8 * me + i)
 }
