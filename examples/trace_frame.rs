@@ -183,22 +183,234 @@ impl Camera {
         }
     }
 
-    #[inline]
-    fn ray(&self, x: u32, row: u32) -> Ray {
-        let y = f64::from(self.h - 1 - row);
-        let u = (2.0 * f64::from(x) + 1.0) / f64::from(self.w) - 1.0;
-        let v = (2.0 * y + 1.0) / f64::from(self.h) - 1.0;
-        if self.perspective {
-            let d = (self.d0 + v * self.dy) + u * self.dx;
-            Ray::new(self.o0.as_vec3(), d.as_vec3()).with_range(self.near, self.far)
-        } else {
-            let o = (self.o0 + v * self.oy) + u * self.ox;
-            Ray::new(o.as_vec3(), self.d0.as_vec3()).with_range(self.near, self.far)
+    /// The per-frame tables of [`Rays`].
+    fn tables(&self) -> Rays {
+        let us = (0..self.w)
+            .map(|x| (2.0 * f64::from(x) + 1.0) / f64::from(self.w) - 1.0)
+            .collect();
+        let rows = (0..self.h)
+            .map(|row| {
+                let y = f64::from(self.h - 1 - row);
+                let v = (2.0 * y + 1.0) / f64::from(self.h) - 1.0;
+                if self.perspective {
+                    self.d0 + v * self.dy
+                } else {
+                    self.o0 + v * self.oy
+                }
+            })
+            .collect();
+        Rays {
+            us,
+            rows,
+            perspective: self.perspective,
+            o: self.o0.as_vec3(),
+            d: self.d0.as_vec3(),
+            step: if self.perspective { self.dx } else { self.ox },
+            near: self.near,
+            far: self.far,
         }
     }
 }
 
+/// The rays of [`Camera`], with traceref's brackets: `u` per column and
+/// the bracket `d0 + v dy` (ortho: `o0 + v oy`) per row, made once per frame
+/// (inside the timed pass, as traceref makes its row brackets); then
+/// `dir = float(bracket + u dx)`, the same `f64` operations as computing
+/// each pixel's ray alone.
+struct Rays {
+    us: Vec<f64>,
+    rows: Vec<DVec3>,
+    perspective: bool,
+    o: Vec3,
+    d: Vec3,
+    step: DVec3,
+    near: f32,
+    far: f32,
+}
+
+impl Rays {
+    /// The ray of the bracket `b` (of the pixel's row) and the column's
+    /// `u`; `P`: the camera is perspective.
+    #[inline(always)]
+    fn ray_of<const P: bool>(&self, b: DVec3, u: f64) -> Ray {
+        let b = (b + u * self.step).as_vec3();
+        if P {
+            Ray::new(self.o, b).with_range(self.near, self.far)
+        } else {
+            Ray::new(b, self.d).with_range(self.near, self.far)
+        }
+    }
+
+    #[inline]
+    fn ray(&self, x: u32, row: u32) -> Ray {
+        let (b, u) = (self.rows[row as usize], self.us[x as usize]);
+        if self.perspective {
+            self.ray_of::<true>(b, u)
+        } else {
+            self.ray_of::<false>(b, u)
+        }
+    }
+
+    /// The 4x2 packet at `(px, py)`: lane `k` = pixel `(px + k mod 4,
+    /// py + k div 4)`, each ray [`Rays::ray`]'s; lanes outside the image
+    /// (not in the returned mask) repeat pixel `first`.
+    #[inline(always)]
+    fn packet(
+        &self,
+        (px, py): (u32, u32),
+        (w, h): (u32, u32),
+        first: (u32, u32),
+    ) -> ([Ray; 8], u32) {
+        if px + 4 <= w && py + 2 <= h {
+            let (x, y) = (px as usize, py as usize);
+            let (us, rows) = (&self.us[x..x + 4], &self.rows[y..y + 2]);
+            let rays = if self.perspective {
+                core::array::from_fn(|k| self.ray_of::<true>(rows[k / 4], us[k % 4]))
+            } else {
+                core::array::from_fn(|k| self.ray_of::<false>(rows[k / 4], us[k % 4]))
+            };
+            return (rays, 0xff);
+        }
+        let mut rays = [self.ray(first.0, first.1); 8];
+        let mut inside = 0;
+        for (k, ray) in rays.iter_mut().enumerate() {
+            let (x, y) = (px + k as u32 % 4, py + k as u32 / 4);
+            if x < w && y < h {
+                inside |= 1 << k;
+                *ray = self.ray(x, y);
+            }
+        }
+        (rays, inside)
+    }
+}
+
 const TILE: u32 = 8;
+
+/// The 8 packets of 4x2 pixels of the tile at `(bx, by)`, lane `k` =
+/// pixel `(k mod 4, k div 4)`, as traceref's rtcIntersect8; lanes outside
+/// the image repeat the tile's first pixel and are not stored.
+#[inline(never)]
+fn primary_tile(
+    bvh: &Bvh,
+    rays_of: &Rays,
+    size: (u32, u32),
+    (bx, by): (u32, u32),
+    out: &mut [(f32, u32); 64],
+) {
+    for p in 0..8u32 {
+        let (px, py) = (bx + (p % 2) * 4, by + (p / 2) * 2);
+        let (rays, inside) = rays_of.packet((px, py), size, (bx, by));
+        let hits = bvh.closest_hit8(&rays);
+        let base = ((py - by) * TILE + px - bx) as usize;
+        let rows = &mut out[base..base + TILE as usize + 4];
+        for (k, hit) in hits.iter().enumerate() {
+            if inside & (1 << k) != 0 {
+                rows[(k / 4) * TILE as usize + k % 4] = match hit {
+                    Some(hit) => (hit.t, hit.prim),
+                    None => (f32::NAN, u32::MAX),
+                };
+            }
+        }
+    }
+}
+
+/// Light 0 and the shadow rays' `t_min`.
+struct Shadow {
+    light: [f32; 4],
+    dir: Vec3,
+    eps: f32,
+}
+
+impl Shadow {
+    /// The shadow ray from the hit at `t` on `primary`; `D`: light 0 is
+    /// distant (`w = 0`).
+    #[inline(always)]
+    fn ray<const D: bool>(&self, primary: &Ray, t: f32) -> Ray {
+        let p = primary.origin + t * primary.direction;
+        let (d, t_far) = if D {
+            (self.dir, f32::INFINITY)
+        } else {
+            let d = Vec3::new(self.light[0], self.light[1], self.light[2]) - p;
+            (d.normalize(), d.length())
+        };
+        Ray::new(p, d).with_range(self.eps, t_far)
+    }
+
+    /// The shadow rays of a packet: lane `k` from `primary[src[k]]` and
+    /// its hit at `t[src[k]]`.
+    #[inline(always)]
+    fn packet(&self, primary: &[Ray; 8], t: &[f32; 8], src: &[usize; 8]) -> [Ray; 8] {
+        let mut rays = *primary;
+        if self.light[3] == 0.0 {
+            for (ray, &s) in rays.iter_mut().zip(src) {
+                *ray = self.ray::<true>(&primary[s & 7], t[s & 7]);
+            }
+        } else {
+            for (ray, &s) in rays.iter_mut().zip(src) {
+                *ray = self.ray::<false>(&primary[s & 7], t[s & 7]);
+            }
+        }
+        rays
+    }
+}
+
+/// The same 4x2 packets of the tile with only the lanes that hit; the
+/// others repeat a lane that hit and are not stored (a packet without a
+/// hit is skipped).
+#[inline(never)]
+fn shadow_tile(
+    bvh: &Bvh,
+    rays_of: &Rays,
+    shadow: &Shadow,
+    size: (u32, u32),
+    (bx, by): (u32, u32),
+    hit: &[(f32, u32); 64],
+    occ: &mut [bool; 64],
+) {
+    for p in 0..8u32 {
+        let (px, py) = (bx + (p % 2) * 4, by + (p / 2) * 2);
+        let base = ((py - by) * TILE + px - bx) as usize;
+        let hit = &hit[base..base + TILE as usize + 4];
+        let occ = &mut occ[base..base + TILE as usize + 4];
+        let slot = |k: usize| (k / 4) * TILE as usize + k % 4;
+        let t: [f32; 8] = core::array::from_fn(|k| hit[slot(k)].0);
+        let inside = if px + 4 <= size.0 && py + 2 <= size.1 {
+            0xff
+        } else {
+            (0..8u32).fold(0, |m, k| {
+                m | (u32::from(px + k % 4 < size.0 && py + k / 4 < size.1) << k)
+            })
+        };
+        let mut lit = 0u32;
+        for (k, t) in t.iter().enumerate() {
+            lit |= u32::from(!t.is_nan()) << k;
+        }
+        lit &= inside;
+        if lit == 0 {
+            for k in 0..8 {
+                if inside & (1 << k) != 0 {
+                    occ[slot(k)] = false;
+                }
+            }
+            continue;
+        }
+        let (primary, _) = rays_of.packet((px, py), size, (bx, by));
+        let first = lit.trailing_zeros() as usize;
+        let mut src = [first; 8];
+        for (k, s) in src.iter_mut().enumerate() {
+            if lit & (1 << k) != 0 {
+                *s = k;
+            }
+        }
+        let rays = shadow.packet(&primary, &t, &src);
+        let mask = u32::from(bvh.any_hit8(&rays));
+        for k in 0..8 {
+            if inside & (1 << k) != 0 {
+                occ[slot(k)] = lit & mask & (1 << k) != 0;
+            }
+        }
+    }
+}
 
 fn run(args: &Args) -> Result<(), String> {
     let overrides: Vec<&str> = args.overrides.iter().map(String::as_str).collect();
@@ -260,44 +472,27 @@ fn run(args: &Args) -> Result<(), String> {
     let mut occluded: Vec<[bool; 64]> = vec![[false; 64]; tiles];
     let frames = args.frames.unwrap_or(gl.frames) as usize;
     let (mut prim_ms, mut shad_ms) = (Vec::new(), Vec::new());
+    let shadow = Shadow {
+        light,
+        // Light 0's direction for w = 0 (traceref normalises it once too).
+        dir: Vec3::new(light[0], light[1], light[2]).normalize(),
+        eps,
+    };
     for frame in 0..=frames {
         let t = Instant::now();
+        let rays_of = cam.tables();
         pool.install(|| {
             hits.par_iter_mut()
                 .with_max_len(1)
                 .enumerate()
                 .for_each(|(i, out)| {
                     let (bx, by) = ((i as u32 % tiles_x) * TILE, (i as u32 / tiles_x) * TILE);
-                    // 8 packets of 4x2 pixels, lane k = (k % 4, k / 4), as
-                    // traceref's rtcIntersect8; lanes outside the image
-                    // repeat the tile's first pixel and are not stored.
-                    for p in 0..8 {
-                        let (px, py) = (bx + (p % 2) * 4, by + (p / 2) * 2);
-                        let pix = |k: u32| (px + k % 4, py + k / 4);
-                        let inside = |k: u32| pix(k).0 < w && pix(k).1 < h;
-                        let rays: [Ray; 8] = core::array::from_fn(|k| {
-                            let (x, y) = pix(k as u32);
-                            if inside(k as u32) {
-                                cam.ray(x, y)
-                            } else {
-                                cam.ray(bx, by)
-                            }
-                        });
-                        let hits = bvh.closest_hit8(&rays);
-                        for (k, hit) in hits.iter().enumerate() {
-                            if inside(k as u32) {
-                                let (x, y) = pix(k as u32);
-                                out[((y - by) * TILE + x - bx) as usize] = match hit {
-                                    Some(hit) => (hit.t, hit.prim),
-                                    None => (f32::NAN, u32::MAX),
-                                };
-                            }
-                        }
-                    }
+                    primary_tile(&bvh, &rays_of, (w, h), (bx, by), out);
                 });
         });
         let pm = t.elapsed().as_secs_f64() * 1e3;
         let t = Instant::now();
+        let rays_of = cam.tables();
         pool.install(|| {
             occluded
                 .par_iter_mut()
@@ -306,51 +501,7 @@ fn run(args: &Args) -> Result<(), String> {
                 .enumerate()
                 .for_each(|(i, (occ, hit))| {
                     let (bx, by) = ((i as u32 % tiles_x) * TILE, (i as u32 / tiles_x) * TILE);
-                    let shadow_ray = |x: u32, y: u32, th: f32| {
-                        let r = cam.ray(x, y);
-                        let p = r.origin + th * r.direction;
-                        let (d, t_far) = if light[3] == 0.0 {
-                            (
-                                Vec3::new(light[0], light[1], light[2]).normalize(),
-                                f32::INFINITY,
-                            )
-                        } else {
-                            let d = Vec3::new(light[0], light[1], light[2]) - p;
-                            (d.normalize(), d.length())
-                        };
-                        Ray::new(p, d).with_range(eps, t_far)
-                    };
-                    // The same 4x2 packets, with only the lanes that hit;
-                    // the others repeat a lane that hit and are not stored.
-                    for p in 0..8 {
-                        let (px, py) = (bx + (p % 2) * 4, by + (p / 2) * 2);
-                        let slot = |k: u32| {
-                            let (x, y) = (px + k % 4, py + k / 4);
-                            let s = ((y - by) * TILE + x - bx) as usize;
-                            (x < w && y < h && !hit[s].0.is_nan()).then_some((x, y, s))
-                        };
-                        let Some(first) = (0..8).find_map(slot) else {
-                            for k in 0..8 {
-                                let (x, y) = (px + k % 4, py + k / 4);
-                                if x < w && y < h {
-                                    occ[((y - by) * TILE + x - bx) as usize] = false;
-                                }
-                            }
-                            continue;
-                        };
-                        let rays: [Ray; 8] = core::array::from_fn(|k| {
-                            let (x, y, s) = slot(k as u32).unwrap_or(first);
-                            shadow_ray(x, y, hit[s].0)
-                        });
-                        let mask = bvh.any_hit8(&rays);
-                        for k in 0..8u32 {
-                            let (x, y) = (px + k % 4, py + k / 4);
-                            if x < w && y < h {
-                                let s = ((y - by) * TILE + x - bx) as usize;
-                                occ[s] = slot(k).is_some() && mask & (1 << k) != 0;
-                            }
-                        }
-                    }
+                    shadow_tile(&bvh, &rays_of, &shadow, (w, h), (bx, by), hit, occ);
                 });
         });
         let sm = t.elapsed().as_secs_f64() * 1e3;
