@@ -30,13 +30,16 @@
 //! varyings still come from the original triangle.
 
 /// A vertex of the polygon being clipped: its clip position, its
-/// barycentrics in the original triangle, and its snapped position if it
-/// is one of the original vertices.
+/// barycentrics in the original triangle, its snapped position if it
+/// is one of the original vertices, and a colour interpolated as the draw
+/// module interpolates its attributes (used by [`mesa_piece`]; zero in the
+/// triangle setup, which needs no colour).
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct MesaVert {
     pub p: [f32; 4],
     pub b: [f64; 3],
     pub fixed: Option<[i32; 2]>,
+    pub c: [f32; 3],
 }
 
 /// Most vertices a triangle clipped by the six planes can have.
@@ -89,8 +92,52 @@ fn interp(t: f32, out: &MesaVert, inn: &MesaVert) -> MesaVert {
     let t64 = f64::from(t);
     for k in 0..3 {
         v.b[k] = out.b[k] + t64 * (inn.b[k] - out.b[k]);
+        v.c[k] = out.c[k] + t * (inn.c[k] - out.c[k]);
     }
     v
+}
+
+/// Clips the triangle with clip positions `clip` and colours `rgb` (in
+/// submitted order) as the triangle setup does, and returns piece `k` of
+/// the fan (see `Setup::piece`) as the draw module emits it, `a_k, a_k+1,
+/// a_0`: each vertex's clip position, its colour (a new vertex's
+/// `c = c_out + t (c_in - c_out)`, the draw module's `interp_attr`, in
+/// `f32`) and whether it is an original vertex (whose window position
+/// llvmpipe computes fused; a new one's is the C code's, unfused). `None`
+/// when the polygon has no such piece.
+#[must_use]
+pub(crate) fn mesa_piece(
+    clip: [[f32; 4]; 3],
+    rgb: [[f32; 3]; 3],
+    k: u8,
+) -> Option<[([f32; 4], [f32; 3], bool); 3]> {
+    let mut a = [MesaVert::default(); MESA_MAX_POLY];
+    let mut b = [MesaVert::default(); MESA_MAX_POLY];
+    for i in 0..3 {
+        a[i] = MesaVert {
+            p: clip[i],
+            b: [0.0; 3],
+            fixed: Some([0, 0]),
+            c: rgb[i],
+        };
+    }
+    let mut n = 3;
+    let mut mask = clip_mask(&clip);
+    while mask != 0 {
+        let plane = mask.trailing_zeros() as usize;
+        mask &= mask - 1;
+        n = clip_plane(&a[..n], &mut b, plane)?;
+        std::mem::swap(&mut a, &mut b);
+        if n < 3 {
+            return None;
+        }
+    }
+    let k = usize::from(k);
+    if k == 0 || k + 1 >= n {
+        return None;
+    }
+    let v = |m: &MesaVert| (m.p, m.c, m.fixed.is_some());
+    Some([v(&a[k]), v(&a[k + 1]), v(&a[0])])
 }
 
 /// Clips the polygon `src` against plane `k` into `dst`; returns the new
@@ -165,6 +212,7 @@ mod tests {
             p,
             b: [1.0, 0.0, 0.0],
             fixed: Some([0, 0]),
+            c: [0.0; 3],
         }
     }
 

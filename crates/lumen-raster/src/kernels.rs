@@ -33,10 +33,12 @@
 
 use std::arch::x86_64::*;
 
+use crate::interp::ColorPlanes;
 use crate::state::DepthFunc;
 
-/// The colour of a direct triangle: packed RGBA8, or the three colour
-/// lanes' varying setup `a = base + b1 d1 + b2 d2` (alpha 255).
+/// The colour of a direct triangle: packed RGBA8, the three colour
+/// lanes' varying setup `a = base + b1 d1 + b2 d2`, or llvmpipe's colour
+/// planes (alpha 255).
 #[derive(Clone, Copy, Debug)]
 pub(crate) enum Color {
     Constant(u32),
@@ -45,6 +47,8 @@ pub(crate) enum Color {
         d1: [f32; 3],
         d2: [f32; 3],
     },
+    /// llvmpipe's colour planes, evaluated at each pixel ([`ColorPlanes::at`]).
+    Planes(ColorPlanes),
 }
 
 /// One 8x8 block of a direct-colour triangle: what `Band::block` computes
@@ -148,6 +152,7 @@ pub(crate) fn block_avx2(b: DirectBlock<'_>) -> Option<u32> {
         written += pass.count_ones();
         let packed = match b.colour {
             Color::Constant(c) => W::splat_i(c as i32),
+            Color::Planes(p) => planes_colour::<W>(&p, px, W::splat(b.py0 + y as f32)),
             Color::Varyings { base, d1, d2 } => {
                 let f = [
                     W::add(W::splat(b.f[0][0] + b.f[0][2] * fy), fdx[0]),
@@ -214,6 +219,30 @@ fn varyings<W: Wide>(f: [W::F; 3], base: [f32; 3], d1: [f32; 3], d2: [f32; 3]) -
         channel::<W>(b1, b2, base[0], d1[0], d2[0]),
         channel::<W>(b1, b2, base[1], d1[1], d2[1]),
         channel::<W>(b1, b2, base[2], d1[2], d2[2]),
+    )
+}
+
+/// The packed colour of llvmpipe's planes `p` at the lanes' pixels
+/// `(px, py)`: [`ColorPlanes::at`], operation for operation, quantised,
+/// alpha 255.
+#[inline(always)]
+fn planes_colour<W: Wide>(p: &ColorPlanes, px: W::F, py: W::F) -> W::I {
+    let inv = W::div(W::splat(1.0), plane::<W>(&p.w, px, py));
+    W::pack(
+        W::quantize(W::mul(plane::<W>(&p.c[0], px, py), inv)),
+        W::quantize(W::mul(plane::<W>(&p.c[1], px, py), inv)),
+        W::quantize(W::mul(plane::<W>(&p.c[2], px, py), inv)),
+    )
+}
+
+/// The plane `a` at `(px, py)`: `fma(a_2, py, fma(a_1, px, a_0))`, as
+/// `depth::depth_at`.
+#[inline(always)]
+fn plane<W: Wide>(a: &[f32; 3], px: W::F, py: W::F) -> W::F {
+    W::fma(
+        W::splat(a[2]),
+        py,
+        W::fma(W::splat(a[1]), px, W::splat(a[0])),
     )
 }
 
@@ -303,6 +332,8 @@ trait Wide {
     fn mul(a: Self::F, b: Self::F) -> Self::F;
     /// `a b + c` rounded once (the fused multiply-add).
     fn fma(a: Self::F, b: Self::F, c: Self::F) -> Self::F;
+    /// `a / b`, correctly rounded.
+    fn div(a: Self::F, b: Self::F) -> Self::F;
     fn add_i(a: Self::I, b: Self::I) -> Self::I;
     fn mul_i(a: Self::I, b: Self::I) -> Self::I;
     /// The lanes where `e_0 | e_1 | e_2 >= 0`: every `E_k >= 1`, covered.
@@ -430,6 +461,7 @@ fn walk<W: Wide>(t: DirectTri<'_>) -> Option<u32> {
                 written += pass.count_ones();
                 let packed = match t.colour {
                     Color::Constant(c) => W::splat_i(c as i32),
+                    Color::Planes(p) => planes_colour::<W>(&p, px, py),
                     Color::Varyings { base, d1, d2 } => {
                         let f = [
                             W::add(W::splat(fr[0]), W::mul(W::splat(t.f[0][1]), fx)),
@@ -487,6 +519,10 @@ impl Wide for Avx2 {
     #[inline(always)]
     fn fma(a: __m256, b: __m256, c: __m256) -> __m256 {
         unsafe { _mm256_fmadd_ps(a, b, c) }
+    }
+    #[inline(always)]
+    fn div(a: __m256, b: __m256) -> __m256 {
+        unsafe { _mm256_div_ps(a, b) }
     }
     #[inline(always)]
     fn mul(a: __m256, b: __m256) -> __m256 {
@@ -650,6 +686,10 @@ impl Wide for Avx512 {
     #[inline(always)]
     fn fma(a: __m512, b: __m512, c: __m512) -> __m512 {
         unsafe { _mm512_fmadd_ps(a, b, c) }
+    }
+    #[inline(always)]
+    fn div(a: __m512, b: __m512) -> __m512 {
+        unsafe { _mm512_div_ps(a, b) }
     }
     #[inline(always)]
     fn mul(a: __m512, b: __m512) -> __m512 {

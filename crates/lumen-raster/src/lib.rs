@@ -147,6 +147,7 @@
 mod clip;
 mod depth;
 mod fragment;
+mod interp;
 #[cfg(target_arch = "x86_64")]
 mod kernels;
 #[doc(hidden)]

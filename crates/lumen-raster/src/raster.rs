@@ -12,6 +12,7 @@
 
 use crate::depth::{depth_at, quantize_depth};
 use crate::fragment::{BlockColor, BlockOutput, Fragment, FragmentBlock, FragmentShader, Vertex};
+use crate::interp::ColorPlanes;
 use crate::setup::{Edge, Setup};
 use crate::state::{BlendMode, DepthFunc, RasterState};
 use lumen_math::quantize;
@@ -175,6 +176,10 @@ enum Direct {
     Varyings(usize),
     /// One packed RGBA8 colour.
     Constant(u32),
+    /// Colour = varyings `k, k + 1, k + 2` interpolated as llvmpipe does
+    /// ([`ColorPlanes`]; set by [`Band::raster`] for Gouraud triangles the
+    /// clipper did not cut), alpha 1.
+    Planes(ColorPlanes),
 }
 
 impl Direct {
@@ -198,6 +203,7 @@ impl Direct {
     fn kernel_colour<const N: usize>(self, lanes: &Lanes<N>) -> crate::kernels::Color {
         match self {
             Direct::Constant(c) => crate::kernels::Color::Constant(c),
+            Direct::Planes(p) => crate::kernels::Color::Planes(p),
             Direct::Varyings(k) => crate::kernels::Color::Varyings {
                 base: std::array::from_fn(|j| lanes.base[k + j]),
                 d1: std::array::from_fn(|j| lanes.d1[k + j]),
@@ -205,6 +211,13 @@ impl Direct {
             },
         }
     }
+}
+
+/// The packed colour of [`ColorPlanes`] at pixel `(x, y)`, alpha 255.
+#[inline(always)]
+fn planes_packed(p: &ColorPlanes, x: u32, y: u32) -> u32 {
+    let [r, g, b] = p.at(x as f32, y as f32);
+    quantize_lane(r) | quantize_lane(g) << 8 | quantize_lane(b) << 16 | 0xFF00_0000
 }
 
 /// A small triangle's coverage mask ([`Setup::mask`]) restricted to the
@@ -342,6 +355,9 @@ pub(crate) struct Band<'a, const N: usize, S> {
     pub avx512: bool,
     /// The colour and depth [`Band::clear_columns`] writes, if any.
     pub clear: Option<([u8; 4], f32)>,
+    /// Half the target's width and height, for llvmpipe's window positions
+    /// of Gouraud colours ([`ColorPlanes`]); `None` keeps lumen's weights.
+    pub half: Option<[f32; 2]>,
 }
 
 impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
@@ -378,6 +394,7 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             simd: false,
             avx512: false,
             clear: None,
+            half: None,
         }
     }
 
@@ -554,7 +571,32 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             self.state.flat_mask,
             self.state.provoking_vertex.index(),
         );
-        let direct = Direct::new::<N>(self.shader.block_color(s.front, s.prim), self.state.blend);
+        let mut direct =
+            Direct::new::<N>(self.shader.block_color(s.front, s.prim), self.state.blend);
+        if let (Some(Direct::Varyings(k)), Some(half)) = (direct, self.half)
+            && (k >= 64 || self.state.flat_mask >> k & 0b111 == 0)
+        {
+            // Gouraud colour: interpolated as llvmpipe does (see
+            // `crate::interp`), from the submitted vertices or, for a piece
+            // of a clipped triangle, from the clipper's (`mesa_piece`).
+            let v = s.vidx.map(|i| &vs[i as usize]);
+            let clip = v.map(|v| v.clip.to_array());
+            let rgb = v.map(|v| [v.varyings[k], v.varyings[k + 1], v.varyings[k + 2]]);
+            // Emitted triangles have a negative snapped PNG area exactly
+            // when they face front (see `setup::emit_piece`).
+            let swap = !s.front;
+            if s.piece == 0 {
+                direct = Some(Direct::Planes(ColorPlanes::new(clip, half, rgb, swap)));
+            } else if let Some(p) = crate::clip::mesa_piece(clip, rgb, s.piece) {
+                direct = Some(Direct::Planes(ColorPlanes::with_fused(
+                    p.map(|v| v.0),
+                    p.map(|v| v.2),
+                    half,
+                    p.map(|v| v.1),
+                    swap,
+                )));
+            }
+        }
         if s.mask != 0 {
             let m = clip_mask(s, [x0, y0, x1, y1]);
             match direct {

@@ -454,6 +454,7 @@ impl Renderer {
                 let mut band = Band::new(state, vertices, shader, width, y0, color, depth, scratch);
                 band.simd = simd;
                 band.avx512 = avx512;
+                band.half = Some([w as f32 * 0.5, h as f32 * 0.5]);
                 // Each tile is cleared just before it is drawn (then in cache).
                 band.clear = clear;
                 let job = BandJob {

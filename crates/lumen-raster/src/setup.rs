@@ -76,6 +76,11 @@ pub(crate) struct Setup {
     /// `(x0 + dx, y0 + dy)`; never 0 (such triangles are not emitted). 0 for
     /// the others, which are traversed in blocks.
     pub mask: u64,
+    /// 0 for a triangle the clipper did not cut; for a piece of the
+    /// clipper's polygon `a_0 .. a_n-1`, its `k` (the piece is the fan
+    /// triangle `a_0, a_k, a_k+1`), with which [`crate::clip::mesa_piece`]
+    /// rebuilds its vertices (see `crate::interp`).
+    pub piece: u8,
 }
 
 /// Bounding boxes of at most this many pixels (and at most 8 a side) get
@@ -324,6 +329,7 @@ fn record(
         prim,
         front,
         mask,
+        piece: 0,
     }
 }
 
@@ -343,6 +349,7 @@ fn emit_piece(
     bary: [[f64; 3]; 3],
     s: [[i32; 2]; 3],
     win: [[f32; 3]; 3],
+    piece: u8,
     emit: &mut impl FnMut(&Setup, &Piece),
 ) -> bool {
     let area = (s[1][0] as i64 - s[0][0] as i64) * (s[2][1] as i64 - s[0][1] as i64)
@@ -366,6 +373,7 @@ fn emit_piece(
     };
     let mut setup = record(p, prim, vidx, front, v, bbox, mask);
     setup.z = llvmpipe_plane(win, area);
+    setup.piece = piece;
     let piece = Piece {
         clip: [clip[order[0]], clip[order[1]], clip[order[2]]],
         bary: [bary[order[0]], bary[order[1]], bary[order[2]]],
@@ -487,6 +495,7 @@ pub(crate) fn setup_fast<const SIMD: bool>(
                         prim,
                         front,
                         mask,
+                        piece: 0,
                     }),
                 };
             }
@@ -566,6 +575,7 @@ pub(crate) fn setup_triangle(
             ID,
             snapped,
             win,
+            0,
             emit,
         );
         return (
@@ -594,6 +604,7 @@ pub(crate) fn setup_triangle(
             } else {
                 vp.snap(c32[i])
             }),
+            c: [0.0; 3],
         };
     }
     let mut n = 3;
@@ -643,6 +654,7 @@ pub(crate) fn setup_triangle(
             bary,
             snapped,
             win,
+            k as u8,
             emit,
         );
     }

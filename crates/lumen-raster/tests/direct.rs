@@ -1,10 +1,13 @@
 //! The rasterizer's specialised colour paths give the pixels of the shader
-//! they stand for, bit for bit: `BlockColor::Varyings` (Gouraud: the colour
-//! is the interpolated varyings), `BlockColor::Constant` (flat: one colour
-//! per triangle) and `batches_triangles` (fragments of several small
-//! triangles shaded in one block), on 1 and 2 threads, with the portable,
-//! AVX2 and AVX-512 builds, for several depth functions, with and without
-//! depth writes.
+//! they stand for: `BlockColor::Constant` (flat: one colour per triangle)
+//! and `batches_triangles` (fragments of several small triangles shaded in
+//! one block) bit for bit; `BlockColor::Varyings` (Gouraud: the colour is
+//! the interpolated varyings, by llvmpipe's planes, see lumen-raster's
+//! `interp` module, where the shader gets lumen's weights) the same depths
+//! and statistics and colours within one level, and the same pixels at
+//! every SIMD level and thread count. On 1 and 2 threads, with the
+//! portable, AVX2 and AVX-512 builds, for several depth functions, with and
+//! without depth writes.
 
 mod common;
 
@@ -153,6 +156,16 @@ fn scene(seed: u64, n: usize, w: u32, h: u32) -> (Vec<Vertex<4>>, Vec<u32>) {
     (v, (0..3 * n as u32).collect())
 }
 
+/// The same depths and colours at most one level apart (`Varyings`
+/// interpolates by llvmpipe's planes, the shader by lumen's weights).
+fn within_one(a: &Target, b: &Target) -> bool {
+    a.depth() == b.depth()
+        && a.color()
+            .iter()
+            .zip(b.color())
+            .all(|(p, q)| p.iter().zip(q).all(|(x, y)| x.abs_diff(*y) <= 1))
+}
+
 /// Draws with `threads` threads and SIMD level `simd`: 0 the portable
 /// build, 1 AVX2 only, 2 AVX2 and AVX-512 (each where the CPU has it).
 fn draw<S: FragmentShader<4>>(
@@ -198,10 +211,12 @@ proptest! {
         let misfit = |f: &Fragment<4>| Misfit.shade(f);
         let (d, sd) = draw(1, 0, &state, &v, &idx, &misfit, size);
         let (e, se) = draw(1, 0, &state, &v, &idx, &Flat { direct: false }, size);
+        let (b0, _) = draw(1, 0, &state, &v, &idx, &Interp { direct: true }, size);
+        prop_assert!(within_one(&a, &b0), "Varyings is more than a level from the shader");
         for simd in 0..3 {
             let (b, sb) = draw(threads, simd, &state, &v, &idx, &Interp { direct: true }, size);
             prop_assert_eq!(sa, sb);
-            prop_assert!(a == b, "Varyings differs at SIMD level {}", simd);
+            prop_assert!(b0 == b, "Varyings differs at SIMD level {}", simd);
             let (c, sc) = draw(threads, simd, &state, &v, &idx, &Misfit, size);
             prop_assert_eq!(sc, sd);
             prop_assert!(c == d, "Misfit differs at SIMD level {}", simd);
@@ -281,10 +296,12 @@ proptest! {
         let idx: Vec<u32> = (0..3 * n as u32).collect();
         let state = RasterState::default().with_depth_func(func);
         let (a, sa) = draw(1, 0, &state, &v, &idx, &Interp { direct: false }, size);
+        let (b0, _) = draw(1, 0, &state, &v, &idx, &Interp { direct: true }, size);
+        prop_assert!(within_one(&a, &b0), "more than a level from the shader");
         for simd in 1..3 {
             let (b, sb) = draw(threads, simd, &state, &v, &idx, &Interp { direct: true }, size);
             prop_assert_eq!(sa, sb);
-            prop_assert!(a == b, "SIMD level {}", simd);
+            prop_assert!(b0 == b, "SIMD level {}", simd);
         }
     }
 }
@@ -301,10 +318,12 @@ proptest! {
         let (v, idx) = scene(seed, n, size.0, size.1);
         let state = RasterState::default().with_depth_func(func);
         let (a, sa) = draw(1, 0, &state, &v, &idx, &Interp { direct: false }, size);
+        let (b0, _) = draw(1, 0, &state, &v, &idx, &Interp { direct: true }, size);
+        prop_assert!(within_one(&a, &b0), "more than a level from the shader");
         for simd in 0..3 {
             let (b, sb) = draw(2, simd, &state, &v, &idx, &Interp { direct: true }, size);
             prop_assert_eq!(sa, sb);
-            prop_assert!(a == b, "SIMD level {}", simd);
+            prop_assert!(b0 == b, "SIMD level {}", simd);
         }
     }
 }

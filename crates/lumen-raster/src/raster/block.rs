@@ -129,6 +129,7 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             if let Some(direct) = direct {
                 let packed = match direct {
                     Direct::Constant(c) => [c; L],
+                    Direct::Planes(p) => std::array::from_fn(|i| planes_packed(&p, xs[i], y)),
                     Direct::Varyings(k) => {
                         let mut b1 = [0.0f32; L];
                         let mut b2 = [0.0f32; L];

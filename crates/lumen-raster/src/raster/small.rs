@@ -122,6 +122,11 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             self.shaded += 1;
             let c = match direct {
                 Direct::Constant(c) => c,
+                Direct::Planes(p) => planes_packed(
+                    &p,
+                    s.bbox[0] as u32 + (bit & 7),
+                    s.bbox[1] as u32 + (bit >> 3),
+                ),
                 Direct::Varyings(k) => {
                     let b = px.weights(s);
                     let v = |j: usize| {
