@@ -28,7 +28,9 @@
 # printed as "llvmpipe clear ms"). lumen's frame is one FrameRenderer::render call: clear of
 # colour and depth, vertex transform, lighting and rasterization into the
 # colour buffer, which is the image (no copy-out, no PNG encoding).
-# Environment: LUMEN_SHARED overrides ../shared; CARGO_TARGET_DIR is honoured.
+# Environment: LUMEN_SHARED overrides ../shared; CARGO_TARGET_DIR is honoured;
+# LUMEN_CASES, an extended regular expression, keeps only the cases whose
+# "name shade" matches it (e.g. LUMEN_CASES='real_engine phong|fill8').
 set -e
 cd "$(dirname "$0")/.."
 FRAMES=${1:-20}
@@ -152,6 +154,10 @@ for c in "bench1m smooth uvsphere_1M" "bench1m phong uvsphere_1M" \
          "real_spheres smooth MetalRoughSpheresNoTextures" "real_spheres phong MetalRoughSpheresNoTextures"; do
     set -- $c
     name="$1 $2"
+    # The case filter (LUMEN_CASES, see the header).
+    if [ -n "${LUMEN_CASES:-}" ] && ! echo "$name" | grep -q -E "$LUMEN_CASES"; then
+        continue
+    fi
     scene="$SHARED/glref/scenes/$1.scene"
     mesh="$OUT/$3.mesh"
     tag="$1_$2"

@@ -134,6 +134,12 @@
 //!   never discards lets the rasterizer gather the fragments of several
 //!   small triangles into one block, so a SIMD shader (per-pixel Phong)
 //!   works on full lanes; depth is then written at the depth test.
+//! - **Deferred shading** ([`Renderer::with_deferred_shading`], on by
+//!   default): with a batching shader and no blending, the traversal of a
+//!   tile only tests and writes depth and keeps, per pixel, the id of the
+//!   triangle whose fragment passed last (a visibility buffer); at the end
+//!   of the tile those fragments are interpolated again, exactly as the
+//!   traversal does, and shaded once each, so overdraw costs no shading.
 //!
 //! The per-vertex pass, setup and traversal are compiled a second time with
 //! AVX2 (and FMA where only the correctly rounded fused result is wanted),

@@ -17,6 +17,7 @@ use crate::state::{BlendMode, DepthFunc, RasterState};
 use lumen_math::quantize;
 
 mod block;
+mod deferred;
 mod small;
 #[cfg(test)]
 mod tests;
@@ -342,7 +343,33 @@ pub(crate) struct Band<'a, const N: usize, S> {
     pub avx512: bool,
     /// The colour and depth [`Band::clear_columns`] writes, if any.
     pub clear: Option<([u8; 4], f32)>,
+    /// Deferred shading (see the `deferred` module): the record of each
+    /// id ([`Band::record_id`] - 1), set by [`Band::defer_shading`].
+    records: Option<&'a dyn Fn(u32) -> Option<&'a Setup>>,
+    /// Shading is deferred to the end of each tile ([`Band::defer_shading`]
+    /// on a batching band).
+    defer: bool,
+    /// The id of the record [`Band::raster`] is given next (1-based), which
+    /// the deferred pass stores in [`Band::vis`].
+    pub record_id: u32,
+    /// The current tile's inclusive pixel rectangle ([`Band::begin_tile`]).
+    tile: [u32; 4],
+    /// The visibility buffer of the current tile: entry
+    /// `(y - tile_y0) * VIS_SIDE + (x - tile_x0)` holds the id of the record
+    /// whose fragment is the pixel's last to pass the depth test, 0 for none.
+    vis: &'a mut [u32; VIS_LEN],
+    /// Facings with entries in [`Band::vis`]: bit 0 front, bit 1 back.
+    vis_facing: u8,
+    /// The fragments being flushed were counted at the depth test already
+    /// (deferred shading): [`Band::flush`] does not count them again.
+    resolving: bool,
 }
+
+/// Side of the visibility buffer of the deferred shading: one tile.
+pub(crate) const VIS_SIDE: u32 = 64;
+
+/// Entries of the visibility buffer.
+pub(crate) const VIS_LEN: usize = (VIS_SIDE * VIS_SIDE) as usize;
 
 impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
     // Eight borrowed pieces of one band: a struct of them would only
@@ -378,6 +405,13 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             simd: false,
             avx512: false,
             clear: None,
+            records: None,
+            defer: false,
+            record_id: 0,
+            tile: [0; 4],
+            vis: &mut scratch.vis,
+            vis_facing: 0,
+            resolving: false,
         }
     }
 
@@ -441,7 +475,9 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
         if n == 0 {
             return;
         }
-        self.shaded += n as u64;
+        if !self.resolving {
+            self.shaded += n as u64;
+        }
         self.shader.shade_block(self.block, self.out);
         let (b, o, pos) = (&*self.block, &*self.out, &*self.pos);
         match self.state.blend {
@@ -555,6 +591,15 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             self.state.provoking_vertex.index(),
         );
         let direct = Direct::new::<N>(self.shader.block_color(s.front, s.prim), self.state.blend);
+        if direct.is_some() {
+            // The deferred or gathered fragments are shaded and written
+            // before a direct colour may write over their pixels.
+            if self.vis_facing != 0 {
+                self.resolve();
+            } else if self.block.len > 0 {
+                self.flush();
+            }
+        }
         if s.mask != 0 {
             let m = clip_mask(s, [x0, y0, x1, y1]);
             match direct {

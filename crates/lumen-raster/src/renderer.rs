@@ -80,6 +80,8 @@ pub struct Renderer {
     clear: Option<Clear>,
     /// The fill cap of [`Renderer::with_max_fill`].
     max_fill: Option<u64>,
+    /// Deferred shading allowed ([`Renderer::with_deferred_shading`]).
+    deferred: bool,
 }
 
 /// A clear of colour and depth, done by
@@ -121,6 +123,7 @@ impl Renderer {
             avx512: avx2_detected() && avx512_detected(),
             clear: None,
             max_fill: None,
+            deferred: true,
         }
     }
 
@@ -190,6 +193,21 @@ impl Renderer {
     #[must_use]
     pub fn with_max_fill(mut self, max_fill: Option<u64>) -> Self {
         self.max_fill = max_fill;
+        self
+    }
+
+    /// This renderer with deferred shading allowed (`true`, the default) or
+    /// not (`false`). With a shader that batches
+    /// ([`FragmentShader::batches_triangles`]) and no blending, the
+    /// traversal of each tile only tests and writes depth and remembers, per
+    /// pixel, which triangle's fragment passed last; at the end of the tile
+    /// each such pixel is interpolated again and shaded once. The pixels are
+    /// the same bits either way (tested); a scene with overdraw calls the
+    /// shader for fewer fragments. This is for testing that and for
+    /// measuring.
+    #[must_use]
+    pub fn with_deferred_shading(mut self, deferred: bool) -> Self {
+        self.deferred = deferred;
         self
     }
 
@@ -442,6 +460,7 @@ impl Renderer {
         };
         let band_len = width * band_rows as usize;
         let (color, depth) = target.buffers_mut();
+        let deferred = self.deferred && records < u32::MAX as usize;
         let clear = self
             .clear
             .take()
@@ -456,6 +475,13 @@ impl Renderer {
                 band.avx512 = avx512;
                 // Each tile is cleared just before it is drawn (then in cache).
                 band.clear = clear;
+                // Shading deferred to the end of each tile (when the shader
+                // batches; see the traversal's `deferred` module), so that
+                // each pixel is shaded once; ids must fit a u32.
+                let find = |id: u32| find_record(chunks, id);
+                if deferred {
+                    band.defer_shading(&find);
+                }
                 let job = BandJob {
                     chunks,
                     ty,
@@ -494,6 +520,19 @@ impl Renderer {
     }
 }
 
+/// The record of index `id` in the concatenation of the chunks' records
+/// (the ids of deferred shading, less 1), if there is one.
+#[inline]
+fn find_record(chunks: &[Chunk], mut id: u32) -> Option<&Setup> {
+    for c in chunks {
+        match c.records.get(id as usize) {
+            Some(s) => return Some(s),
+            None => id = id.checked_sub(u32::try_from(c.records.len()).ok()?)?,
+        }
+    }
+    None
+}
+
 /// What one band task rasterizes: pixel rows `y0..=y1` of tile row `ty`.
 struct BandJob<'a> {
     chunks: &'a [Chunk],
@@ -520,12 +559,19 @@ fn raster_band_body<const N: usize, S: FragmentShader<N>>(
         let x0 = tx as u32 * TILE;
         let rect = [x0, y0, (x0 + TILE - 1).min(job.width - 1), job.y1];
         band.clear_columns(rect[0], rect[2]);
+        band.begin_tile(rect);
         let tile = job.ty * job.tiles_x + tx;
+        // Record ids for deferred shading: 1 + the record's index in the
+        // concatenation of the chunks' records (see `find_record`).
+        let mut base = 1u32;
         for chunk in job.chunks {
             for &ri in &chunk.bins[tile] {
+                band.record_id = base.wrapping_add(ri);
                 band.raster(&chunk.records[ri as usize], rect);
             }
+            base = base.wrapping_add(chunk.records.len() as u32);
         }
+        band.end_tile();
     }
     band.finish();
 }

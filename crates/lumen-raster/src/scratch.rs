@@ -2,8 +2,9 @@
 //! frame after the first allocates nothing for them.
 //!
 //! Each band of a draw gathers fragments into a [`FragmentBlock`], has them
-//! shaded into a [`BlockOutput`] and remembers their buffer positions: about
-//! 3-8 KiB per band (depending on the varying lanes `N`), and a 1920x1080
+//! shaded into a [`BlockOutput`] and remembers their buffer positions, and
+//! deferred shading keeps a tile's visibility buffer: about 19-24 KiB per
+//! band (depending on the varying lanes `N`), and a 1920x1080
 //! frame has 17-34 bands. They used to be boxed anew per band; now each
 //! thread (the caller's and each of the renderer's pool threads) keeps one
 //! set per lane count in a thread-local pool and lends it to the band it
@@ -14,7 +15,7 @@ use std::any::Any;
 use std::cell::RefCell;
 
 use crate::fragment::{BlockOutput, FragmentBlock};
-use crate::raster::BATCH;
+use crate::raster::{BATCH, VIS_LEN};
 
 /// One band's fragment buffers.
 pub(crate) struct Scratch<const N: usize> {
@@ -22,15 +23,20 @@ pub(crate) struct Scratch<const N: usize> {
     pub out: BlockOutput,
     /// `pos[i]`: the buffer index (within the band) of block entry `i`.
     pub pos: [u32; BATCH],
+    /// The visibility buffer of deferred shading (one tile; the `deferred`
+    /// module of the traversal). All zero between tiles.
+    pub vis: [u32; VIS_LEN],
 }
 
 impl<const N: usize> Scratch<N> {
-    /// A fresh set, boxed (about `(4 + N) * 256` bytes).
+    /// A fresh set, boxed (about `(4 + N) * 256` bytes and the 16 KiB
+    /// visibility buffer).
     pub(crate) fn boxed() -> Box<Self> {
         Box::new(Self {
             block: FragmentBlock::default(),
             out: BlockOutput::default(),
             pos: [0; BATCH],
+            vis: [0; VIS_LEN],
         })
     }
 
@@ -39,6 +45,7 @@ impl<const N: usize> Scratch<N> {
         self.block = FragmentBlock::default();
         self.out = BlockOutput::default();
         self.pos = [0; BATCH];
+        self.vis = [0; VIS_LEN];
     }
 }
 

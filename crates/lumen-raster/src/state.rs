@@ -203,7 +203,9 @@ pub struct DrawStats {
     /// Triangles that needed clipping (near, far or guard band); each is also
     /// counted in one of the categories above.
     pub clipped: u64,
-    /// Fragments that passed the depth test and were given to the shader.
+    /// Fragments that passed the depth test, which the shader shades
+    /// (with deferred shading, [`Renderer::with_deferred_shading`](crate::Renderer::with_deferred_shading),
+    /// only the last of each pixel is given to it; the count is the same).
     pub pixels_shaded: u64,
     /// The area in pixels of the bounding boxes of every set-up triangle
     /// (each piece of a clipped one): an upper bound of the fragments the

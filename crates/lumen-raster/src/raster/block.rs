@@ -123,6 +123,10 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             if m == 0 {
                 continue;
             }
+            if direct.is_none() && self.deferring() {
+                self.defer_row(row, r[0], y, m, &z, s.front);
+                continue;
+            }
             let f0r = s.f[0][0] + s.f[0][2] * fy;
             let f1r = s.f[1][0] + s.f[1][2] * fy;
             let f2r = s.f[2][0] + s.f[2][2] * fy;
@@ -351,6 +355,14 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
                 let fx = (x - ox) as f32;
                 let z = clamp_depth(depth_at(&s.z, x as f32, y as f32));
                 if !func.test(z, self.depth[row + x as usize]) {
+                    continue;
+                }
+                if self.deferring() {
+                    self.shaded += 1;
+                    if self.state.depth_write {
+                        self.depth[row + x as usize] = z;
+                    }
+                    self.defer_pixel(x, y, s.front);
                     continue;
                 }
                 let b = perspective_weights(

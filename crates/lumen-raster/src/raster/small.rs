@@ -12,6 +12,9 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
     /// at once.
     #[inline(always)]
     pub(super) fn small(&mut self, s: &Setup, lanes: &Lanes<N>, mut m: u64) {
+        if self.deferring() {
+            return self.small_deferred(s, m);
+        }
         if self.batch
             && self.block.len > 0
             && (self.block.front_facing != s.front
