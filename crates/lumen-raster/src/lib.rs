@@ -134,9 +134,10 @@
 //!   never discards lets the rasterizer gather the fragments of several
 //!   small triangles into one block, so a SIMD shader (per-pixel Phong)
 //!   works on full lanes; depth is then written at the depth test.
-//! - **Deferred shading** ([`Renderer::with_deferred_shading`], on by
-//!   default): with a batching shader and no blending, the traversal of a
-//!   tile only tests and writes depth and keeps, per pixel, the id of the
+//! - **Deferred shading** ([`Renderer::with_deferred_shading`], by default
+//!   in tiles whose triangles cover each pixel more than twice on average,
+//!   [`Deferral`]): with a batching shader and no blending, the traversal
+//!   of a tile only tests and writes depth and keeps, per pixel, the
 //!   triangle whose fragment passed last (a visibility buffer); at the end
 //!   of the tile those fragments are interpolated again, exactly as the
 //!   traversal does, and shaded once each, so overdraw costs no shading.
@@ -167,7 +168,7 @@ mod target;
 
 pub use fragment::{BlockColor, BlockOutput, Fragment, FragmentBlock, FragmentShader, Vertex};
 pub use raster::BATCH;
-pub use renderer::{Clear, Renderer, TILE, draw, draw_indexed};
+pub use renderer::{Clear, Deferral, Renderer, TILE, draw, draw_indexed};
 pub use scanline::draw_indexed_scanline;
 pub use setup::{GUARD_BAND, SUBPIXEL_BITS};
 pub use state::{BlendMode, CullMode, DepthFunc, DrawStats, ProvokingVertex, RasterState};

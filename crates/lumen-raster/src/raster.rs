@@ -17,7 +17,7 @@ use crate::state::{BlendMode, DepthFunc, RasterState};
 use lumen_math::quantize;
 
 mod block;
-mod deferred;
+pub(crate) mod deferred;
 mod small;
 #[cfg(test)]
 mod tests;
@@ -39,6 +39,16 @@ pub(crate) struct Lanes<const N: usize> {
     base: [f32; N],
     d1: [f32; N],
     d2: [f32; N],
+}
+
+impl<const N: usize> Default for Lanes<N> {
+    fn default() -> Self {
+        Self {
+            base: [0.0; N],
+            d1: [0.0; N],
+            d2: [0.0; N],
+        }
+    }
 }
 
 impl<const N: usize> Lanes<N> {
@@ -343,23 +353,29 @@ pub(crate) struct Band<'a, const N: usize, S> {
     pub avx512: bool,
     /// The colour and depth [`Band::clear_columns`] writes, if any.
     pub clear: Option<([u8; 4], f32)>,
-    /// Deferred shading (see the `deferred` module): the record of each
-    /// id ([`Band::record_id`] - 1), set by [`Band::defer_shading`].
-    records: Option<&'a dyn Fn(u32) -> Option<&'a Setup>>,
-    /// Shading is deferred to the end of each tile ([`Band::defer_shading`]
-    /// on a batching band).
+    /// Tiles may defer their shading ([`Band::defer_shading`] on a batching
+    /// band; see the `deferred` module).
+    defer_allowed: bool,
+    /// The current tile's shading is deferred to its end
+    /// ([`Band::begin_tile`]).
     defer: bool,
-    /// The id of the record [`Band::raster`] is given next (1-based), which
-    /// the deferred pass stores in [`Band::vis`].
-    pub record_id: u32,
     /// The current tile's inclusive pixel rectangle ([`Band::begin_tile`]).
     tile: [u32; 4],
     /// The visibility buffer of the current tile: entry
-    /// `(y - tile_y0) * VIS_SIDE + (x - tile_x0)` holds the id of the record
-    /// whose fragment is the pixel's last to pass the depth test, 0 for none.
+    /// `(y - tile_y0) * VIS_SIDE + (x - tile_x0)` holds `1 +` the index in
+    /// [`Band::entries`] of the triangle whose fragment is the pixel's last
+    /// to pass the depth test, 0 for none.
     vis: &'a mut [u32; VIS_LEN],
-    /// Facings with entries in [`Band::vis`]: bit 0 front, bit 1 back.
-    vis_facing: u8,
+    /// What the deferred pass needs of each triangle with pixels in
+    /// [`Band::vis`]: `entries[..nentries]`.
+    entries: &'a mut [deferred::Entry<N>; deferred::ENTRIES],
+    nentries: usize,
+    /// `1 +` the entry of the triangle being rasterized, 0 before its first
+    /// deferred pixel.
+    entry: u32,
+    /// The rectangle `[x0, y0, x1, y1]` holding the deferred pixels (empty:
+    /// `x0 > x1`).
+    vis_rect: [u32; 4],
     /// The fragments being flushed were counted at the depth test already
     /// (deferred shading): [`Band::flush`] does not count them again.
     resolving: bool,
@@ -405,12 +421,14 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             simd: false,
             avx512: false,
             clear: None,
-            records: None,
+            defer_allowed: false,
             defer: false,
-            record_id: 0,
             tile: [0; 4],
             vis: &mut scratch.vis,
-            vis_facing: 0,
+            entries: &mut scratch.entries,
+            nentries: 0,
+            entry: 0,
+            vis_rect: deferred::EMPTY_RECT,
             resolving: false,
         }
     }
@@ -594,12 +612,14 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
         if direct.is_some() {
             // The deferred or gathered fragments are shaded and written
             // before a direct colour may write over their pixels.
-            if self.vis_facing != 0 {
+            if self.nentries != 0 {
                 self.resolve();
             } else if self.block.len > 0 {
                 self.flush();
             }
         }
+        // (A triangle's first deferred pixel makes its entry.)
+        self.entry = 0;
         if s.mask != 0 {
             let m = clip_mask(s, [x0, y0, x1, y1]);
             match direct {

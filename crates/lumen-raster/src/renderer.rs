@@ -80,8 +80,28 @@ pub struct Renderer {
     clear: Option<Clear>,
     /// The fill cap of [`Renderer::with_max_fill`].
     max_fill: Option<u64>,
-    /// Deferred shading allowed ([`Renderer::with_deferred_shading`]).
-    deferred: bool,
+    /// Where shading is deferred ([`Renderer::with_deferred_shading`]).
+    deferral: Deferral,
+}
+
+/// Which tiles of a draw have their shading deferred (see
+/// [`Renderer::with_deferred_shading`]); only draws whose shader batches
+/// ([`FragmentShader::batches_triangles`]) without blending are deferred at
+/// all.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Deferral {
+    /// None: every fragment that passes the depth test is shaded.
+    Never,
+    /// The tiles whose triangles are expected to cover each pixel more than
+    /// twice on average (from their coverage masks and bounding boxes, before
+    /// the tile is drawn): where pixels are covered about once, shading
+    /// every fragment in the traversal's rows is cheaper than interpolating
+    /// the visible ones again.
+    #[default]
+    Overdrawn,
+    /// Every tile.
+    Always,
 }
 
 /// A clear of colour and depth, done by
@@ -123,7 +143,7 @@ impl Renderer {
             avx512: avx2_detected() && avx512_detected(),
             clear: None,
             max_fill: None,
-            deferred: true,
+            deferral: Deferral::Overdrawn,
         }
     }
 
@@ -196,18 +216,18 @@ impl Renderer {
         self
     }
 
-    /// This renderer with deferred shading allowed (`true`, the default) or
-    /// not (`false`). With a shader that batches
+    /// This renderer with deferred shading where `deferral` says
+    /// ([`Deferral::Overdrawn`] by default). With a shader that batches
     /// ([`FragmentShader::batches_triangles`]) and no blending, the
-    /// traversal of each tile only tests and writes depth and remembers, per
-    /// pixel, which triangle's fragment passed last; at the end of the tile
-    /// each such pixel is interpolated again and shaded once. The pixels are
-    /// the same bits either way (tested); a scene with overdraw calls the
-    /// shader for fewer fragments. This is for testing that and for
-    /// measuring.
+    /// traversal of a deferred tile only tests and writes depth and
+    /// remembers, per pixel, which triangle's fragment passed last; at the
+    /// end of the tile each such pixel is interpolated again and shaded
+    /// once. The pixels are the same bits whatever `deferral` is (tested);
+    /// a scene with overdraw calls the shader for fewer fragments. This is
+    /// for testing that and for measuring.
     #[must_use]
-    pub fn with_deferred_shading(mut self, deferred: bool) -> Self {
-        self.deferred = deferred;
+    pub fn with_deferred_shading(mut self, deferral: Deferral) -> Self {
+        self.deferral = deferral;
         self
     }
 
@@ -460,7 +480,7 @@ impl Renderer {
         };
         let band_len = width * band_rows as usize;
         let (color, depth) = target.buffers_mut();
-        let deferred = self.deferred && records < u32::MAX as usize;
+        let deferral = self.deferral;
         let clear = self
             .clear
             .take()
@@ -477,13 +497,13 @@ impl Renderer {
                 band.clear = clear;
                 // Shading deferred to the end of each tile (when the shader
                 // batches; see the traversal's `deferred` module), so that
-                // each pixel is shaded once; ids must fit a u32.
-                let find = |id: u32| find_record(chunks, id);
-                if deferred {
-                    band.defer_shading(&find);
+                // each pixel is shaded once.
+                if deferral != Deferral::Never {
+                    band.defer_shading();
                 }
                 let job = BandJob {
                     chunks,
+                    deferral,
                     ty,
                     tiles_x,
                     width: w,
@@ -520,22 +540,10 @@ impl Renderer {
     }
 }
 
-/// The record of index `id` in the concatenation of the chunks' records
-/// (the ids of deferred shading, less 1), if there is one.
-#[inline]
-fn find_record(chunks: &[Chunk], mut id: u32) -> Option<&Setup> {
-    for c in chunks {
-        match c.records.get(id as usize) {
-            Some(s) => return Some(s),
-            None => id = id.checked_sub(u32::try_from(c.records.len()).ok()?)?,
-        }
-    }
-    None
-}
-
 /// What one band task rasterizes: pixel rows `y0..=y1` of tile row `ty`.
 struct BandJob<'a> {
     chunks: &'a [Chunk],
+    deferral: Deferral,
     ty: usize,
     tiles_x: usize,
     width: u32,
@@ -559,22 +567,83 @@ fn raster_band_body<const N: usize, S: FragmentShader<N>>(
         let x0 = tx as u32 * TILE;
         let rect = [x0, y0, (x0 + TILE - 1).min(job.width - 1), job.y1];
         band.clear_columns(rect[0], rect[2]);
-        band.begin_tile(rect);
         let tile = job.ty * job.tiles_x + tx;
-        // Record ids for deferred shading: 1 + the record's index in the
-        // concatenation of the chunks' records (see `find_record`).
-        let mut base = 1u32;
+        let defer = band.may_defer()
+            && (job.deferral == Deferral::Always || overdrawn(job.chunks, tile, rect));
+        band.begin_tile(rect, defer);
         for chunk in job.chunks {
             for &ri in &chunk.bins[tile] {
-                band.record_id = base.wrapping_add(ri);
                 band.raster(&chunk.records[ri as usize], rect);
             }
-            base = base.wrapping_add(chunk.records.len() as u32);
         }
         band.end_tile();
     }
     band.finish();
 }
+
+/// Whether the records of `tile` (pixel rectangle `rect`) are expected to
+/// cover its pixels more than [`DEFER_DEPTH`] times on average, the tiles
+/// whose shading is deferred (see the traversal's `deferred` module): where
+/// each pixel is covered about once, shading every fragment in the
+/// traversal's 8-lane rows is cheaper than interpolating them again.
+///
+/// The fragments are estimated from each record: a small triangle's
+/// coverage mask gives them exactly (counted whole, also where it reaches
+/// into another tile); a larger one covers the whole tile when the tile's
+/// corners are inside it, else at most half its bounding box (clipped to
+/// the tile), which is the estimate.
+#[inline(always)]
+fn overdrawn(chunks: &[Chunk], tile: usize, rect: [u32; 4]) -> bool {
+    let area = (rect[2] - rect[0] + 1) as u64 * (rect[3] - rect[1] + 1) as u64;
+    // Twice the estimated fragments, against twice the bar.
+    let bar = 2 * DEFER_DEPTH * area;
+    let mut twice = 0u64;
+    for chunk in chunks {
+        for &ri in &chunk.bins[tile] {
+            let s = &chunk.records[ri as usize];
+            twice += if s.mask != 0 {
+                2 * u64::from(s.mask.count_ones())
+            } else if inside(s, rect) {
+                // The whole rectangle is covered.
+                2 * area
+            } else {
+                // (A record of the tile may miss a half-tile band: 0.)
+                let w = (s.bbox[2] as u32).min(rect[2]) + 1;
+                let h = (s.bbox[3] as u32).min(rect[3]) + 1;
+                let w = w.saturating_sub((s.bbox[0] as u32).max(rect[0]));
+                let h = h.saturating_sub((s.bbox[1] as u32).max(rect[1]));
+                u64::from(w) * u64::from(h)
+            };
+            if twice > bar {
+                return true;
+            }
+        }
+    }
+    false
+}
+
+/// Whether every pixel of the rectangle `r` (`[x0, y0, x1, y1]`) is inside
+/// the triangle of `s`: every edge function positive at its four corners.
+#[inline(always)]
+fn inside(s: &Setup, r: [u32; 4]) -> bool {
+    if s.bbox[0] as u32 > r[0]
+        || s.bbox[1] as u32 > r[1]
+        || (s.bbox[2] as u32) < r[2]
+        || (s.bbox[3] as u32) < r[3]
+    {
+        return false;
+    }
+    let (x0, y0, x1, y1) = (r[0] as i64, r[1] as i64, r[2] as i64, r[3] as i64);
+    Edge::triangle(&s.v).iter().all(|e| {
+        [(x0, y0), (x1, y0), (x0, y1), (x1, y1)]
+            .iter()
+            .all(|&(x, y)| e.eval(x, y) > 0)
+    })
+}
+
+/// Tiles whose records are expected to cover each pixel more than this many
+/// times on average have their shading deferred ([`overdrawn`]).
+const DEFER_DEPTH: u64 = 2;
 
 /// [`raster_band_body`] compiled with AVX2 and FMA (the same operations in
 /// the same order, so the same bits: only the explicit `mul_add`s of the

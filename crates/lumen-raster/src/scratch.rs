@@ -15,6 +15,7 @@ use std::any::Any;
 use std::cell::RefCell;
 
 use crate::fragment::{BlockOutput, FragmentBlock};
+use crate::raster::deferred::{ENTRIES, Entry};
 use crate::raster::{BATCH, VIS_LEN};
 
 /// One band's fragment buffers.
@@ -26,6 +27,9 @@ pub(crate) struct Scratch<const N: usize> {
     /// The visibility buffer of deferred shading (one tile; the `deferred`
     /// module of the traversal). All zero between tiles.
     pub vis: [u32; VIS_LEN],
+    /// The deferred pass's triangles (each written before it is read, so
+    /// never reset).
+    pub entries: [Entry<N>; ENTRIES],
 }
 
 impl<const N: usize> Scratch<N> {
@@ -37,6 +41,7 @@ impl<const N: usize> Scratch<N> {
             out: BlockOutput::default(),
             pos: [0; BATCH],
             vis: [0; VIS_LEN],
+            entries: [Entry::default(); ENTRIES],
         })
     }
 

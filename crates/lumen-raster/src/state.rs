@@ -204,7 +204,7 @@ pub struct DrawStats {
     /// counted in one of the categories above.
     pub clipped: u64,
     /// Fragments that passed the depth test, which the shader shades
-    /// (with deferred shading, [`Renderer::with_deferred_shading`](crate::Renderer::with_deferred_shading),
+    /// (where shading is deferred, [`Renderer::with_deferred_shading`](crate::Renderer::with_deferred_shading),
     /// only the last of each pixel is given to it; the count is the same).
     pub pixels_shaded: u64,
     /// The area in pixels of the bounding boxes of every set-up triangle

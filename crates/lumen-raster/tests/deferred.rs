@@ -1,6 +1,7 @@
-//! Deferred shading (`Renderer::with_deferred_shading`, on by default) gives
-//! the pixels, depths and statistics of shading every fragment, bit for bit,
-//! and shades each pixel at most once: on random scenes with much overdraw
+//! Deferred shading (`Renderer::with_deferred_shading`: in every tile with
+//! `Deferral::Always`, in overdrawn ones by default) gives the pixels,
+//! depths and statistics of shading every fragment, bit for bit, and shades
+//! each pixel at most once: on random scenes with much overdraw
 //! (tiny, medium and large triangles of both facings in perspective, many
 //! overlapping), for several depth functions, with and without depth
 //! writes, on 1 and 2 threads, with the portable, AVX2 and AVX-512 builds,
@@ -13,8 +14,8 @@ mod common;
 use common::*;
 use lumen_math::Vec4;
 use lumen_raster::{
-    BATCH, BlockColor, BlockOutput, DepthFunc, DrawStats, Fragment, FragmentBlock, FragmentShader,
-    RasterState, Renderer, Target, Vertex,
+    BATCH, BlockColor, BlockOutput, Deferral, DepthFunc, DrawStats, Fragment, FragmentBlock,
+    FragmentShader, RasterState, Renderer, Target, Vertex,
 };
 use proptest::prelude::*;
 use std::sync::atomic::{AtomicU32, Ordering};
@@ -149,8 +150,11 @@ enum Mode {
     Reference,
     /// A batching shader with deferred shading off.
     Batched,
-    /// A batching shader with deferred shading on (the default).
+    /// A batching shader with deferred shading in every tile.
     Deferred,
+    /// A batching shader with deferred shading where tiles are overdrawn
+    /// (the default).
+    Overdrawn,
 }
 
 /// Draws in `mode`, `threads` threads and SIMD level
@@ -172,7 +176,11 @@ fn draw(
     let mut r = Renderer::with_threads(threads)
         .with_simd(simd > 0)
         .with_avx512(simd > 1)
-        .with_deferred_shading(mode == Mode::Deferred);
+        .with_deferred_shading(match mode {
+            Mode::Reference | Mode::Batched => Deferral::Never,
+            Mode::Deferred => Deferral::Always,
+            Mode::Overdrawn => Deferral::Overdrawn,
+        });
     let s = r.draw_indexed(&mut t, state, v, idx, &shader);
     (t, s, shader.counts())
 }
@@ -189,8 +197,9 @@ fn funcs() -> impl Strategy<Value = DepthFunc> {
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
 
-    /// The same target and statistics as shading every fragment, and at
-    /// most one shading per pixel (without direct-colour triangles).
+    /// The same target and statistics as shading every fragment, and one
+    /// shading per pixel where any fragment passed the depth test (without
+    /// direct-colour triangles, and with at most 256 triangles).
     #[test]
     fn deferred_shading_is_invisible(seed in any::<u64>(), n in 1usize..400, func in funcs(),
                                      depth_write in any::<bool>(), direct in any::<bool>(),
@@ -207,8 +216,14 @@ proptest! {
         let (c, sc, _) = draw(Mode::Batched, threads, simd, direct, &state, &v, &idx, size);
         prop_assert_eq!(sa, sc);
         prop_assert!(a == c);
-        if !direct {
-            // Shaded once where shading every fragment shaded any, else not.
+        // (And the default, deferring some tiles.)
+        let (d, sd, _) = draw(Mode::Overdrawn, threads, simd, direct, &state, &v, &idx, size);
+        prop_assert_eq!(sa, sd);
+        prop_assert!(a == d);
+        if !direct && n <= 256 {
+            // Shaded once where shading every fragment shaded any, else not
+            // (with at most 256 triangles in a tile: beyond, the deferred
+            // pixels so far are shaded, and some pixels may be shaded again).
             for (e, o) in every.iter().zip(&once) {
                 prop_assert_eq!(*o, u32::from(*e > 0));
             }
@@ -222,7 +237,7 @@ proptest! {
 #[test]
 fn deferred_shading_shades_each_pixel_once() {
     let size = (71, 53);
-    let (v, idx) = scene(11, 400, size.0, size.1);
+    let (v, idx) = scene(11, 250, size.0, size.1);
     let state = RasterState::default().with_depth_func(DepthFunc::Always);
     let (a, sa, every) = draw(Mode::Reference, 1, 1, false, &state, &v, &idx, size);
     let (b, sb, once) = draw(Mode::Deferred, 1, 1, false, &state, &v, &idx, size);
@@ -236,5 +251,52 @@ fn deferred_shading_shades_each_pixel_once() {
         once.iter().map(|&c| u64::from(c)).sum::<u64>(),
     );
     assert_eq!(sb.pixels_shaded, fragments);
-    assert!(shaded < fragments / 2, "{shaded} of {fragments}");
+    assert_eq!(shaded, every.iter().filter(|&&c| c > 0).count() as u64);
+    assert!(shaded + 1000 < fragments, "{shaded} of {fragments}");
+}
+
+/// `layers` quads covering the whole target, nearer and nearer, each of two
+/// triangles.
+fn layers(layers: usize) -> (Vec<Vertex<4>>, Vec<u32>) {
+    let mut v = Vec::new();
+    for l in 0..layers {
+        let z = 0.5 - l as f32 * 0.1;
+        for (x, y) in [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)] {
+            v.push(Vertex::new(
+                Vec4::new(x, y, z, 1.0),
+                [l as f32 * 0.2, x, y, 0.5],
+            ));
+        }
+    }
+    let idx = (0..layers as u32)
+        .flat_map(|l| [0, 1, 2, 0, 2, 3].map(|k| 4 * l + k))
+        .collect();
+    (v, idx)
+}
+
+/// The default defers the tiles covered more than twice (3 and 5 layers:
+/// each pixel shaded once) and not most others (2 layers: most pixels shaded
+/// for each layer; the estimate counts half the bounding box of a triangle
+/// that covers part of a tile, so some tiles along the quads' diagonal and
+/// the last band are deferred too), with the pixels of shading every
+/// fragment.
+#[test]
+fn overdrawn_tiles_are_deferred() {
+    let size = (150, 97);
+    let state = RasterState::default().with_depth_func(DepthFunc::Always);
+    for n in [2, 3, 5] {
+        let (v, idx) = layers(n);
+        let (a, sa, _) = draw(Mode::Reference, 1, 1, false, &state, &v, &idx, size);
+        let (b, sb, counts) = draw(Mode::Overdrawn, 2, 1, false, &state, &v, &idx, size);
+        assert!(a == b, "{n} layers");
+        assert_eq!(sa, sb);
+        assert_eq!(sb.pixels_shaded, (n * 150 * 97) as u64);
+        if n == 2 {
+            let twice = counts.iter().filter(|&&c| c == 2).count();
+            assert!(counts.iter().all(|&c| c == 1 || c == 2));
+            assert!(4 * twice > 3 * counts.len(), "{twice} of {}", counts.len());
+        } else {
+            assert!(counts.iter().all(|&c| c == 1), "{n} layers");
+        }
+    }
 }

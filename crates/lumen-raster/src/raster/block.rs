@@ -124,7 +124,7 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
                 continue;
             }
             if direct.is_none() && self.deferring() {
-                self.defer_row(row, r[0], y, m, &z, s.front);
+                self.defer_row(s, lanes, row, r[0], y, m, &z);
                 continue;
             }
             let f0r = s.f[0][0] + s.f[0][2] * fy;
@@ -362,7 +362,7 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
                     if self.state.depth_write {
                         self.depth[row + x as usize] = z;
                     }
-                    self.defer_pixel(x, y, s.front);
+                    self.defer_pixel(x, y, s, lanes);
                     continue;
                 }
                 let b = perspective_weights(

@@ -13,7 +13,7 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
     #[inline(always)]
     pub(super) fn small(&mut self, s: &Setup, lanes: &Lanes<N>, mut m: u64) {
         if self.deferring() {
-            return self.small_deferred(s, m);
+            return self.small_deferred(s, lanes, m);
         }
         if self.batch
             && self.block.len > 0
