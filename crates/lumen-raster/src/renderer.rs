@@ -5,10 +5,10 @@ use crate::fragment::{FragmentShader, Vertex};
 use crate::par::prelude::*;
 use crate::raster::Band;
 use crate::setup::{
-    Edge, Fast, Outcome, Piece, PreVertex, Setup, Viewport, prepare_vertices, setup_fast,
-    setup_triangle,
+    Edge, Fast, GROUP, Outcome, Piece, PreVertex, Setup, Viewport, culled_group, prepare_vertices,
+    setup_fast, setup_triangle,
 };
-use crate::state::{DrawStats, RasterState};
+use crate::state::{CullMode, DrawStats, RasterState};
 use crate::target::Target;
 
 /// Side of the square screen tiles triangles are binned into, in pixels.
@@ -772,7 +772,9 @@ fn setup_range_body<const N: usize, const SIMD: bool>(
         Outcome::Empty => stats.empty += 1,
         Outcome::Drawn => stats.drawn += 1,
     };
-    for t in range {
+    // One triangle: the common case through `setup_fast`, the rest through
+    // `setup_triangle`.
+    let one = |t: usize, stats: &mut DrawStats, records: &mut Vec<Setup>, bins: &mut [Vec<u32>]| {
         #[cfg(target_arch = "x86_64")]
         if let Tris::Indexed(i) = tris {
             // The index stream, some 40 triangles ahead (a prefetch never
@@ -791,7 +793,7 @@ fn setup_range_body<const N: usize, const SIMD: bool>(
         let [i0, i1, i2] = idx.map(|i| i as usize);
         if i0 >= n || i1 >= n || i2 >= n {
             stats.skipped_invalid += 1;
-            continue;
+            return;
         }
         let (a, b, c) = (&vertices[i0], &vertices[i1], &vertices[i2]);
         let p = [pre[i0], pre[i1], pre[i2]];
@@ -805,11 +807,11 @@ fn setup_range_body<const N: usize, const SIMD: bool>(
                 let ri = records.len();
                 records.push(s);
                 bin(&records[ri], ri as u32, tiles_x, bins);
-                continue;
+                return;
             }
             Fast::Done(outcome) => {
-                count(&mut stats, outcome);
-                continue;
+                count(stats, outcome);
+                return;
             }
             Fast::General => {}
         }
@@ -824,7 +826,44 @@ fn setup_range_body<const N: usize, const SIMD: bool>(
             setup_triangle(vp, state.cull, t as u32, idx, clip(), p, &mut emit);
         stats.clipped += clipped as u64;
         stats.boxed_pixels += boxed;
-        count(&mut stats, outcome);
+        count(stats, outcome);
+    };
+    let mut t = range.start;
+    while t < range.end {
+        // Eight indexed triangles at a time through the group cull (the
+        // AVX2 build): the culled ones are counted, the others set up one
+        // by one, in order.
+        if SIMD
+            && state.cull != CullMode::None
+            && t + GROUP <= range.end
+            && let Tris::Indexed(ix) = tris
+        {
+            #[cfg(target_arch = "x86_64")]
+            {
+                // The index stream ahead, as for one triangle.
+                use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+                let ahead = ix.as_ptr().wrapping_add(3 * t + 128) as *const i8;
+                #[allow(unsafe_code)]
+                // SAFETY: SSE is part of the x86-64 baseline, and a prefetch
+                // reads nothing (any address is fine).
+                unsafe {
+                    _mm_prefetch::<_MM_HINT_T0>(ahead);
+                    _mm_prefetch::<_MM_HINT_T0>(ahead.wrapping_add(64));
+                };
+            }
+            let culled = culled_group(vp, state.cull, ix, &pre[..n], t);
+            for k in 0..GROUP {
+                if culled >> k & 1 == 1 {
+                    stats.culled += 1;
+                } else {
+                    one(t + k, &mut stats, records, bins);
+                }
+            }
+            t += GROUP;
+            continue;
+        }
+        one(t, &mut stats, records, bins);
+        t += 1;
     }
     stats
 }

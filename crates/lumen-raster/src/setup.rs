@@ -9,12 +9,14 @@ use crate::state::CullMode;
 use glam::Vec4;
 
 mod cover;
+mod group;
 mod planes;
 #[cfg(test)]
 mod tests;
 mod viewport;
 
 use cover::*;
+pub(crate) use group::{GROUP, culled_group};
 use planes::*;
 pub(crate) use viewport::*;
 
