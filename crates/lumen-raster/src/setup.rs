@@ -108,7 +108,7 @@ impl Edge {
     /// this is `E + 1 > 0` for owned edges and `E > 0` for the others. Since
     /// `256 S + C > 0  <=>  S > floor(-C / 256)` for integers, the test
     /// becomes `a x + b y + c > 0` with `c = -floor(-(K + owned) / 256)`.
-    #[inline]
+    #[inline(always)]
     pub fn new(p: [i32; 2], q: [i32; 2]) -> Self {
         let dx = q[0] as i64 - p[0] as i64;
         let dy = q[1] as i64 - p[1] as i64;
@@ -471,7 +471,12 @@ pub(crate) fn setup_fast<const SIMD: bool>(
         Cover::Nothing => Fast::Done(Outcome::Drawn),
         Cover::Pixels { v, bbox, mask, .. } => {
             let clip = clip();
-            let win = clip.map(|c| window_position(c.to_array(), vp.half_w, vp.half_h, true));
+            // Written out rather than `clip.map(..)`: `array::map` is not
+            // inlined into the AVX2 + FMA build, and compiled without FMA its
+            // `mul_add`s are calls to the software `fmaf` (the same bits,
+            // several times the instructions).
+            let wp = |c: Vec4| window_position(c.to_array(), vp.half_w, vp.half_h, true);
+            let win = [wp(clip[0]), wp(clip[1]), wp(clip[2])];
             #[cfg(target_arch = "x86_64")]
             if SIMD {
                 let (x, y) = (bbox[0] as f64 + 0.5, bbox[1] as f64 + 0.5);
@@ -557,7 +562,9 @@ pub(crate) fn setup_triangle(
     if any & NEEDS_CLIP == 0 {
         let clip = c.map(|v| v.to_array());
         let snapped = [pre[0].fixed, pre[1].fixed, pre[2].fixed];
-        let win = clip.map(|p| window_position(p, vp.half_w, vp.half_h, true));
+        // Written out, not `clip.map(..)` (see `setup_fast`).
+        let wp = |p: [f32; 4]| window_position(p, vp.half_w, vp.half_h, true);
+        let win = [wp(clip[0]), wp(clip[1]), wp(clip[2])];
         let drawn = emit_piece(
             vp,
             &mut planes,
