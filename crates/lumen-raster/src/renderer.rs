@@ -757,77 +757,14 @@ fn setup_range_body<const N: usize, const SIMD: bool>(
     let SetupInput {
         vp,
         state,
-        vertices,
-        pre,
         tris,
-        tiles_x,
+        pre,
+        vertices,
+        ..
     } = *input;
     let Chunk { records, bins, .. } = chunk;
     let mut stats = DrawStats::default();
     let n = vertices.len().min(pre.len());
-    let count = |stats: &mut DrawStats, outcome| match outcome {
-        Outcome::Invalid => stats.skipped_invalid += 1,
-        Outcome::Outside => stats.outside += 1,
-        Outcome::Culled => stats.culled += 1,
-        Outcome::Empty => stats.empty += 1,
-        Outcome::Drawn => stats.drawn += 1,
-    };
-    // One triangle: the common case through `setup_fast`, the rest through
-    // `setup_triangle`.
-    let one = |t: usize, stats: &mut DrawStats, records: &mut Vec<Setup>, bins: &mut [Vec<u32>]| {
-        #[cfg(target_arch = "x86_64")]
-        if let Tris::Indexed(i) = tris {
-            // The index stream, some 40 triangles ahead (a prefetch never
-            // faults, whatever the address).
-            use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
-            let ahead = i.as_ptr().wrapping_add(3 * t + 128) as *const i8;
-            #[allow(unsafe_code)]
-            // SAFETY: SSE is part of the x86-64 baseline, and a prefetch
-            // reads nothing (any address is fine).
-            unsafe {
-                _mm_prefetch::<_MM_HINT_T0>(ahead)
-            };
-        }
-        let idx = tris.get(t);
-        // One range check for both slices (`pre` has one entry per vertex).
-        let [i0, i1, i2] = idx.map(|i| i as usize);
-        if i0 >= n || i1 >= n || i2 >= n {
-            stats.skipped_invalid += 1;
-            return;
-        }
-        let (a, b, c) = (&vertices[i0], &vertices[i1], &vertices[i2]);
-        let p = [pre[i0], pre[i1], pre[i2]];
-        let clip = || [a.clip, b.clip, c.clip];
-        match setup_fast::<SIMD>(vp, state.cull, t as u32, idx, clip, p) {
-            Fast::Record(s) => {
-                stats.drawn += 1;
-                stats.boxed_pixels += boxed_pixels(&s);
-                // Pushed first and binned from its place in `records`, so
-                // the record goes from registers to the vector directly.
-                let ri = records.len();
-                records.push(s);
-                bin(&records[ri], ri as u32, tiles_x, bins);
-                return;
-            }
-            Fast::Done(outcome) => {
-                count(stats, outcome);
-                return;
-            }
-            Fast::General => {}
-        }
-        let mut boxed = 0u64;
-        let mut emit = |s: &Setup, _: &Piece| {
-            boxed += boxed_pixels(s);
-            let ri = records.len() as u32;
-            records.push(*s);
-            bin(s, ri, tiles_x, bins);
-        };
-        let (outcome, clipped) =
-            setup_triangle(vp, state.cull, t as u32, idx, clip(), p, &mut emit);
-        stats.clipped += clipped as u64;
-        stats.boxed_pixels += boxed;
-        count(stats, outcome);
-    };
     let mut t = range.start;
     while t < range.end {
         // Eight indexed triangles at a time through the group cull (the
@@ -856,16 +793,98 @@ fn setup_range_body<const N: usize, const SIMD: bool>(
                 if culled >> k & 1 == 1 {
                     stats.culled += 1;
                 } else {
-                    one(t + k, &mut stats, records, bins);
+                    setup_one::<N, SIMD>(input, t + k, &mut stats, records, bins);
                 }
             }
             t += GROUP;
             continue;
         }
-        one(t, &mut stats, records, bins);
+        setup_one::<N, SIMD>(input, t, &mut stats, records, bins);
         t += 1;
     }
     stats
+}
+
+/// One triangle of [`setup_range_body`]: the common case through
+/// [`setup_fast`], the rest through [`setup_triangle`]. A function of its
+/// own, always inlined: as a closure called from the two loops of
+/// `setup_range_body` it was compiled out of line, which cost 7% more
+/// instructions per frame on the million-triangle cases (callgrind).
+#[inline(always)]
+fn setup_one<const N: usize, const SIMD: bool>(
+    input: &SetupInput<'_, N>,
+    t: usize,
+    stats: &mut DrawStats,
+    records: &mut Vec<Setup>,
+    bins: &mut [Vec<u32>],
+) {
+    let SetupInput {
+        vp,
+        state,
+        vertices,
+        pre,
+        tris,
+        tiles_x,
+    } = *input;
+    let n = vertices.len().min(pre.len());
+    let count = |stats: &mut DrawStats, outcome| match outcome {
+        Outcome::Invalid => stats.skipped_invalid += 1,
+        Outcome::Outside => stats.outside += 1,
+        Outcome::Culled => stats.culled += 1,
+        Outcome::Empty => stats.empty += 1,
+        Outcome::Drawn => stats.drawn += 1,
+    };
+    #[cfg(target_arch = "x86_64")]
+    if let Tris::Indexed(i) = tris {
+        // The index stream, some 40 triangles ahead (a prefetch never
+        // faults, whatever the address).
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        let ahead = i.as_ptr().wrapping_add(3 * t + 128) as *const i8;
+        #[allow(unsafe_code)]
+        // SAFETY: SSE is part of the x86-64 baseline, and a prefetch
+        // reads nothing (any address is fine).
+        unsafe {
+            _mm_prefetch::<_MM_HINT_T0>(ahead)
+        };
+    }
+    let idx = tris.get(t);
+    // One range check for both slices (`pre` has one entry per vertex).
+    let [i0, i1, i2] = idx.map(|i| i as usize);
+    if i0 >= n || i1 >= n || i2 >= n {
+        stats.skipped_invalid += 1;
+        return;
+    }
+    let (a, b, c) = (&vertices[i0], &vertices[i1], &vertices[i2]);
+    let p = [pre[i0], pre[i1], pre[i2]];
+    let clip = || [a.clip, b.clip, c.clip];
+    match setup_fast::<SIMD>(vp, state.cull, t as u32, idx, clip, p) {
+        Fast::Record(s) => {
+            stats.drawn += 1;
+            stats.boxed_pixels += boxed_pixels(&s);
+            // Pushed first and binned from its place in `records`, so
+            // the record goes from registers to the vector directly.
+            let ri = records.len();
+            records.push(s);
+            bin(&records[ri], ri as u32, tiles_x, bins);
+            return;
+        }
+        Fast::Done(outcome) => {
+            count(stats, outcome);
+            return;
+        }
+        Fast::General => {}
+    }
+    let mut boxed = 0u64;
+    let mut emit = |s: &Setup, _: &Piece| {
+        boxed += boxed_pixels(s);
+        let ri = records.len() as u32;
+        records.push(*s);
+        bin(s, ri, tiles_x, bins);
+    };
+    let (outcome, clipped) = setup_triangle(vp, state.cull, t as u32, idx, clip(), p, &mut emit);
+    stats.clipped += clipped as u64;
+    stats.boxed_pixels += boxed;
+    count(stats, outcome);
 }
 
 /// The pixels of a record's bounding box (inclusive pixel corners).
