@@ -97,6 +97,10 @@ fn interp(t: f32, out: &MesaVert, inn: &MesaVert) -> MesaVert {
     v
 }
 
+/// A vertex of [`mesa_piece`]: clip position, colour, and whether it is
+/// one of the submitted triangle's vertices.
+pub(crate) type PieceVertex = ([f32; 4], [f32; 3], bool);
+
 /// Clips the triangle with clip positions `clip` and colours `rgb` (in
 /// submitted order) as the triangle setup does, and returns piece `k` of
 /// the fan (see `Setup::piece`) as the draw module emits it, `a_k, a_k+1,
@@ -110,7 +114,7 @@ pub(crate) fn mesa_piece(
     clip: [[f32; 4]; 3],
     rgb: [[f32; 3]; 3],
     k: u8,
-) -> Option<[([f32; 4], [f32; 3], bool); 3]> {
+) -> Option<[PieceVertex; 3]> {
     let mut a = [MesaVert::default(); MESA_MAX_POLY];
     let mut b = [MesaVert::default(); MESA_MAX_POLY];
     for i in 0..3 {

@@ -18,6 +18,7 @@ use crate::state::{BlendMode, DepthFunc, RasterState};
 use lumen_math::quantize;
 
 mod block;
+pub(crate) mod deferred;
 mod small;
 #[cfg(test)]
 mod tests;
@@ -39,6 +40,16 @@ pub(crate) struct Lanes<const N: usize> {
     base: [f32; N],
     d1: [f32; N],
     d2: [f32; N],
+}
+
+impl<const N: usize> Default for Lanes<N> {
+    fn default() -> Self {
+        Self {
+            base: [0.0; N],
+            d1: [0.0; N],
+            d2: [0.0; N],
+        }
+    }
 }
 
 impl<const N: usize> Lanes<N> {
@@ -358,7 +369,39 @@ pub(crate) struct Band<'a, const N: usize, S> {
     /// Half the target's width and height, for llvmpipe's window positions
     /// of Gouraud colours ([`ColorPlanes`]); `None` keeps lumen's weights.
     pub half: Option<[f32; 2]>,
+    /// Tiles may defer their shading ([`Band::defer_shading`] on a batching
+    /// band; see the `deferred` module).
+    defer_allowed: bool,
+    /// The current tile's shading is deferred to its end
+    /// ([`Band::begin_tile`]).
+    defer: bool,
+    /// The current tile's inclusive pixel rectangle ([`Band::begin_tile`]).
+    tile: [u32; 4],
+    /// The visibility buffer of the current tile: entry
+    /// `(y - tile_y0) * VIS_SIDE + (x - tile_x0)` holds `1 +` the index in
+    /// [`Band::entries`] of the triangle whose fragment is the pixel's last
+    /// to pass the depth test, 0 for none.
+    vis: &'a mut [u32; VIS_LEN],
+    /// What the deferred pass needs of each triangle with pixels in
+    /// [`Band::vis`]: `entries[..nentries]`.
+    entries: &'a mut [deferred::Entry<N>; deferred::ENTRIES],
+    nentries: usize,
+    /// `1 +` the entry of the triangle being rasterized, 0 before its first
+    /// deferred pixel.
+    entry: u32,
+    /// The rectangle `[x0, y0, x1, y1]` holding the deferred pixels (empty:
+    /// `x0 > x1`).
+    vis_rect: [u32; 4],
+    /// The fragments being flushed were counted at the depth test already
+    /// (deferred shading): [`Band::flush`] does not count them again.
+    resolving: bool,
 }
+
+/// Side of the visibility buffer of the deferred shading: one tile.
+pub(crate) const VIS_SIDE: u32 = 64;
+
+/// Entries of the visibility buffer.
+pub(crate) const VIS_LEN: usize = (VIS_SIDE * VIS_SIDE) as usize;
 
 impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
     // Eight borrowed pieces of one band: a struct of them would only
@@ -395,6 +438,15 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             avx512: false,
             clear: None,
             half: None,
+            defer_allowed: false,
+            defer: false,
+            tile: [0; 4],
+            vis: &mut scratch.vis,
+            entries: &mut scratch.entries,
+            nentries: 0,
+            entry: 0,
+            vis_rect: deferred::EMPTY_RECT,
+            resolving: false,
         }
     }
 
@@ -458,7 +510,9 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
         if n == 0 {
             return;
         }
-        self.shaded += n as u64;
+        if !self.resolving {
+            self.shaded += n as u64;
+        }
         self.shader.shade_block(self.block, self.out);
         let (b, o, pos) = (&*self.block, &*self.out, &*self.pos);
         match self.state.blend {
@@ -597,6 +651,17 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
                 )));
             }
         }
+        if direct.is_some() {
+            // The deferred or gathered fragments are shaded and written
+            // before a direct colour may write over their pixels.
+            if self.nentries != 0 {
+                self.resolve();
+            } else if self.block.len > 0 {
+                self.flush();
+            }
+        }
+        // (A triangle's first deferred pixel makes its entry.)
+        self.entry = 0;
         if s.mask != 0 {
             let m = clip_mask(s, [x0, y0, x1, y1]);
             match direct {

@@ -5,10 +5,10 @@ use crate::fragment::{FragmentShader, Vertex};
 use crate::par::prelude::*;
 use crate::raster::Band;
 use crate::setup::{
-    Edge, Fast, Outcome, Piece, PreVertex, Setup, Viewport, prepare_vertices, setup_fast,
-    setup_triangle,
+    Edge, Fast, GROUP, Outcome, Piece, PreVertex, Setup, Viewport, culled_group, prepare_vertices,
+    setup_fast, setup_triangle,
 };
-use crate::state::{DrawStats, RasterState};
+use crate::state::{CullMode, DrawStats, RasterState};
 use crate::target::Target;
 
 /// Side of the square screen tiles triangles are binned into, in pixels.
@@ -80,6 +80,28 @@ pub struct Renderer {
     clear: Option<Clear>,
     /// The fill cap of [`Renderer::with_max_fill`].
     max_fill: Option<u64>,
+    /// Where shading is deferred ([`Renderer::with_deferred_shading`]).
+    deferral: Deferral,
+}
+
+/// Which tiles of a draw have their shading deferred (see
+/// [`Renderer::with_deferred_shading`]); only draws whose shader batches
+/// ([`FragmentShader::batches_triangles`]) without blending are deferred at
+/// all.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Deferral {
+    /// None: every fragment that passes the depth test is shaded.
+    Never,
+    /// The tiles whose triangles are expected to cover each pixel more than
+    /// twice on average (from their coverage masks and bounding boxes, before
+    /// the tile is drawn): where pixels are covered about once, shading
+    /// every fragment in the traversal's rows is cheaper than interpolating
+    /// the visible ones again.
+    #[default]
+    Overdrawn,
+    /// Every tile.
+    Always,
 }
 
 /// A clear of colour and depth, done by
@@ -121,6 +143,7 @@ impl Renderer {
             avx512: avx2_detected() && avx512_detected(),
             clear: None,
             max_fill: None,
+            deferral: Deferral::Overdrawn,
         }
     }
 
@@ -190,6 +213,21 @@ impl Renderer {
     #[must_use]
     pub fn with_max_fill(mut self, max_fill: Option<u64>) -> Self {
         self.max_fill = max_fill;
+        self
+    }
+
+    /// This renderer with deferred shading where `deferral` says
+    /// ([`Deferral::Overdrawn`] by default). With a shader that batches
+    /// ([`FragmentShader::batches_triangles`]) and no blending, the
+    /// traversal of a deferred tile only tests and writes depth and
+    /// remembers, per pixel, which triangle's fragment passed last; at the
+    /// end of the tile each such pixel is interpolated again and shaded
+    /// once. The pixels are the same bits whatever `deferral` is (tested);
+    /// a scene with overdraw calls the shader for fewer fragments. This is
+    /// for testing that and for measuring.
+    #[must_use]
+    pub fn with_deferred_shading(mut self, deferral: Deferral) -> Self {
+        self.deferral = deferral;
         self
     }
 
@@ -442,6 +480,7 @@ impl Renderer {
         };
         let band_len = width * band_rows as usize;
         let (color, depth) = target.buffers_mut();
+        let deferral = self.deferral;
         let clear = self
             .clear
             .take()
@@ -457,8 +496,15 @@ impl Renderer {
                 band.half = Some([w as f32 * 0.5, h as f32 * 0.5]);
                 // Each tile is cleared just before it is drawn (then in cache).
                 band.clear = clear;
+                // Shading deferred to the end of each tile (when the shader
+                // batches; see the traversal's `deferred` module), so that
+                // each pixel is shaded once.
+                if deferral != Deferral::Never {
+                    band.defer_shading();
+                }
                 let job = BandJob {
                     chunks,
+                    deferral,
                     ty,
                     tiles_x,
                     width: w,
@@ -498,6 +544,7 @@ impl Renderer {
 /// What one band task rasterizes: pixel rows `y0..=y1` of tile row `ty`.
 struct BandJob<'a> {
     chunks: &'a [Chunk],
+    deferral: Deferral,
     ty: usize,
     tiles_x: usize,
     width: u32,
@@ -522,14 +569,82 @@ fn raster_band_body<const N: usize, S: FragmentShader<N>>(
         let rect = [x0, y0, (x0 + TILE - 1).min(job.width - 1), job.y1];
         band.clear_columns(rect[0], rect[2]);
         let tile = job.ty * job.tiles_x + tx;
+        let defer = band.may_defer()
+            && (job.deferral == Deferral::Always || overdrawn(job.chunks, tile, rect));
+        band.begin_tile(rect, defer);
         for chunk in job.chunks {
             for &ri in &chunk.bins[tile] {
                 band.raster(&chunk.records[ri as usize], rect);
             }
         }
+        band.end_tile();
     }
     band.finish();
 }
+
+/// Whether the records of `tile` (pixel rectangle `rect`) are expected to
+/// cover its pixels more than [`DEFER_DEPTH`] times on average, the tiles
+/// whose shading is deferred (see the traversal's `deferred` module): where
+/// each pixel is covered about once, shading every fragment in the
+/// traversal's 8-lane rows is cheaper than interpolating them again.
+///
+/// The fragments are estimated from each record: a small triangle's
+/// coverage mask gives them exactly (counted whole, also where it reaches
+/// into another tile); a larger one covers the whole tile when the tile's
+/// corners are inside it, else at most half its bounding box (clipped to
+/// the tile), which is the estimate.
+#[inline(always)]
+fn overdrawn(chunks: &[Chunk], tile: usize, rect: [u32; 4]) -> bool {
+    let area = (rect[2] - rect[0] + 1) as u64 * (rect[3] - rect[1] + 1) as u64;
+    // Twice the estimated fragments, against twice the bar.
+    let bar = 2 * DEFER_DEPTH * area;
+    let mut twice = 0u64;
+    for chunk in chunks {
+        for &ri in &chunk.bins[tile] {
+            let s = &chunk.records[ri as usize];
+            twice += if s.mask != 0 {
+                2 * u64::from(s.mask.count_ones())
+            } else if inside(s, rect) {
+                // The whole rectangle is covered.
+                2 * area
+            } else {
+                // (A record of the tile may miss a half-tile band: 0.)
+                let w = (s.bbox[2] as u32).min(rect[2]) + 1;
+                let h = (s.bbox[3] as u32).min(rect[3]) + 1;
+                let w = w.saturating_sub((s.bbox[0] as u32).max(rect[0]));
+                let h = h.saturating_sub((s.bbox[1] as u32).max(rect[1]));
+                u64::from(w) * u64::from(h)
+            };
+            if twice > bar {
+                return true;
+            }
+        }
+    }
+    false
+}
+
+/// Whether every pixel of the rectangle `r` (`[x0, y0, x1, y1]`) is inside
+/// the triangle of `s`: every edge function positive at its four corners.
+#[inline(always)]
+fn inside(s: &Setup, r: [u32; 4]) -> bool {
+    if s.bbox[0] as u32 > r[0]
+        || s.bbox[1] as u32 > r[1]
+        || (s.bbox[2] as u32) < r[2]
+        || (s.bbox[3] as u32) < r[3]
+    {
+        return false;
+    }
+    let (x0, y0, x1, y1) = (r[0] as i64, r[1] as i64, r[2] as i64, r[3] as i64);
+    Edge::triangle(&s.v).iter().all(|e| {
+        [(x0, y0), (x1, y0), (x0, y1), (x1, y1)]
+            .iter()
+            .all(|&(x, y)| e.eval(x, y) > 0)
+    })
+}
+
+/// Tiles whose records are expected to cover each pixel more than this many
+/// times on average have their shading deferred ([`overdrawn`]).
+const DEFER_DEPTH: u64 = 2;
 
 /// [`raster_band_body`] compiled with AVX2 and FMA (the same operations in
 /// the same order, so the same bits: only the explicit `mul_add`s of the
@@ -643,13 +758,75 @@ fn setup_range_body<const N: usize, const SIMD: bool>(
     let SetupInput {
         vp,
         state,
+        tris,
+        pre,
+        vertices,
+        ..
+    } = *input;
+    let Chunk { records, bins, .. } = chunk;
+    let mut stats = DrawStats::default();
+    let n = vertices.len().min(pre.len());
+    let mut t = range.start;
+    while t < range.end {
+        // Eight indexed triangles at a time through the group cull (the
+        // AVX2 build): the culled ones are counted, the others set up one
+        // by one, in order.
+        if SIMD
+            && state.cull != CullMode::None
+            && t + GROUP <= range.end
+            && let Tris::Indexed(ix) = tris
+        {
+            #[cfg(target_arch = "x86_64")]
+            {
+                // The index stream ahead, as for one triangle.
+                use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+                let ahead = ix.as_ptr().wrapping_add(3 * t + 128) as *const i8;
+                #[allow(unsafe_code)]
+                // SAFETY: SSE is part of the x86-64 baseline, and a prefetch
+                // reads nothing (any address is fine).
+                unsafe {
+                    _mm_prefetch::<_MM_HINT_T0>(ahead);
+                    _mm_prefetch::<_MM_HINT_T0>(ahead.wrapping_add(64));
+                };
+            }
+            let culled = culled_group(vp, state.cull, ix, &pre[..n], t);
+            for k in 0..GROUP {
+                if culled >> k & 1 == 1 {
+                    stats.culled += 1;
+                } else {
+                    setup_one::<N, SIMD>(input, t + k, &mut stats, records, bins);
+                }
+            }
+            t += GROUP;
+            continue;
+        }
+        setup_one::<N, SIMD>(input, t, &mut stats, records, bins);
+        t += 1;
+    }
+    stats
+}
+
+/// One triangle of [`setup_range_body`]: the common case through
+/// [`setup_fast`], the rest through [`setup_triangle`]. A function of its
+/// own, always inlined: as a closure called from the two loops of
+/// `setup_range_body` it was compiled out of line, which cost 7% more
+/// instructions per frame on the million-triangle cases (callgrind).
+#[inline(always)]
+fn setup_one<const N: usize, const SIMD: bool>(
+    input: &SetupInput<'_, N>,
+    t: usize,
+    stats: &mut DrawStats,
+    records: &mut Vec<Setup>,
+    bins: &mut [Vec<u32>],
+) {
+    let SetupInput {
+        vp,
+        state,
         vertices,
         pre,
         tris,
         tiles_x,
     } = *input;
-    let Chunk { records, bins, .. } = chunk;
-    let mut stats = DrawStats::default();
     let n = vertices.len().min(pre.len());
     let count = |stats: &mut DrawStats, outcome| match outcome {
         Outcome::Invalid => stats.skipped_invalid += 1,
@@ -658,61 +835,57 @@ fn setup_range_body<const N: usize, const SIMD: bool>(
         Outcome::Empty => stats.empty += 1,
         Outcome::Drawn => stats.drawn += 1,
     };
-    for t in range {
-        #[cfg(target_arch = "x86_64")]
-        if let Tris::Indexed(i) = tris {
-            // The index stream, some 40 triangles ahead (a prefetch never
-            // faults, whatever the address).
-            use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
-            let ahead = i.as_ptr().wrapping_add(3 * t + 128) as *const i8;
-            #[allow(unsafe_code)]
-            // SAFETY: SSE is part of the x86-64 baseline, and a prefetch
-            // reads nothing (any address is fine).
-            unsafe {
-                _mm_prefetch::<_MM_HINT_T0>(ahead)
-            };
-        }
-        let idx = tris.get(t);
-        // One range check for both slices (`pre` has one entry per vertex).
-        let [i0, i1, i2] = idx.map(|i| i as usize);
-        if i0 >= n || i1 >= n || i2 >= n {
-            stats.skipped_invalid += 1;
-            continue;
-        }
-        let (a, b, c) = (&vertices[i0], &vertices[i1], &vertices[i2]);
-        let p = [pre[i0], pre[i1], pre[i2]];
-        let clip = || [a.clip, b.clip, c.clip];
-        match setup_fast::<SIMD>(vp, state.cull, t as u32, idx, clip, p) {
-            Fast::Record(s) => {
-                stats.drawn += 1;
-                stats.boxed_pixels += boxed_pixels(&s);
-                // Pushed first and binned from its place in `records`, so
-                // the record goes from registers to the vector directly.
-                let ri = records.len();
-                records.push(s);
-                bin(&records[ri], ri as u32, tiles_x, bins);
-                continue;
-            }
-            Fast::Done(outcome) => {
-                count(&mut stats, outcome);
-                continue;
-            }
-            Fast::General => {}
-        }
-        let mut boxed = 0u64;
-        let mut emit = |s: &Setup, _: &Piece| {
-            boxed += boxed_pixels(s);
-            let ri = records.len() as u32;
-            records.push(*s);
-            bin(s, ri, tiles_x, bins);
+    #[cfg(target_arch = "x86_64")]
+    if let Tris::Indexed(i) = tris {
+        // The index stream, some 40 triangles ahead (a prefetch never
+        // faults, whatever the address).
+        use std::arch::x86_64::{_MM_HINT_T0, _mm_prefetch};
+        let ahead = i.as_ptr().wrapping_add(3 * t + 128) as *const i8;
+        #[allow(unsafe_code)]
+        // SAFETY: SSE is part of the x86-64 baseline, and a prefetch
+        // reads nothing (any address is fine).
+        unsafe {
+            _mm_prefetch::<_MM_HINT_T0>(ahead)
         };
-        let (outcome, clipped) =
-            setup_triangle(vp, state.cull, t as u32, idx, clip(), p, &mut emit);
-        stats.clipped += clipped as u64;
-        stats.boxed_pixels += boxed;
-        count(&mut stats, outcome);
     }
-    stats
+    let idx = tris.get(t);
+    // One range check for both slices (`pre` has one entry per vertex).
+    let [i0, i1, i2] = idx.map(|i| i as usize);
+    if i0 >= n || i1 >= n || i2 >= n {
+        stats.skipped_invalid += 1;
+        return;
+    }
+    let (a, b, c) = (&vertices[i0], &vertices[i1], &vertices[i2]);
+    let p = [pre[i0], pre[i1], pre[i2]];
+    let clip = || [a.clip, b.clip, c.clip];
+    match setup_fast::<SIMD>(vp, state.cull, t as u32, idx, clip, p) {
+        Fast::Record(s) => {
+            stats.drawn += 1;
+            stats.boxed_pixels += boxed_pixels(&s);
+            // Pushed first and binned from its place in `records`, so
+            // the record goes from registers to the vector directly.
+            let ri = records.len();
+            records.push(s);
+            bin(&records[ri], ri as u32, tiles_x, bins);
+            return;
+        }
+        Fast::Done(outcome) => {
+            count(stats, outcome);
+            return;
+        }
+        Fast::General => {}
+    }
+    let mut boxed = 0u64;
+    let mut emit = |s: &Setup, _: &Piece| {
+        boxed += boxed_pixels(s);
+        let ri = records.len() as u32;
+        records.push(*s);
+        bin(s, ri, tiles_x, bins);
+    };
+    let (outcome, clipped) = setup_triangle(vp, state.cull, t as u32, idx, clip(), p, &mut emit);
+    stats.clipped += clipped as u64;
+    stats.boxed_pixels += boxed;
+    count(stats, outcome);
 }
 
 /// The pixels of a record's bounding box (inclusive pixel corners).
