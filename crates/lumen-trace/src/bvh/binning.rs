@@ -1,0 +1,152 @@
+//! Binning of the references' centroids and the SAH sweep over the bins.
+
+use super::build::{PAR_CHUNK, blocks};
+use super::refs::{Aabb, PrimRef};
+use super::{BINS, TRAVERSAL_COST};
+
+/// The bin of a centroid coordinate `c` on `[lo, ..]`: `(c - lo) scale`,
+/// truncated, at most `last` (`c >= lo`, so never negative). Clamped to
+/// `[0, last]` as a float before the truncation (the same bin as
+/// clamping after it, for these finite values), so the conversion needs
+/// no saturation.
+#[inline(always)]
+pub(super) fn bin_of(c: f32, lo: f32, scale: f32, last: f32) -> usize {
+    ((c - lo) * scale).max(0.0).min(last) as i32 as usize
+}
+
+/// The number of bins for a node of `n` references: `min(16, 4 + n / 20)`
+/// (Embree's rule, capped at [`BINS`]): a small node has few distinct
+/// split positions, and its sweeps cost per bin.
+#[inline]
+pub(super) fn bins_for(n: usize) -> usize {
+    (4 + n / 20).min(BINS)
+}
+
+/// One set of bins: boxes and counts.
+pub(super) type Bins = ([Aabb; BINS], [u32; BINS]);
+
+pub(super) const NO_BINS: Bins = ([Aabb::EMPTY; BINS], [0; BINS]);
+
+#[inline(always)]
+pub(super) fn bin_one<const A: usize>(
+    bins: &mut Bins,
+    r: &PrimRef,
+    lo: f32,
+    scale: f32,
+    last: f32,
+) {
+    let b = bin_of(r.c_along::<A>(), lo, scale, last);
+    bins.0[b].grow(r.lo, r.hi);
+    bins.1[b] += 1;
+}
+
+/// Bins the references' boxes and counts along `A`.
+///
+/// Neighbouring references usually fall into the same bin, so one set of
+/// bins makes every update wait for the previous one (a store and its
+/// reload); the references go alternately into two sets, merged at the
+/// end (`min`, `max` and counts: exact, the same bins either way).
+pub(super) fn bin_along<const A: usize>(refs: &[PrimRef], lo: f32, scale: f32, last: f32) -> Bins {
+    let mut a = NO_BINS;
+    if refs.len() < 32 {
+        for r in refs {
+            bin_one::<A>(&mut a, r, lo, scale, last);
+        }
+        return a;
+    }
+    let mut b = NO_BINS;
+    let pairs = refs.chunks_exact(2);
+    if let [r] = pairs.remainder() {
+        bin_one::<A>(&mut a, r, lo, scale, last);
+    }
+    for p in pairs {
+        bin_one::<A>(&mut a, &p[0], lo, scale, last);
+        bin_one::<A>(&mut b, &p[1], lo, scale, last);
+    }
+    merge_bins(a, &b)
+}
+
+#[inline(always)]
+pub(super) fn merge_bins(mut a: Bins, b: &Bins) -> Bins {
+    for i in 0..BINS {
+        a.0[i] = a.0[i].union(&b.0[i]);
+        a.1[i] += b.1[i];
+    }
+    a
+}
+
+/// A split found by [`best_split`].
+pub(super) struct Split {
+    pub(super) cost: f32,
+    /// The first bin of the right side.
+    pub(super) bin: usize,
+    pub(super) scale: f32,
+    /// The last bin (their number minus 1, [`bins_for`]).
+    pub(super) last: f32,
+    /// The box of each side (the union of its bins', so exactly what
+    /// [`super::build::bounds_of`] would find for it; the centroid bounds come from the
+    /// partition).
+    pub(super) left: Aabb,
+    pub(super) right: Aabb,
+}
+
+/// The best split of `refs` along `axis`, or `None` when the centroids do
+/// not spread over two bins.
+pub(super) fn best_split(refs: &[PrimRef], bb: &Aabb, cb: &Aabb, axis: usize) -> Option<Split> {
+    let extent = cb.hi[axis] - cb.lo[axis];
+    if extent.is_nan() || extent <= 0.0 || !extent.is_finite() {
+        return None;
+    }
+    let nb = bins_for(refs.len());
+    let last = (nb - 1) as f32;
+    let scale = nb as f32 * (1.0 - 1e-6) / extent;
+    let lo = cb.lo[axis];
+    let bin = |refs: &[PrimRef]| match axis {
+        0 => bin_along::<0>(refs, lo, scale, last),
+        1 => bin_along::<1>(refs, lo, scale, last),
+        _ => bin_along::<2>(refs, lo, scale, last),
+    };
+    // Large nodes are binned in parallel pieces, merged exactly.
+    let (boxes, counts) = if refs.len() < 4 * PAR_CHUNK {
+        bin(refs)
+    } else {
+        crate::par::map_reduce(refs, PAR_CHUNK, bin, |a, b| merge_bins(a, &b))?
+    };
+    // Right-side sweeps: area and count of bins i.. .
+    let mut right_area = [0.0f32; BINS];
+    let mut right_count = [0u32; BINS];
+    let mut acc = Aabb::EMPTY;
+    let mut cnt = 0;
+    for i in (1..nb).rev() {
+        acc.grow(boxes[i].lo, boxes[i].hi);
+        cnt += counts[i];
+        right_area[i] = acc.area();
+        right_count[i] = cnt;
+    }
+    let parent = bb.area().max(f32::MIN_POSITIVE);
+    let mut best: Option<(f32, usize)> = None;
+    let mut acc = Aabb::EMPTY;
+    let mut cnt = 0;
+    for i in 1..nb {
+        acc.grow(boxes[i - 1].lo, boxes[i - 1].hi);
+        cnt += counts[i - 1];
+        if cnt == 0 || right_count[i] == 0 {
+            continue;
+        }
+        let cost = TRAVERSAL_COST
+            + (acc.area() * blocks(cnt) + right_area[i] * blocks(right_count[i])) / parent;
+        if best.is_none_or(|(c, _)| cost < c) {
+            best = Some((cost, i));
+        }
+    }
+    let (cost, bin) = best?;
+    let side = |r: core::ops::Range<usize>| r.fold(Aabb::EMPTY, |b, i| b.union(&boxes[i]));
+    Some(Split {
+        cost,
+        bin,
+        scale,
+        last,
+        left: side(0..bin),
+        right: side(bin..nb),
+    })
+}

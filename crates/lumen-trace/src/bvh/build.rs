@@ -1,0 +1,168 @@
+//! The recursive binned-SAH build: node bounds, the split decision and
+//! the partition.
+
+use super::binning::{best_split, bin_of};
+use super::refs::{Aabb, PrimRef};
+use super::{MAX_LEAF, MAX_SAH_DEPTH, PARALLEL_MIN, Tmp};
+
+/// Pieces of this many references are bounded and binned in parallel.
+pub(super) const PAR_CHUNK: usize = 1 << 14;
+
+/// The bounds of the references' boxes and of their centroids (exact, so
+/// the same in any grouping: in parallel pieces for large nodes).
+pub(super) fn bounds_of(refs: &[PrimRef]) -> (Aabb, Aabb) {
+    if refs.len() < 4 * PAR_CHUNK {
+        return bounds_seq(refs);
+    }
+    crate::par::map_reduce(refs, PAR_CHUNK, bounds_seq, |(a, b), (c, d)| {
+        (a.union(&c), b.union(&d))
+    })
+    .unwrap_or((Aabb::EMPTY, Aabb::EMPTY))
+}
+
+pub(super) fn bounds_seq(refs: &[PrimRef]) -> (Aabb, Aabb) {
+    let mut bb = Aabb::EMPTY;
+    let mut cb = Aabb::EMPTY;
+    for r in refs {
+        bb.grow(r.lo, r.hi);
+        let c = r.c();
+        cb.grow(c, c);
+    }
+    (bb, cb)
+}
+
+/// Builds the subtree of `refs`, whose box and centroid bounds are
+/// `(bb, cb)` ([`bounds_of`]; the parent's split knows them).
+pub(super) fn build_node(
+    refs: &mut [PrimRef],
+    start: usize,
+    depth: usize,
+    (bb, cb): (Aabb, Aabb),
+) -> Tmp {
+    let n = refs.len();
+    let leaf = |bb: Aabb| Tmp::Leaf {
+        bb,
+        start: start as u32,
+        count: n as u32,
+    };
+    // At most one block: a split costs C_t + (A_L + A_R) / A >= 1 =
+    // B(n), never less, so this is a leaf (what the SAH below decides).
+    if n <= crate::wide::BLOCK {
+        return leaf(bb);
+    }
+    let ext = cb.hi - cb.lo;
+    let axis = if ext.x >= ext.y && ext.x >= ext.z {
+        0
+    } else if ext.y >= ext.z {
+        1
+    } else {
+        2
+    };
+    // Past MAX_SAH_DEPTH levels (very uneven SAH splits) halve by order, so
+    // the tree stays shallower than the traversal stack.
+    let split = if depth < MAX_SAH_DEPTH {
+        best_split(refs, &bb, &cb, axis)
+    } else {
+        None
+    };
+    let (mid, lb, rb) = match split {
+        Some(s) => {
+            if s.cost >= blocks(n as u32) && n <= MAX_LEAF {
+                return leaf(bb);
+            }
+            let lo = cb.lo[axis];
+            let (mid, lc, rc) = match axis {
+                0 => partition::<0>(refs, lo, (s.scale, s.last), s.bin),
+                1 => partition::<1>(refs, lo, (s.scale, s.last), s.bin),
+                _ => partition::<2>(refs, lo, (s.scale, s.last), s.bin),
+            };
+            (mid, (s.left, lc), (s.right, rc))
+        }
+        None if n <= MAX_LEAF => return leaf(bb),
+        // All centroids in one bin (or coincident): split by order.
+        None => (n / 2, bounds_of(&refs[..n / 2]), bounds_of(&refs[n / 2..])),
+    };
+    let (l, r) = refs.split_at_mut(mid);
+    let (left, right) = if n >= PARALLEL_MIN {
+        crate::par::join(
+            || build_node(l, start, depth + 1, lb),
+            || build_node(r, start + mid, depth + 1, rb),
+        )
+    } else {
+        (
+            build_node(l, start, depth + 1, lb),
+            build_node(r, start + mid, depth + 1, rb),
+        )
+    };
+    Tmp::Inner {
+        bb,
+        axis: axis as u32,
+        kids: Box::new((left, right)),
+    }
+}
+
+/// `B(n) = ceil(n / 4)`: the 4-triangle blocks the wide BVH's leaves test
+/// `n` triangles in.
+#[inline]
+pub(super) fn blocks(n: u32) -> f32 {
+    n.div_ceil(crate::wide::BLOCK as u32) as f32
+}
+
+/// Moves the refs whose centroid along `A` falls in a bin below `bin` to
+/// the front: how many, and the centroid bounds of each side (exact, so
+/// the same as [`bounds_of`] of each side).
+///
+/// Hoare's scheme: a scan from the front stops at a reference of the
+/// right side, one from the back at a reference of the left side, the two
+/// are swapped; each reference is read and classified once, and a swapped
+/// one is never read again.
+pub(super) fn partition<const A: usize>(
+    refs: &mut [PrimRef],
+    lo: f32,
+    (scale, last): (f32, f32),
+    bin: usize,
+) -> (usize, Aabb, Aabb) {
+    let side = |r: &PrimRef| {
+        let c = r.c();
+        let along = match A {
+            0 => c.x,
+            1 => c.y,
+            _ => c.z,
+        };
+        (bin_of(along, lo, scale, last) < bin, c)
+    };
+    let mut left = Aabb::EMPTY;
+    let mut right = Aabb::EMPTY;
+    let mut i = 0;
+    let mut j = refs.len();
+    loop {
+        // refs[..i] are left and refs[j..] right.
+        let ci = loop {
+            if i == j {
+                return (i, left, right);
+            }
+            let (is_left, c) = side(&refs[i]);
+            if !is_left {
+                break c;
+            }
+            left.grow(c, c);
+            i += 1;
+        };
+        right.grow(ci, ci);
+        // refs[i] is right; find a left one from the back.
+        let cj = loop {
+            j -= 1;
+            if j == i {
+                return (i, left, right);
+            }
+            let (is_left, c) = side(&refs[j]);
+            if is_left {
+                break c;
+            }
+            right.grow(c, c);
+        };
+        left.grow(cj, cj);
+        refs.swap(i, j);
+        i += 1;
+    }
+}
