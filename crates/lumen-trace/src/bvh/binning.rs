@@ -40,39 +40,47 @@ pub(super) fn bin_one<const A: usize>(
     bins.1[b] += 1;
 }
 
-/// Bins the references' boxes and counts along `A`.
+/// Adds the references' boxes and counts along `A` to `bins` (the first
+/// `last + 1` of them).
 ///
 /// Neighbouring references usually fall into the same bin, so one set of
 /// bins makes every update wait for the previous one (a store and its
-/// reload); the references go alternately into two sets, merged at the
-/// end (`min`, `max` and counts: exact, the same bins either way).
-pub(super) fn bin_along<const A: usize>(refs: &[PrimRef], lo: f32, scale: f32, last: f32) -> Bins {
-    let mut a = NO_BINS;
+/// reload); the references go alternately into `bins` and a second set,
+/// merged at the end (`min`, `max` and counts: exact, the same bins either
+/// way). The sets are filled and merged in place (no copy of a set).
+pub(super) fn bin_along<const A: usize>(
+    bins: &mut Bins,
+    refs: &[PrimRef],
+    lo: f32,
+    scale: f32,
+    last: f32,
+) {
     if refs.len() < 32 {
         for r in refs {
-            bin_one::<A>(&mut a, r, lo, scale, last);
+            bin_one::<A>(bins, r, lo, scale, last);
         }
-        return a;
+        return;
     }
     let mut b = NO_BINS;
     let pairs = refs.chunks_exact(2);
     if let [r] = pairs.remainder() {
-        bin_one::<A>(&mut a, r, lo, scale, last);
+        bin_one::<A>(bins, r, lo, scale, last);
     }
     for p in pairs {
-        bin_one::<A>(&mut a, &p[0], lo, scale, last);
+        bin_one::<A>(bins, &p[0], lo, scale, last);
         bin_one::<A>(&mut b, &p[1], lo, scale, last);
     }
-    merge_bins(a, &b)
+    merge_bins(bins, &b, last as usize + 1);
 }
 
+/// Merges the first `nb` bins of `b` into `a` (the others are empty in
+/// both).
 #[inline(always)]
-pub(super) fn merge_bins(mut a: Bins, b: &Bins) -> Bins {
-    for i in 0..BINS {
+pub(super) fn merge_bins(a: &mut Bins, b: &Bins, nb: usize) {
+    for i in 0..nb {
         a.0[i] = a.0[i].union(&b.0[i]);
         a.1[i] += b.1[i];
     }
-    a
 }
 
 /// A split found by [`best_split`].
@@ -101,17 +109,28 @@ pub(super) fn best_split(refs: &[PrimRef], bb: &Aabb, cb: &Aabb, axis: usize) ->
     let last = (nb - 1) as f32;
     let scale = nb as f32 * (1.0 - 1e-6) / extent;
     let lo = cb.lo[axis];
-    let bin = |refs: &[PrimRef]| match axis {
-        0 => bin_along::<0>(refs, lo, scale, last),
-        1 => bin_along::<1>(refs, lo, scale, last),
-        _ => bin_along::<2>(refs, lo, scale, last),
+    let bin = |bins: &mut Bins, refs: &[PrimRef]| match axis {
+        0 => bin_along::<0>(bins, refs, lo, scale, last),
+        1 => bin_along::<1>(bins, refs, lo, scale, last),
+        _ => bin_along::<2>(bins, refs, lo, scale, last),
     };
     // Large nodes are binned in parallel pieces, merged exactly.
-    let (boxes, counts) = if refs.len() < 4 * PAR_CHUNK {
-        bin(refs)
+    let bins = if refs.len() < 4 * PAR_CHUNK {
+        let mut bins = NO_BINS;
+        bin(&mut bins, refs);
+        bins
     } else {
-        crate::par::map_reduce(refs, PAR_CHUNK, bin, |a, b| merge_bins(a, &b))?
+        let piece = |refs: &[PrimRef]| {
+            let mut bins = NO_BINS;
+            bin(&mut bins, refs);
+            bins
+        };
+        crate::par::map_reduce(refs, PAR_CHUNK, piece, |mut a, b| {
+            merge_bins(&mut a, &b, nb);
+            a
+        })?
     };
+    let (boxes, counts) = (&bins.0, &bins.1);
     // Right-side sweeps: area and count of bins i.. .
     let mut right_area = [0.0f32; BINS];
     let mut right_count = [0u32; BINS];
