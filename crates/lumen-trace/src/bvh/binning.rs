@@ -23,13 +23,17 @@ pub(super) fn bins_for(n: usize) -> usize {
 }
 
 /// One set of bins: boxes and counts.
-pub(super) type Bins = ([Aabb; BINS], [u32; BINS]);
+pub(super) type Bins<const N: usize> = ([Aabb; N], [u32; N]);
 
-pub(super) const NO_BINS: Bins = ([Aabb::EMPTY; BINS], [0; BINS]);
+/// `N` empty bins.
+#[inline(always)]
+pub(super) fn no_bins<const N: usize>() -> Bins<N> {
+    ([Aabb::EMPTY; N], [0; N])
+}
 
 #[inline(always)]
-pub(super) fn bin_one<const A: usize>(
-    bins: &mut Bins,
+pub(super) fn bin_one<const A: usize, const N: usize>(
+    bins: &mut Bins<N>,
     r: &PrimRef,
     lo: f32,
     scale: f32,
@@ -48,8 +52,8 @@ pub(super) fn bin_one<const A: usize>(
 /// reload); the references go alternately into `bins` and a second set,
 /// merged at the end (`min`, `max` and counts: exact, the same bins either
 /// way). The sets are filled and merged in place (no copy of a set).
-pub(super) fn bin_along<const A: usize>(
-    bins: &mut Bins,
+pub(super) fn bin_along<const A: usize, const N: usize>(
+    bins: &mut Bins<N>,
     refs: &[PrimRef],
     lo: f32,
     scale: f32,
@@ -57,18 +61,18 @@ pub(super) fn bin_along<const A: usize>(
 ) {
     if refs.len() < 32 {
         for r in refs {
-            bin_one::<A>(bins, r, lo, scale, last);
+            bin_one::<A, N>(bins, r, lo, scale, last);
         }
         return;
     }
-    let mut b = NO_BINS;
+    let mut b = no_bins::<N>();
     let pairs = refs.chunks_exact(2);
     if let [r] = pairs.remainder() {
-        bin_one::<A>(bins, r, lo, scale, last);
+        bin_one::<A, N>(bins, r, lo, scale, last);
     }
     for p in pairs {
-        bin_one::<A>(bins, &p[0], lo, scale, last);
-        bin_one::<A>(&mut b, &p[1], lo, scale, last);
+        bin_one::<A, N>(bins, &p[0], lo, scale, last);
+        bin_one::<A, N>(&mut b, &p[1], lo, scale, last);
     }
     merge_bins(bins, &b, last as usize + 1);
 }
@@ -76,7 +80,7 @@ pub(super) fn bin_along<const A: usize>(
 /// Merges the first `nb` bins of `b` into `a` (the others are empty in
 /// both).
 #[inline(always)]
-pub(super) fn merge_bins(a: &mut Bins, b: &Bins, nb: usize) {
+pub(super) fn merge_bins<const N: usize>(a: &mut Bins<N>, b: &Bins<N>, nb: usize) {
     for i in 0..nb {
         a.0[i] = a.0[i].union(&b.0[i]);
         a.1[i] += b.1[i];
@@ -101,6 +105,22 @@ pub(super) struct Split {
 /// The best split of `refs` along `axis`, or `None` when the centroids do
 /// not spread over two bins.
 pub(super) fn best_split(refs: &[PrimRef], bb: &Aabb, cb: &Aabb, axis: usize) -> Option<Split> {
+    // Below 80 references a node has at most 7 bins (`bins_for`): its
+    // bin sets are 8 wide (less to clear; the same bins and split).
+    if refs.len() < 80 {
+        best_split_in::<8>(refs, bb, cb, axis)
+    } else {
+        best_split_in::<BINS>(refs, bb, cb, axis)
+    }
+}
+
+/// [`best_split`] with bin sets of `N >= bins_for(refs.len())` bins.
+fn best_split_in<const N: usize>(
+    refs: &[PrimRef],
+    bb: &Aabb,
+    cb: &Aabb,
+    axis: usize,
+) -> Option<Split> {
     let extent = cb.hi[axis] - cb.lo[axis];
     if extent.is_nan() || extent <= 0.0 || !extent.is_finite() {
         return None;
@@ -109,19 +129,19 @@ pub(super) fn best_split(refs: &[PrimRef], bb: &Aabb, cb: &Aabb, axis: usize) ->
     let last = (nb - 1) as f32;
     let scale = nb as f32 * (1.0 - 1e-6) / extent;
     let lo = cb.lo[axis];
-    let bin = |bins: &mut Bins, refs: &[PrimRef]| match axis {
-        0 => bin_along::<0>(bins, refs, lo, scale, last),
-        1 => bin_along::<1>(bins, refs, lo, scale, last),
-        _ => bin_along::<2>(bins, refs, lo, scale, last),
+    let bin = |bins: &mut Bins<N>, refs: &[PrimRef]| match axis {
+        0 => bin_along::<0, N>(bins, refs, lo, scale, last),
+        1 => bin_along::<1, N>(bins, refs, lo, scale, last),
+        _ => bin_along::<2, N>(bins, refs, lo, scale, last),
     };
     // Large nodes are binned in parallel pieces, merged exactly.
     let bins = if refs.len() < 4 * PAR_CHUNK {
-        let mut bins = NO_BINS;
+        let mut bins = no_bins::<N>();
         bin(&mut bins, refs);
         bins
     } else {
         let piece = |refs: &[PrimRef]| {
-            let mut bins = NO_BINS;
+            let mut bins = no_bins::<N>();
             bin(&mut bins, refs);
             bins
         };
@@ -132,8 +152,8 @@ pub(super) fn best_split(refs: &[PrimRef], bb: &Aabb, cb: &Aabb, axis: usize) ->
     };
     let (boxes, counts) = (&bins.0, &bins.1);
     // Right-side sweeps: area and count of bins i.. .
-    let mut right_area = [0.0f32; BINS];
-    let mut right_count = [0u32; BINS];
+    let mut right_area = [0.0f32; N];
+    let mut right_count = [0u32; N];
     let mut acc = Aabb::EMPTY;
     let mut cnt = 0;
     for i in (1..nb).rev() {
