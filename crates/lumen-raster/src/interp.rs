@@ -54,7 +54,7 @@ impl PlaneSetup {
     /// (dx01, dy01) = p0 - p1;   (dx20, dy20) = p2 - p0
     /// ooa = 1 / (dx01 dy20 - dy01 dx20)
     /// ```
-    #[inline]
+    #[inline(always)]
     pub fn new(w: [[f32; 3]; 3], swap: bool) -> Self {
         let swapped = swap;
         let [p0, p1, p2] = if swapped { [w[1], w[0], w[2]] } else { w };
@@ -84,7 +84,7 @@ impl PlaneSetup {
     /// da/dy = da20 (dx01 ooa) - da01 (dx20 ooa)
     /// a0'   = a0 - (da/dx (x0 - 0.5) + da/dy (y0 - 0.5))
     /// ```
-    #[inline]
+    #[inline(always)]
     pub fn plane(&self, a: [f32; 3]) -> [f32; 3] {
         let [a0, a1, a2] = if self.swapped { [a[1], a[0], a[2]] } else { a };
         let da01 = a0 - a1;
@@ -112,7 +112,7 @@ impl ColorPlanes {
     /// [`PlaneSetup::new`]. Per vertex (llvmpipe's
     /// `apply_perspective_corr`): `oow_i = 1 / w_i`, the channel premultiplied
     /// `c_i oow_i`.
-    #[inline]
+    #[inline(always)]
     pub fn new(clip: [[f32; 4]; 3], half: [f32; 2], rgb: [[f32; 3]; 3], swap: bool) -> Self {
         Self::with_fused(clip, [true; 3], half, rgb, swap)
     }
@@ -120,7 +120,7 @@ impl ColorPlanes {
     /// As [`ColorPlanes::new`], for vertices whose window positions are
     /// computed fused (`fused[i]`: llvmpipe's own vertices) or not (the
     /// clipper's new vertices, see [`crate::clip::mesa_piece`]).
-    #[inline]
+    #[inline(always)]
     pub fn with_fused(
         clip: [[f32; 4]; 3],
         fused: [bool; 3],
@@ -128,15 +128,24 @@ impl ColorPlanes {
         rgb: [[f32; 3]; 3],
         swap: bool,
     ) -> Self {
-        let win: [[f32; 3]; 3] =
-            std::array::from_fn(|i| window_position(clip[i], half[0], half[1], fused[i]));
+        // Written out (no closures or `array::map`): this is inlined into
+        // the AVX2+FMA kernels, where `mul_add` is one instruction; an
+        // out-of-line copy would call the software `fmaf`.
+        let (hw, hh) = (half[0], half[1]);
+        let win = [
+            window_position(clip[0], hw, hh, fused[0]),
+            window_position(clip[1], hw, hh, fused[1]),
+            window_position(clip[2], hw, hh, fused[2]),
+        ];
         let setup = PlaneSetup::new(win, swap);
-        let oow = clip.map(|c| 1.0 / c[3]);
-        let channel =
-            |j: usize| setup.plane([rgb[0][j] * oow[0], rgb[1][j] * oow[1], rgb[2][j] * oow[2]]);
+        let oow = [1.0 / clip[0][3], 1.0 / clip[1][3], 1.0 / clip[2][3]];
+        let mut c = [[0.0; 3]; 3];
+        for (j, cj) in c.iter_mut().enumerate() {
+            *cj = setup.plane([rgb[0][j] * oow[0], rgb[1][j] * oow[1], rgb[2][j] * oow[2]]);
+        }
         Self {
             w: setup.plane(oow),
-            c: [channel(0), channel(1), channel(2)],
+            c,
         }
     }
 
