@@ -179,11 +179,7 @@ impl PreparedSpot {
             } => {
                 let sd = dp3(-l, direction);
                 if sd > cos_cutoff {
-                    if llvmpipe_pow {
-                        pow_llvmpipe(sd, exponent)
-                    } else {
-                        pow(sd, exponent)
-                    }
+                    pow_by(llvmpipe_pow, sd, exponent)
                 } else {
                     0.0
                 }
@@ -398,19 +394,24 @@ impl PreparedLight {
     }
 }
 
+/// `x^y` by llvmpipe's `pow` ([`pow_llvmpipe`]) when `llvmpipe` is set
+/// ([`LightModel::llvmpipe_arithmetic`]), else lumen's [`pow`].
+#[inline(always)]
+fn pow_by(llvmpipe: bool, x: f32, y: f32) -> f32 {
+    if llvmpipe {
+        pow_llvmpipe(x, y)
+    } else {
+        pow(x, y)
+    }
+}
+
 /// The specular factor for cosine `cos` (`n . h` or `r . v`):
 /// `max(cos, 0)^shininess` (evaluated with [`pow`](crate::pow)). With
 /// shininess 0 it is 1 everywhere when `shininess_zero_is_one` (OpenGL),
 /// else 0 where `cos <= 0`.
 #[inline(always)]
 pub(crate) fn specular_factor(model: &LightModel, cos: f32, shininess: f32) -> f32 {
-    let power = |x: f32| {
-        if model.llvmpipe_arithmetic {
-            pow_llvmpipe(x, shininess)
-        } else {
-            pow(x, shininess)
-        }
-    };
+    let power = |x: f32| pow_by(model.llvmpipe_arithmetic, x, shininess);
     if model.shininess_zero_is_one {
         if shininess == 0.0 {
             1.0
@@ -456,16 +457,16 @@ pub(crate) fn light_accumulate(
     let m = nl.max(0.0);
     let ambient = pl.ambient;
     let diffuse = pl.diffuse * m;
-    let sf = if pl.has_specular && (nl > 0.0 || !model.specular_needs_lit) {
+    let lit_specular = pl.has_specular && (nl > 0.0 || !model.specular_needs_lit);
+    let sf = if lit_specular {
         if pl.specular_nl_power && shininess == 0.0 {
             // Mesa's `LIT` with `n . l` in every lane (see
             // `PreparedLights::with_vertex_program_shininess_zero`).
-            let p = if model.llvmpipe_arithmetic {
-                pow_llvmpipe(nl, nl)
+            if nl > 0.0 {
+                pow_by(model.llvmpipe_arithmetic, nl, nl)
             } else {
-                pow(nl, nl)
-            };
-            if nl > 0.0 { p } else { 0.0 }
+                0.0
+            }
         } else {
             let cos = match model.specular {
                 SpecularModel::BlinnPhong => dp3(n, halfway(l, v)),
@@ -483,7 +484,7 @@ pub(crate) fn light_accumulate(
     } else {
         0.0
     };
-    let specular = if pl.has_specular && (nl > 0.0 || !model.specular_needs_lit) {
+    let specular = if lit_specular {
         pl.specular * sf
     } else {
         Color::BLACK
