@@ -94,6 +94,7 @@ mod pow;
 mod pow_llvmpipe;
 mod shade;
 pub mod simd;
+mod spot;
 
 pub use brdf::{
     BlinnPhong, Brdf, ExactNormalizedBlinnPhong, Lambert, NormalizedBlinnPhong, NormalizedPhong,
@@ -111,7 +112,8 @@ pub use pbr::{MetallicRoughness, PbrLights};
 pub use pow::pow;
 pub use pow_llvmpipe::pow_llvmpipe;
 pub use shade::{
-    LightTerms, MAX_LIGHTS, PreparedLight, PreparedLights, PreparedSpot, ShadeTerms, scene_color,
-    shade, shade_terms,
+    LightTerms, MAX_LIGHTS, PreparedLight, PreparedLights, ShadeTerms, scene_color, shade,
+    shade_terms,
 };
 pub use simd::SoaLights;
+pub use spot::PreparedSpot;
