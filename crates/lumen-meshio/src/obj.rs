@@ -4,9 +4,12 @@
 //! triangle count and every buffer `tobj` and lumen will build are known and
 //! counted against the budget before they are allocated (OBJ has no header:
 //! the counts are the records themselves, so the scan is linear and its
-//! result bounds the work). `tobj` reports what is wrong but not where;
-//! [`locate`] finds the first line that breaks OBJ's grammar for the
-//! message.
+//! result bounds the work). The same counts bound every face index
+//! ([`index_out_of_range`]) before `tobj` sees it: `tobj` multiplies an
+//! index by 3 unchecked, which overflows (a panic in a build with overflow
+//! checks) for an index near `isize::MAX`. `tobj` reports what is wrong but
+//! not where; [`locate`] finds the first line that breaks OBJ's grammar for
+//! the message.
 
 use std::cell::RefCell;
 use std::collections::HashMap;
@@ -98,6 +101,9 @@ pub(crate) fn parse(
         ),
         counts.bytes(),
     )?;
+    if let Some((line, why)) = index_out_of_range(text, &counts) {
+        return Err(Problem::line(line, why));
+    }
     let mtl_problems = RefCell::new(Vec::<String>::new());
     let load_mtl = |p: &Path| -> tobj::MTLLoadResult {
         let rel = p.to_string_lossy();
@@ -346,6 +352,39 @@ pub(crate) fn locate(text: &str) -> Option<(usize, String)> {
     None
 }
 
+/// The first face corner whose position, texture-coordinate or normal
+/// index is 0 or larger in magnitude than the file's count of that record
+/// (`tobj` resolves indices after the whole file is read, so the bound is
+/// the total, not the count so far; such a corner is an error either way).
+/// Indices that are not integers are left to `tobj`'s own error.
+pub(crate) fn index_out_of_range(text: &str, counts: &Counts) -> Option<(usize, String)> {
+    let kinds = [
+        ("vertex", counts.positions),
+        ("texture coordinate", counts.texcoords),
+        ("normal", counts.normals),
+    ];
+    for (i, line) in text.lines().enumerate() {
+        let mut t = line.split_whitespace();
+        if t.next() != Some("f") {
+            continue;
+        }
+        for c in t {
+            for (s, (what, count)) in c.split('/').zip(kinds) {
+                let Ok(k) = s.parse::<i64>() else { continue };
+                if k == 0 || k.unsigned_abs() > count {
+                    return Some((
+                        i + 1,
+                        format!(
+                            "corner {c:?}: {what} index {k} is out of range ({count} in the file)"
+                        ),
+                    ));
+                }
+            }
+        }
+    }
+    None
+}
+
 fn corner_problem(c: &str, nv: i64, nt: i64, nn: i64) -> Option<String> {
     let mut parts = c.split('/');
     let check = |s: Option<&str>, count: i64, what: &str, required: bool| -> Option<String> {
@@ -386,6 +425,23 @@ mod tests {
         assert_eq!(locate("v 1 2\n").unwrap().0, 1);
         assert_eq!(locate("v 0 0 0\nf 1 -1 x\n").unwrap().0, 2);
         assert!(locate("v 0 0 0\nv 0 0 0\nv 1 1 1\nf 1 2 -1\n").is_none());
+    }
+
+    #[test]
+    fn huge_indices_are_refused_before_tobj_multiplies_them() {
+        let ok = "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/-1 -1\n";
+        assert_eq!(index_out_of_range(ok, &Counts::of(ok)), None);
+        for (face, line) in [
+            ("f 1 2 8888888888888888888", 6),
+            ("f 1/8888888888888888888 2 3", 6),
+            ("f 1//-8888888888888888888 2 3", 6),
+            ("f 1 2 0", 6),
+            ("f 1/2 2 3", 6),
+        ] {
+            let text = format!("{ok}{face}\n");
+            let found = index_out_of_range(&text, &Counts::of(&text));
+            assert_eq!(found.map(|f| f.0), Some(line), "{face}");
+        }
     }
 
     #[test]
