@@ -614,6 +614,9 @@ impl PreparedLights {
         for pl in &mut self.lights {
             pl.specular_nl_power = on && pl.vertex_program_attenuates();
             pl.vertex_program = order;
+            if order {
+                pl.spot = pl.spot.for_vertex_program();
+            }
         }
         self
     }
@@ -636,7 +639,8 @@ impl PreparedLights {
     /// [`LightModel::llvmpipe_arithmetic`] both this and
     /// [`PreparedLights::with_vertex_program_shininess_zero`] also switch
     /// every light to the vertex program's order of operations
-    /// ([`PreparedLight::vertex_program`]).
+    /// ([`PreparedLight::vertex_program`]) and spot axis
+    /// ([`PreparedSpot::for_vertex_program`]).
     ///
     /// ```
     /// use lumen_light::{Light, LightModel, Material, PreparedLights, Viewer};
@@ -660,6 +664,9 @@ impl PreparedLights {
         for pl in &mut self.lights {
             pl.specular_lit_pow = on;
             pl.vertex_program = order;
+            if order {
+                pl.spot = pl.spot.for_vertex_program();
+            }
         }
         self
     }

@@ -940,6 +940,7 @@ fn spot8<S: Lanes>(spot: &PreparedSpot, l: V8<S>) -> S {
             cos_cutoff,
             exponent,
             llvmpipe_pow,
+            ..
         } => {
             let sd = l.neg().dp3(V8::splat(direction));
             let inside = sd.gt(cos_cutoff);
