@@ -120,14 +120,19 @@ pub fn clamp01(v: f32) -> f32 {
     v.max(0.0).min(1.0)
 }
 
-/// Quantises one channel to 8 bits exactly as OpenGL's float-to-unorm8
-/// conversion measured on Mesa: `floor(255 * clamp(v, 0, 1) + 0.5)`.
-/// NaN maps to 0.
+/// Quantises one channel to 8 bits exactly as Mesa's llvmpipe converts a
+/// float to unorm8: `y = 255 clamp(v, 0, 1)` in `f32`, rounded to the
+/// nearest integer, ties to even (`cvtps2dq`; measured on Mesa 22.3: a
+/// colour whose `f32` product is exactly 10.5 is stored as 10, not 11). NaN
+/// maps to 0.
 #[must_use]
 #[inline]
 pub fn quantize(v: f32) -> u8 {
-    // The value is in [0.5, 255.5], so the truncating cast is a floor.
-    (clamp01(v) * 255.0 + 0.5) as u8
+    // `y` is in [0, 255]; adding 2^23 rounds it to an integer, ties to
+    // even (the f32 addition's rounding), and subtracting it is exact.
+    const BIG: f32 = 8_388_608.0;
+    let y = clamp01(v) * 255.0;
+    ((y + BIG) - BIG) as u8
 }
 
 /// The sRGB transfer function (IEC 61966-2-1) for one linear channel in
@@ -245,9 +250,33 @@ mod tests {
         assert_eq!(quantize(2.0), 255);
         assert_eq!(quantize(-1.0), 0);
         assert_eq!(quantize(f32::NAN), 0);
-        // 0.5/255 rounds up, just below it rounds down.
-        assert_eq!(quantize(0.5 / 255.0), 1);
+        assert_eq!(quantize(0.51 / 255.0), 1);
         assert_eq!(quantize(0.49 / 255.0), 0);
+        // Read back from Mesa 22.3 (llvmpipe; the flat emission colour of a
+        // triangle): floats whose f32 product with 255 is a tie, rounded to
+        // even; `floor(255 v + 0.5)` gives one more for each.
+        for (bits, mesa) in [
+            (0x3b00_8080_u32, 0_u8),
+            (0x3b00_8081, 0),
+            (0x3c20_a0a1, 2),
+            (0x3c90_9091, 4),
+            (0x3cd0_d0d1, 6),
+            (0x3d08_8889, 8),
+            (0x3d28_a8a9, 10),
+        ] {
+            assert_eq!(quantize(f32::from_bits(bits)), mesa, "{bits:#x}");
+        }
+        // And ordinary values, read back the same way.
+        for (bits, mesa) in [
+            (0x3f4e_14ac_u32, 205_u8),
+            (0x3e92_548f, 73),
+            (0x3d5c_e671, 14),
+            (0x3d47_b62a, 12),
+            (0x3f7f_ca02, 255),
+            (0x3e70_2371, 60),
+        ] {
+            assert_eq!(quantize(f32::from_bits(bits)), mesa, "{bits:#x}");
+        }
         for i in 0..=255u8 {
             assert_eq!(quantize(f32::from(i) / 255.0), i);
         }

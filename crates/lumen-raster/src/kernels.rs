@@ -589,8 +589,9 @@ impl Wide for Avx2 {
     fn quantize(v: __m256) -> __m256i {
         unsafe {
             let v = _mm256_min_ps(_mm256_max_ps(v, _mm256_setzero_ps()), _mm256_set1_ps(1.0));
-            let y = _mm256_add_ps(_mm256_mul_ps(v, _mm256_set1_ps(255.0)), _mm256_set1_ps(0.5));
-            _mm256_cvttps_epi32(y)
+            // Rounded to nearest, ties to even (MXCSR's mode, which Rust
+            // code never changes), as `lumen_math::quantize`.
+            _mm256_cvtps_epi32(_mm256_mul_ps(v, _mm256_set1_ps(255.0)))
         }
     }
     #[inline(always)]
@@ -756,8 +757,10 @@ impl Wide for Avx512 {
     fn quantize(v: __m512) -> __m512i {
         unsafe {
             let v = _mm512_min_ps(_mm512_max_ps(v, _mm512_setzero_ps()), _mm512_set1_ps(1.0));
-            let y = _mm512_add_ps(_mm512_mul_ps(v, _mm512_set1_ps(255.0)), _mm512_set1_ps(0.5));
-            _mm512_cvttps_epi32(y)
+            // Rounded to nearest, ties to even, as `lumen_math::quantize`.
+            _mm512_cvt_roundps_epi32::<{ _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC }>(
+                _mm512_mul_ps(v, _mm512_set1_ps(255.0)),
+            )
         }
     }
     #[inline(always)]

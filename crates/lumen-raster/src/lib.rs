@@ -63,11 +63,13 @@
 //!   are at most `2^28`, edge vectors `2^29`, and every edge function and area
 //!   fits in an `i64` with no overflow. Targets are at most
 //!   [`Target::MAX_SIDE`] = 16384 pixels a side.
-//! - **Facing**: front = counter-clockwise in GL window coordinates, which is
-//!   `det[x y w] > 0` of the clip positions (also correct for vertices behind
-//!   the eye); [`CullMode`] culls by it and [`Fragment::front_facing`]
-//!   reports it (two-sided lighting). A piece of a triangle whose snapped area
-//!   is zero or has the other sign (a sliver flipped by snapping) is dropped.
+//! - **Facing**: front = counter-clockwise in GL window coordinates, decided
+//!   by the sign of the snapped (fixed-point) area of what is rasterized, as
+//!   llvmpipe decides it: a sliver that snapping turns over is drawn as the
+//!   other face, and a piece of zero snapped area is empty. Away from such
+//!   slivers it is the sign of `det[x y w]` of the clip positions.
+//!   [`CullMode`] culls by it and [`Fragment::front_facing`] reports it
+//!   (two-sided lighting).
 //! - **Clipping**: triangles wholly outside one plane of the view volume are
 //!   rejected early. Triangles reaching beyond any plane of the view volume
 //!   (`x, y, z` outside `[-w, w]`) are clipped in homogeneous space (no

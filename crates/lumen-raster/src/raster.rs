@@ -149,22 +149,18 @@ fn depth_mask(func: DepthFunc, z: &[f32; L], d: &[f32; L]) -> u32 {
     }
 }
 
-/// `floor(255 clamp(v) + 0.5)` ([`quantize`]) in a form that vectorises:
-/// `clamp` as two selects (NaN gives 0, as [`lumen_math::clamp01`]), then
-/// `y = 255 v + 0.5` in `[0.5, 255.5]`; `t = y + 2^23` holds `round(y)`
-/// (ties to even) in its low mantissa bits, and subtracting 1 where
-/// `round(y) > y` gives `floor(y)`: exactly the truncating cast of
-/// [`quantize`], without the saturating float-to-int conversion that does
-/// not vectorise.
+/// [`quantize`] in a form that vectorises: `clamp` as two selects (NaN
+/// gives 0, as [`lumen_math::clamp01`]), then `y = 255 v` in `[0, 255]`;
+/// `t = y + 2^23` holds `y` rounded to an integer, ties to even, in its
+/// low mantissa bits (no saturating float-to-int conversion, which does not
+/// vectorise).
 #[inline(always)]
 fn quantize_lane(v: f32) -> u32 {
     const BIG: f32 = 8_388_608.0; // 2^23
     let v = if v > 0.0 { v } else { 0.0 };
     let v = if v < 1.0 { v } else { 1.0 };
-    let y = v * 255.0 + 0.5;
-    let t = y + BIG;
-    let rounded = t - BIG;
-    (t.to_bits() - BIG.to_bits()) - (rounded > y) as u32
+    let t = v * 255.0 + BIG;
+    t.to_bits() - BIG.to_bits()
 }
 
 /// 8 lanes of `a` starting at entry `a0` (`a0 <= BATCH - 8`).

@@ -336,9 +336,15 @@ fn record(
 }
 
 /// Checks one piece (three clip positions with `w > 0` and their snapped
-/// positions `s`): its snapped
-/// area against the facing, computes its bounding box and planes, and calls
-/// `emit`. Returns whether it was emitted.
+/// positions `s`): its facing is the sign of its snapped area, as
+/// llvmpipe's triangle setup decides it (`triangle_both`, `triangle_cw`,
+/// `triangle_ccw` in `lp_setup_tri.c`: the fixed-point area alone, so a
+/// sliver that snapping turned over is drawn as the other face, not
+/// dropped); `cull` culls by that facing, and a piece of a clipped
+/// triangle (`piece > 0`) also by the draw module's float determinant.
+/// Then computes its bounding box
+/// and planes and calls `emit`. Returns [`Outcome::Drawn`] when emitted
+/// (or covering no pixel), [`Outcome::Culled`] or [`Outcome::Empty`].
 #[inline(always)]
 #[allow(clippy::too_many_arguments)]
 fn emit_piece(
@@ -346,23 +352,48 @@ fn emit_piece(
     planes: &mut LazyPlanes,
     prim: u32,
     vidx: [u32; 3],
-    front: bool,
+    cull: CullMode,
     clip: [[f32; 4]; 3],
     bary: [[f64; 3]; 3],
     s: [[i32; 2]; 3],
     win: [[f32; 3]; 3],
     piece: u8,
     emit: &mut impl FnMut(&Setup, &Piece),
-) -> bool {
+) -> Outcome {
     let area = (s[1][0] as i64 - s[0][0] as i64) * (s[2][1] as i64 - s[0][1] as i64)
         - (s[1][1] as i64 - s[0][1] as i64) * (s[2][0] as i64 - s[0][0] as i64);
+    if area == 0 {
+        return Outcome::Empty;
+    }
     // Front faces are CCW in GL window coordinates: negative area in PNG ones.
-    if area == 0 || (area < 0) != front {
-        return false;
+    let front = area < 0;
+    let culls = |front: bool| match cull {
+        CullMode::Back => !front,
+        CullMode::Front => front,
+        CullMode::None => false,
+    };
+    if culls(front) {
+        return Outcome::Culled;
+    }
+    if piece != 0 && cull != CullMode::None {
+        // A piece of a clipped triangle passes the draw module's cull stage
+        // first (`draw_pipe_cull.c`, after the clipper when culling is on):
+        // the f32 `det = e_x f_y - e_y f_x` of its window positions,
+        // `e = v0 - v2`, `f = v1 - v2`, negative for a front face; a zero
+        // determinant drops it.
+        let (ex, ey) = (win[0][0] - win[2][0], win[0][1] - win[2][1]);
+        let (fx, fy) = (win[1][0] - win[2][0], win[1][1] - win[2][1]);
+        let det = ex * fy - ey * fx;
+        if det == 0.0 || det.is_nan() {
+            return Outcome::Empty;
+        }
+        if culls(det < 0.0) {
+            return Outcome::Culled;
+        }
     }
     let (v, bbox, mask, order) = match piece_cover::<false>(vp, area, s) {
-        Cover::Empty => return false,
-        Cover::Nothing => return true,
+        Cover::Empty => return Outcome::Empty,
+        Cover::Nothing => return Outcome::Drawn,
         Cover::Pixels {
             v,
             bbox,
@@ -371,7 +402,7 @@ fn emit_piece(
         } => (v, bbox, mask, order),
     };
     let Some(p) = planes.get(vp) else {
-        return false;
+        return Outcome::Empty;
     };
     let mut setup = record(p, prim, vidx, front, v, bbox, mask);
     setup.z = llvmpipe_plane(win, area);
@@ -381,7 +412,7 @@ fn emit_piece(
         bary: [bary[order[0]], bary[order[1]], bary[order[2]]],
     };
     emit(&setup, &piece);
-    true
+    Outcome::Drawn
 }
 
 /// The facing of a triangle from its snapped area, when that decides it.
@@ -389,10 +420,10 @@ fn emit_piece(
 /// For three vertices needing no clipping and near the screen (no
 /// [`NOT_NEAR`]: `0 < w <= 2^64`, `|x|, |y| <= 4 w`), with snapped positions
 /// `S_i` and (twice the) snapped PNG area `A = (S_1 - S_0) x (S_2 - S_0)`,
-/// returns `Some(A < 0)` (front) exactly when `|A| > E + M`; then the exact
-/// test of [`setup_triangle`] (the f64 `det[x y w]`) has the same nonzero
-/// sign, so its facing, culling, zero-area and sliver decisions are the
-/// same. `None`: use the exact test.
+/// returns `Some(A < 0)` (front) exactly when `|A| > E + M`; then the f64
+/// `det[x y w]` has the same nonzero sign, so the triangle's planes exist
+/// and [`setup_triangle`] (whose facing is the snapped area's) decides the
+/// same. `None`: use [`setup_triangle`].
 ///
 /// *Snapping error* `D`. With `s = W/2` (or `H/2`), `a = x / w` and
 /// `u = 2^-24`, snapping computes `fl(fma(fl(x fl(1/w)), s, s))` (each
@@ -524,15 +555,15 @@ pub(crate) fn setup_fast<const SIMD: bool>(
 /// clipper ran.
 ///
 /// Order: non-finite positions are invalid; a triangle with all three
-/// vertices outside one view-volume plane is outside; the facing is the sign
-/// of `det[x y w]` of the clip positions (positive = front = CCW in GL
-/// window coordinates; correct also for `w < 0`) and culling uses it; a zero
-/// determinant is empty. Triangles with a vertex beyond the near plane
-/// (`z < -w`), the far plane (`z > w`), at `w <= 1e-30`, or beyond the guard
-/// band are clipped in homogeneous space against those planes (never dividing
-/// by `w <= 0`) and the polygon is cut into a fan. Each piece is snapped; a
-/// piece whose snapped area is zero or has the opposite sign of the facing
-/// (a sliver flipped by snapping) is dropped.
+/// vertices outside one view-volume plane is outside. Triangles with a
+/// vertex beyond the near plane (`z < -w`), the far plane (`z > w`), at
+/// `w <= 1e-30`, or beyond the guard band are clipped in homogeneous space
+/// against those planes (never dividing by `w <= 0`) and the polygon is cut
+/// into a fan. Each piece is snapped; its facing is the sign of its snapped
+/// area (negative in PNG coordinates = front = CCW in GL window
+/// coordinates), by which it is culled; a piece of zero snapped area is
+/// empty. The outcome is drawn if a piece was, else culled if a piece was,
+/// else empty.
 #[inline]
 pub(crate) fn setup_triangle(
     vp: &Viewport,
@@ -550,18 +581,8 @@ pub(crate) fn setup_triangle(
     if o0 & o1 & o2 & OUT_VIEW != 0 {
         return (Outcome::Outside, false);
     }
-    // Facing: det[x y w] of the clip positions.
-    let h = |v: Vec4| [v.x as f64, v.y as f64, v.w as f64];
-    let det_clip = dot(h(c[0]), cross(h(c[1]), h(c[2])));
-    if det_clip == 0.0 || !det_clip.is_finite() {
-        return (Outcome::Empty, false);
-    }
-    let front = det_clip > 0.0;
-    match cull {
-        CullMode::Back if !front => return (Outcome::Culled, false),
-        CullMode::Front if front => return (Outcome::Culled, false),
-        _ => {}
-    }
+    // The facing is each piece's snapped area's (`emit_piece`): a
+    // triangle is culled or drawn as llvmpipe's setup sees it.
     let mut planes = LazyPlanes {
         clip: c,
         planes: None,
@@ -574,12 +595,12 @@ pub(crate) fn setup_triangle(
         // Written out, not `clip.map(..)` (see `setup_fast`).
         let wp = |p: [f32; 4]| window_position(p, vp.half_w, vp.half_h, true);
         let win = [wp(clip[0]), wp(clip[1]), wp(clip[2])];
-        let drawn = emit_piece(
+        let outcome = emit_piece(
             vp,
             &mut planes,
             prim,
             vidx,
-            front,
+            cull,
             clip,
             ID,
             snapped,
@@ -587,14 +608,7 @@ pub(crate) fn setup_triangle(
             0,
             emit,
         );
-        return (
-            if drawn {
-                Outcome::Drawn
-            } else {
-                Outcome::Empty
-            },
-            false,
-        );
+        return (outcome, false);
     }
 
     // The clipper: Mesa's draw module (see the `clip` module), only the
@@ -643,7 +657,7 @@ pub(crate) fn setup_triangle(
             [q(x), q(y)]
         })
     };
-    let mut drawn = false;
+    let (mut drawn, mut culled) = (false, false);
     for k in 1..n - 1 {
         let clip = [to_clip(&a[0]), to_clip(&a[k]), to_clip(&a[k + 1])];
         let bary = [a[0].b, a[k].b, a[k + 1].b];
@@ -653,26 +667,30 @@ pub(crate) fn setup_triangle(
         // positions, the clipper's new ones the C (unfused) ones.
         let win_of = |v: &MesaVert| window_position(v.p, vp.half_w, vp.half_h, v.fixed.is_some());
         let win = [win_of(&a[k]), win_of(&a[k + 1]), win_of(&a[0])];
-        drawn |= emit_piece(
+        match emit_piece(
             vp,
             &mut planes,
             prim,
             vidx,
-            front,
+            cull,
             clip,
             bary,
             snapped,
             win,
             k as u8,
             emit,
-        );
+        ) {
+            Outcome::Drawn => drawn = true,
+            Outcome::Culled => culled = true,
+            _ => {}
+        }
     }
-    (
-        if drawn {
-            Outcome::Drawn
-        } else {
-            Outcome::Empty
-        },
-        true,
-    )
+    let outcome = if drawn {
+        Outcome::Drawn
+    } else if culled {
+        Outcome::Culled
+    } else {
+        Outcome::Empty
+    };
+    (outcome, true)
 }
