@@ -1509,9 +1509,9 @@ fn conversion_maps_gl_state_to_lumen() {
     let o = &l.scene.objects[0];
     assert_eq!(o.materials.back.diffuse.g, 0.6);
     assert_eq!(o.materials.back.shininess, 5.0);
-    // front_face cw: the first two indices of each triangle swap, the
-    // provoking third stays.
-    assert_eq!(&o.mesh.indices[..3], &[1, 0, 2]);
+    // front_face cw: the triangles as given, clockwise fronts.
+    assert_eq!(&o.mesh.indices[..3], &[0, 1, 2]);
+    assert_eq!(o.front_face, lumen_render::raster::FrontFace::Cw);
     assert!(l.notes.is_empty());
     // The rendered image has the scene's size, and the clear colour in a
     // corner.

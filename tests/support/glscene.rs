@@ -42,7 +42,7 @@ use std::process::Command;
 use image::{Rgb, RgbImage, RgbaImage};
 use lumen_render::light::{Attenuation, Light, LightModel, Material, Materials, Spot};
 use lumen_render::math::{Color, Mat4, Mesh, NormalWeighting, Vec3, Vec4};
-use lumen_render::raster::{CullMode, DepthFunc, RasterState, Renderer, Target};
+use lumen_render::raster::{CullMode, DepthFunc, FrontFace, RasterState, Renderer, Target};
 use lumen_render::shade::{
     AlphaMode, DrawCall, Encoding, FlatSource, LightingSpace, MatrixArithmetic, Shading,
 };
@@ -925,9 +925,9 @@ impl GlScene {
     /// matrix and the front/back materials), the lights, the camera and the
     /// render options (see the module docs for the mapping).
     ///
-    /// `front_face cw` is rendered by swapping the first two indices of
-    /// every triangle (which reverses its winding and keeps the provoking
-    /// third vertex); `cull front_and_back` draws nothing; `depth_test 0`
+    /// `front_face cw` is [`FrontFace::Cw`] (the triangles are drawn in the
+    /// order given, as OpenGL draws them, so that a clipped triangle's
+    /// pieces are llvmpipe's); `cull front_and_back` draws nothing; `depth_test 0`
     /// is honoured by [`LumenSetup::render`]. lumen always renormalises
     /// normals: with `normalize 0` the result is the same only when the
     /// eye-space normals are already unit length, and
@@ -945,12 +945,7 @@ impl GlScene {
         let model = mat4_rows(&mat_mul_rows(&self.view_matrix(), &self.model));
         let view = Mat4::IDENTITY;
         let projection = mat4_rows(&self.projection_matrix());
-        let mut mesh = mesh.clone();
-        if self.front_face_cw {
-            for t in mesh.indices.chunks_exact_mut(3) {
-                t.swap(0, 1);
-            }
-        }
+        let mesh = mesh.clone();
         let mut notes = Vec::new();
         if !self.normalize && !normals_stay_unit(&mesh, model) {
             notes.push(
@@ -963,7 +958,13 @@ impl GlScene {
             front: self.front.to_lumen(),
             back: self.back_material().to_lumen(),
         };
-        let mut object = Object::new("glref mesh", mesh, materials).with_transform(model);
+        let mut object = Object::new("glref mesh", mesh, materials)
+            .with_transform(model)
+            .with_front_face(if self.front_face_cw {
+                FrontFace::Cw
+            } else {
+                FrontFace::Ccw
+            });
         object.double_sided = true;
         let lights: Vec<Light> = self
             .lights
@@ -1075,6 +1076,7 @@ impl LumenSetup {
                 Culling::Front => CullMode::Front,
                 _ => CullMode::None,
             };
+            raster.front_face = object.front_face;
             raster.depth_func = DepthFunc::Always;
             raster.depth_write = false;
             let call = DrawCall::new(&object.mesh, &object.materials)

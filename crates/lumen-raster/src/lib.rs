@@ -63,10 +63,12 @@
 //!   are at most `2^28`, edge vectors `2^29`, and every edge function and area
 //!   fits in an `i64` with no overflow. Targets are at most
 //!   [`Target::MAX_SIDE`] = 16384 pixels a side.
-//! - **Facing**: front = counter-clockwise in GL window coordinates, decided
-//!   by the sign of the snapped (fixed-point) area of what is rasterized, as
-//!   llvmpipe decides it: a sliver that snapping turns over is drawn as the
-//!   other face, and a piece of zero snapped area is empty. Away from such
+//! - **Facing**: front = counter-clockwise in GL window coordinates (or
+//!   clockwise, [`FrontFace::Cw`]; the vertices are processed in the order
+//!   given either way), decided by the sign of the snapped (fixed-point)
+//!   area of what is rasterized, as llvmpipe decides it: a sliver that
+//!   snapping turns over is drawn as the other face, and a piece of zero
+//!   snapped area is empty. Away from such
 //!   slivers it is the sign of `det[x y w]` of the clip positions.
 //!   [`CullMode`] culls by it and [`Fragment::front_facing`] reports it
 //!   (two-sided lighting).
@@ -174,7 +176,9 @@ pub use raster::BATCH;
 pub use renderer::{Clear, Deferral, Renderer, TILE, draw, draw_indexed};
 pub use scanline::draw_indexed_scanline;
 pub use setup::{GUARD_BAND, SUBPIXEL_BITS};
-pub use state::{BlendMode, CullMode, DepthFunc, DrawStats, ProvokingVertex, RasterState};
+pub use state::{
+    BlendMode, CullMode, DepthFunc, DrawStats, FrontFace, ProvokingVertex, RasterState,
+};
 pub use target::{RasterError, Target};
 
 /// The whole of lumen-math (vectors, colours, meshes).

@@ -633,8 +633,9 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             let clip = v.map(|v| v.clip.to_array());
             let rgb = v.map(|v| [v.varyings[k], v.varyings[k + 1], v.varyings[k + 2]]);
             // Emitted triangles have a negative snapped PNG area exactly
-            // when they face front (see `setup::emit_piece`).
-            let swap = !s.front;
+            // when they are counter-clockwise in GL (`setup::emit_piece`):
+            // when they face front, or back under `FrontFace::Cw`.
+            let swap = s.front == self.state.cw();
             if s.piece == 0 {
                 direct = Some(Direct::Planes(ColorPlanes::new(clip, half, rgb, swap)));
             } else if let Some(p) = crate::clip::mesa_piece(clip, rgb, s.piece) {

@@ -789,7 +789,7 @@ fn setup_range_body<const N: usize, const SIMD: bool>(
                     _mm_prefetch::<_MM_HINT_T0>(ahead.wrapping_add(64));
                 };
             }
-            let culled = culled_group(vp, state.cull, ix, &pre[..n], t);
+            let culled = culled_group(vp, state.winding_cull(), ix, &pre[..n], t);
             for k in 0..GROUP {
                 if culled >> k & 1 == 1 {
                     stats.culled += 1;
@@ -858,7 +858,7 @@ fn setup_one<const N: usize, const SIMD: bool>(
     let (a, b, c) = (&vertices[i0], &vertices[i1], &vertices[i2]);
     let p = [pre[i0], pre[i1], pre[i2]];
     let clip = || [a.clip, b.clip, c.clip];
-    match setup_fast::<SIMD>(vp, state.cull, t as u32, idx, clip, p) {
+    match setup_fast::<SIMD>(vp, state.winding_cull(), state.cw(), t as u32, idx, clip, p) {
         Fast::Record(s) => {
             stats.drawn += 1;
             stats.boxed_pixels += boxed_pixels(&s);
@@ -882,7 +882,16 @@ fn setup_one<const N: usize, const SIMD: bool>(
         records.push(*s);
         bin(s, ri, tiles_x, bins);
     };
-    let (outcome, clipped) = setup_triangle(vp, state.cull, t as u32, idx, clip(), p, &mut emit);
+    let (outcome, clipped) = setup_triangle(
+        vp,
+        state.winding_cull(),
+        state.cw(),
+        t as u32,
+        idx,
+        clip(),
+        p,
+        &mut emit,
+    );
     stats.clipped += clipped as u64;
     stats.boxed_pixels += boxed;
     count(stats, outcome);

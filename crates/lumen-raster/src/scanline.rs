@@ -98,8 +98,16 @@ pub fn draw_indexed_scanline<const N: usize, S: FragmentShader<N>>(
         let mut emit = |s: &Setup, p: &Piece| scan_piece(&vp, &mut band, s, p, [a, b, c]);
         let clip = [a.clip, b.clip, c.clip];
         let pre = clip.map(|c| PreVertex::new(&vp, c));
-        let (outcome, clipped) =
-            setup_triangle(&vp, state.cull, t as u32, idx, clip, pre, &mut emit);
+        let (outcome, clipped) = setup_triangle(
+            &vp,
+            state.winding_cull(),
+            state.cw(),
+            t as u32,
+            idx,
+            clip,
+            pre,
+            &mut emit,
+        );
         stats.clipped += clipped as u64;
         match outcome {
             Outcome::Invalid => stats.skipped_invalid += 1,

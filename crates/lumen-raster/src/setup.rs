@@ -71,7 +71,8 @@ pub(crate) struct Setup {
     pub vidx: [u32; 3],
     /// The triangle's index in the draw call.
     pub prim: u32,
-    /// Front-facing (counter-clockwise in GL window coordinates).
+    /// Front-facing: counter-clockwise in GL window coordinates, or
+    /// clockwise under [`FrontFace::Cw`](crate::FrontFace::Cw).
     pub front: bool,
     /// For a small triangle (bounding box of at most [`SMALL_AREA`] pixels,
     /// at most 8 a side) the pixels it covers: bit `8 dy + dx` is pixel
@@ -353,6 +354,7 @@ fn emit_piece(
     prim: u32,
     vidx: [u32; 3],
     cull: CullMode,
+    cw: bool,
     clip: [[f32; 4]; 3],
     bary: [[f64; 3]; 3],
     s: [[i32; 2]; 3],
@@ -404,7 +406,7 @@ fn emit_piece(
     let Some(p) = planes.get(vp) else {
         return Outcome::Empty;
     };
-    let mut setup = record(p, prim, vidx, front, v, bbox, mask);
+    let mut setup = record(p, prim, vidx, front != cw, v, bbox, mask);
     setup.z = llvmpipe_plane(win, area);
     setup.piece = piece;
     let piece = Piece {
@@ -477,13 +479,16 @@ pub(crate) enum Fast {
 /// [`setup_triangle`] for the common case, with the same results: three
 /// vertices needing no clipping, near the screen, whose facing the snapped
 /// area decides ([`facing_from_area`]); anything else is
-/// [`Fast::General`]. `clip` gives the clip positions, only read when the
-/// triangle covers a pixel (for its planes). `SIMD`: for the AVX2 build
-/// only (the same results).
+/// [`Fast::General`]. `cull` is the culling by winding
+/// (`RasterState::winding_cull`) and `cw` whether clockwise triangles face
+/// front (the record's `front`). `clip` gives the clip positions, only
+/// read when the triangle covers a pixel (for its planes). `SIMD`: for the
+/// AVX2 build only (the same results).
 #[inline(always)]
 pub(crate) fn setup_fast<const SIMD: bool>(
     vp: &Viewport,
     cull: CullMode,
+    cw: bool,
     prim: u32,
     vidx: [u32; 3],
     clip: impl FnOnce() -> [Vec4; 3],
@@ -531,7 +536,7 @@ pub(crate) fn setup_fast<const SIMD: bool>(
                         z: llvmpipe_plane(win, area),
                         vidx,
                         prim,
-                        front,
+                        front: front != cw,
                         mask,
                         piece: 0,
                     }),
@@ -540,7 +545,7 @@ pub(crate) fn setup_fast<const SIMD: bool>(
             match Planes::new(vp, &clip) {
                 None => Fast::Done(Outcome::Empty),
                 Some(p) => {
-                    let mut s = record(&p, prim, vidx, front, v, bbox, mask);
+                    let mut s = record(&p, prim, vidx, front != cw, v, bbox, mask);
                     s.z = llvmpipe_plane(win, area);
                     Fast::Record(s)
                 }
@@ -559,15 +564,19 @@ pub(crate) fn setup_fast<const SIMD: bool>(
 /// vertex beyond the near plane (`z < -w`), the far plane (`z > w`), at
 /// `w <= 1e-30`, or beyond the guard band are clipped in homogeneous space
 /// against those planes (never dividing by `w <= 0`) and the polygon is cut
-/// into a fan. Each piece is snapped; its facing is the sign of its snapped
-/// area (negative in PNG coordinates = front = CCW in GL window
-/// coordinates), by which it is culled; a piece of zero snapped area is
+/// into a fan. Each piece is snapped; its winding is the sign of its
+/// snapped area (negative in PNG coordinates = CCW in GL window
+/// coordinates), by which `cull` (the culling by winding,
+/// `RasterState::winding_cull`) culls it; it faces front when it is CCW
+/// and `cw` is false or CW and `cw` is true. A piece of zero snapped area is
 /// empty. The outcome is drawn if a piece was, else culled if a piece was,
 /// else empty.
 #[inline]
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn setup_triangle(
     vp: &Viewport,
     cull: CullMode,
+    cw: bool,
     prim: u32,
     vidx: [u32; 3],
     c: [Vec4; 3],
@@ -601,6 +610,7 @@ pub(crate) fn setup_triangle(
             prim,
             vidx,
             cull,
+            cw,
             clip,
             ID,
             snapped,
@@ -673,6 +683,7 @@ pub(crate) fn setup_triangle(
             prim,
             vidx,
             cull,
+            cw,
             clip,
             bary,
             snapped,

@@ -1,13 +1,27 @@
-//! Fixed-function raster state: culling, depth test, blending, flat lanes, provoking vertex; draw statistics.
+//! Fixed-function raster state: culling, front face, depth test, blending, flat lanes, provoking vertex; draw statistics.
+
+/// Which winding is the front face (OpenGL's `glFrontFace`).
+///
+/// The winding is that of the snapped triangle in OpenGL window coordinates
+/// (y up); in the PNG layout of [`Target`](crate::Target) (y down) a
+/// counter-clockwise triangle appears clockwise.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum FrontFace {
+    /// Counter-clockwise triangles face front (OpenGL's default, glTF).
+    #[default]
+    Ccw,
+    /// Clockwise triangles face front (a mirrored model, Direct3D's
+    /// default).
+    Cw,
+}
 
 /// Which faces are discarded before rasterization.
 ///
-/// A triangle is **front-facing** when it is wound counter-clockwise in
-/// OpenGL window coordinates (y up), i.e. when `det[x y w]` of its clip-space
-/// vertices is positive (for vertices in front of the eye this is the sign of
-/// the signed window-space area; it stays correct for vertices behind the eye).
-/// In the PNG layout of [`Target`](crate::Target) (y down) a front face appears
-/// clockwise.
+/// A triangle is **front-facing** when its winding in OpenGL window
+/// coordinates (y up) is the [`FrontFace`] of the [`RasterState`]
+/// (counter-clockwise by default): the sign of its snapped area, which away
+/// from slivers is that of `det[x y w]` of its clip-space vertices (also for
+/// vertices behind the eye).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum CullMode {
     /// Draw both faces (OpenGL's default: culling disabled).
@@ -121,6 +135,9 @@ pub struct RasterState {
     pub flat_mask: u64,
     /// The provoking vertex for flat lanes.
     pub provoking_vertex: ProvokingVertex,
+    /// Which winding faces front (for [`CullMode`] and
+    /// [`Fragment::front_facing`](crate::Fragment::front_facing)).
+    pub front_face: FrontFace,
 }
 
 impl Default for RasterState {
@@ -132,6 +149,7 @@ impl Default for RasterState {
             blend: BlendMode::Replace,
             flat_mask: 0,
             provoking_vertex: ProvokingVertex::Last,
+            front_face: FrontFace::Ccw,
         }
     }
 }
@@ -177,6 +195,28 @@ impl RasterState {
     pub const fn with_provoking_vertex(mut self, provoking_vertex: ProvokingVertex) -> Self {
         self.provoking_vertex = provoking_vertex;
         self
+    }
+
+    /// The same state with another front face.
+    #[must_use]
+    pub const fn with_front_face(mut self, front_face: FrontFace) -> Self {
+        self.front_face = front_face;
+        self
+    }
+
+    /// Whether clockwise triangles face front.
+    pub(crate) const fn cw(&self) -> bool {
+        matches!(self.front_face, FrontFace::Cw)
+    }
+
+    /// The culling by winding the setup applies: [`CullMode::Back`] culls
+    /// the counter-clockwise triangles when clockwise ones face front.
+    pub(crate) const fn winding_cull(&self) -> CullMode {
+        match (self.cull, self.front_face) {
+            (CullMode::Back, FrontFace::Cw) => CullMode::Front,
+            (CullMode::Front, FrontFace::Cw) => CullMode::Back,
+            (c, _) => c,
+        }
     }
 }
 

@@ -84,7 +84,10 @@ fn depth_gradient(c: [Vec4; 3], w: u32, h: u32) -> [f64; 2] {
 /// magnitude of the terms, `M = |z_0| + (|dz/dx| + |dz/dy|) (X + Y)` (`X`,
 /// `Y`: the largest window coordinates of the vertices and the target), and
 /// with the conditioning of the area, `K = (|e| + |f|) / |e - f|` (`e - f`
-/// the doubled area as llvmpipe computes it): `1e-6 + 128 * 2^-24 K M`.
+/// the doubled area as llvmpipe computes it): `1e-6 + 256 * 2^-24 K M`.
+/// (128 held until slivers that snapping turns over were drawn, as
+/// llvmpipe draws them, instead of dropped: their pixels lie outside the
+/// exact triangle, and one such fragment was 1.07 times that bound.)
 /// Triangles crossing the near plane are set up piece by piece from their
 /// clipped vertices, whose areas the test does not know: `1e-3` there.
 fn depth_tolerance(c: [Vec4; 3], w: u32, h: u32) -> f64 {
@@ -106,7 +109,7 @@ fn depth_tolerance(c: [Vec4; 3], w: u32, h: u32) -> f64 {
     let g = depth_gradient(c, w, h);
     let ext = |i: usize, size: u32| p.iter().map(|v| v[i].abs()).fold(size as f64, f64::max);
     let m = p[0][2].abs() + (g[0].abs() + g[1].abs()) * (ext(0, w) + ext(1, h));
-    1e-6 + 128.0 * 2f64.powi(-24) * k * m
+    1e-6 + 256.0 * 2f64.powi(-24) * k * m
 }
 
 proptest! {

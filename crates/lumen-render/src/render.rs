@@ -313,6 +313,7 @@ impl FrameRenderer {
             renderer.set_max_fill(fill_cap.map(|c| c.saturating_sub(filled)));
             let mut raster = RasterState::default();
             raster.cull = cull_mode(options.culling, object);
+            raster.front_face = object.front_face;
             raster.depth_func = DepthFunc::Less;
             raster.depth_write = object.alpha_mode != AlphaMode::Blend;
             let call = DrawCall::new(&object.mesh, &object.materials)

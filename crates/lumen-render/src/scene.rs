@@ -4,6 +4,7 @@ use std::sync::Arc;
 
 use lumen_light::{Light, Materials};
 use lumen_math::{Color, Mat4, Mesh, Vec3};
+use lumen_raster::FrontFace;
 use lumen_shade::{AlphaMode, PbrSurface, PbrVertices, Texture};
 
 /// A glTF metallic-roughness material as authored and the vertex
@@ -44,6 +45,10 @@ pub struct Object {
     /// light model is two-sided). A single-sided object has its back faces
     /// culled unless the render options override it.
     pub double_sided: bool,
+    /// Which winding faces front: counter-clockwise (the default) or
+    /// clockwise (OpenGL's `glFrontFace(GL_CW)`, a mirrored model). The
+    /// triangles are drawn in the order given either way.
+    pub front_face: FrontFace,
     /// How the material's alpha is used.
     pub alpha_mode: AlphaMode,
     /// The glTF material as authored, when the object has one (the
@@ -68,6 +73,7 @@ impl Object {
             materials,
             texture: None,
             double_sided: true,
+            front_face: FrontFace::Ccw,
             alpha_mode: AlphaMode::Opaque,
             pbr: None,
         }
@@ -92,6 +98,13 @@ impl Object {
     #[must_use]
     pub fn with_double_sided(mut self, double_sided: bool) -> Self {
         self.double_sided = double_sided;
+        self
+    }
+
+    /// The same object with another front face ([`Object::front_face`]).
+    #[must_use]
+    pub fn with_front_face(mut self, front_face: FrontFace) -> Self {
+        self.front_face = front_face;
         self
     }
 

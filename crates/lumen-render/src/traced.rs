@@ -18,6 +18,7 @@ use std::sync::Arc;
 use glam::{DMat3, DMat4, Vec2, Vec3};
 use lumen_light::Material;
 use lumen_math::{Color, Mesh, NormalWeighting};
+use lumen_raster::FrontFace;
 use lumen_shade::Texture;
 use lumen_trace::BuildOptions;
 use lumen_trace::whitted::{PixelCamera, TraceOptions, TraceScene, Tracer};
@@ -65,8 +66,15 @@ pub(crate) fn trace_scene(scene: &Scene, camera: &Camera, options: &RenderOption
             .collect();
         let custom = object.texture.is_some() && mesh.uvs.is_some() || mesh.colors.is_some();
         hooked |= custom;
+        let cw = object.front_face == FrontFace::Cw;
         for t in mesh.indices.chunks_exact(3) {
-            let idx = [t[0], t[1], t[2]];
+            // The tracer's front is counter-clockwise: a clockwise-front
+            // object's triangles are given to it with two corners swapped.
+            let idx = if cw {
+                [t[1], t[0], t[2]]
+            } else {
+                [t[0], t[1], t[2]]
+            };
             let Some(c) = idx
                 .iter()
                 .map(|&i| eye_p.get(i as usize).copied())

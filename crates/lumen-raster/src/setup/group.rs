@@ -123,7 +123,7 @@ mod tests {
                         let p = tri.map(|i| pre[i as usize]);
                         let c = tri.map(|i| clips[i as usize]);
                         matches!(
-                            setup_fast::<false>(&vp, cull, 0, tri, || c, p),
+                            setup_fast::<false>(&vp, cull, false, 0, tri, || c, p),
                             Fast::Done(Outcome::Culled)
                         )
                     };

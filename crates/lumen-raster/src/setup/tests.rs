@@ -223,7 +223,9 @@ fn triangle(rng: &mut Rng, vp: &Viewport) -> [Vec4; 3] {
 fn exact(vp: &Viewport, cull: CullMode, c: [Vec4; 3]) -> (Outcome, Vec<Setup>) {
     let pre = c.map(|c| PreVertex::new(vp, c));
     let mut out = vec![];
-    let (o, _) = setup_triangle(vp, cull, 7, [3, 4, 5], c, pre, &mut |s, _| out.push(*s));
+    let (o, _) = setup_triangle(vp, cull, false, 7, [3, 4, 5], c, pre, &mut |s, _| {
+        out.push(*s)
+    });
     (o, out)
 }
 
@@ -244,9 +246,9 @@ fn fast_path_agrees_with_the_exact_setup() {
                     if !avx2() {
                         continue;
                     }
-                    setup_fast::<true>(&vp, cull, 7, [3, 4, 5], || c, pre)
+                    setup_fast::<true>(&vp, cull, false, 7, [3, 4, 5], || c, pre)
                 } else {
-                    setup_fast::<false>(&vp, cull, 7, [3, 4, 5], || c, pre)
+                    setup_fast::<false>(&vp, cull, false, 7, [3, 4, 5], || c, pre)
                 };
                 match got {
                     Fast::General => {}
@@ -284,7 +286,7 @@ fn fast_path_falls_back_only_near_zero_area() {
     ];
     let pre = c.map(|c| PreVertex::new(&vp, c));
     assert!(matches!(
-        setup_fast::<false>(&vp, CullMode::None, 0, [0, 1, 2], || c, pre),
+        setup_fast::<false>(&vp, CullMode::None, false, 0, [0, 1, 2], || c, pre),
         Fast::Record(_)
     ));
     let sliver = [
@@ -294,7 +296,7 @@ fn fast_path_falls_back_only_near_zero_area() {
     ];
     let pre = sliver.map(|c| PreVertex::new(&vp, c));
     assert!(matches!(
-        setup_fast::<false>(&vp, CullMode::None, 0, [0, 1, 2], || sliver, pre),
+        setup_fast::<false>(&vp, CullMode::None, false, 0, [0, 1, 2], || sliver, pre),
         Fast::General
     ));
     // Far from the screen (|x| > 4 w) is left to the exact test too.
@@ -302,7 +304,7 @@ fn fast_path_falls_back_only_near_zero_area() {
     let pre = far.map(|c| PreVertex::new(&vp, c));
     assert_ne!(pre[2].code & NOT_NEAR, 0);
     assert!(matches!(
-        setup_fast::<false>(&vp, CullMode::None, 0, [0, 1, 2], || far, pre),
+        setup_fast::<false>(&vp, CullMode::None, false, 0, [0, 1, 2], || far, pre),
         Fast::General
     ));
 }
@@ -559,9 +561,16 @@ fn clipping_never_divides_by_non_positive_w() {
     ];
     let mut pieces = vec![];
     let pre = c.map(|c| PreVertex::new(&vp, c));
-    let (o, clipped) = setup_triangle(&vp, CullMode::None, 0, [0, 1, 2], c, pre, &mut |s, p| {
-        pieces.push((*s, *p))
-    });
+    let (o, clipped) = setup_triangle(
+        &vp,
+        CullMode::None,
+        false,
+        0,
+        [0, 1, 2],
+        c,
+        pre,
+        &mut |s, p| pieces.push((*s, *p)),
+    );
     assert!(clipped);
     assert_eq!(o, Outcome::Drawn);
     for (_, p) in &pieces {
