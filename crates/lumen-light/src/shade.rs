@@ -150,9 +150,15 @@ pub struct PreparedLight {
     ///
     /// ```text
     /// d = P - p;  r = 1 / sqrt(d . d);  l = d r          (DP3, RSQ, MUL)
-    /// att = 1 / (k0 (r (1/r)) + (k1 (1/r) + k2 ((1/r)(1/r))))   (RCP, MUL, DP3, RCP)
+    /// att = 1 / (k0 (r sqrt(d . d)) + (k1 sqrt(d . d) + k2 (d . d)))   (RCP, MUL, DP3, RCP)
     /// c = c + att a;  c = c + (att max(n . l, 0)) d;  c = c + (att s) sp
     /// ```
+    ///
+    /// The program writes `1/r` (`RCP` of the `RSQ`) and its square; NIR
+    /// turns `frcp(frsq(x))` into `fsqrt(x)` and `fsqrt(x) fsqrt(x)` into
+    /// `x`, so llvmpipe computes `sqrt(d . d)` and `d . d` (found by reading
+    /// vertex colours back in `f32`: with `k2` alone `(1/r)(1/r)` was 1-2
+    /// ulps off, `d . d` is exact; `tests/gl_cases/atten_fuzz_44_309`).
     ///
     /// (`a`, `d`, `sp` the light-material products, `s` the specular
     /// factor, `c` starting at the scene colour); otherwise lumen computes
@@ -258,13 +264,17 @@ impl PreparedLight {
     /// [`Attenuation::factor`].
     #[inline(always)]
     fn vertex_program_direction(&self, d: Vec3) -> (Vec3, f32) {
-        let r = 1.0 / dp3(d, d).sqrt();
+        let dd = dp3(d, d);
+        let r = 1.0 / dd.sqrt();
         let finite = (0.0..=f32::MAX).contains(&r);
         let l = if finite { d * r } else { Vec3::ZERO };
-        let inv = 1.0 / r;
+        // The program's `RCP` of the `RSQ` is `sqrt(d . d)` and the square
+        // of that is `d . d` (NIR's `frcp(frsq(a)) -> fsqrt(a)` and
+        // `fsqrt(a) fsqrt(a) -> |a|`).
+        let inv = dd.sqrt();
         let mut att = if self.has_attenuation {
             let a = self.attenuation;
-            let den = a.constant * (r * inv) + (a.linear * inv + a.quadratic * (inv * inv));
+            let den = a.constant * (r * inv) + (a.linear * inv + a.quadratic * dd);
             let att = if den > 0.0 { 1.0 / den } else { 0.0 };
             if finite { att } else { 0.0 }
         } else {

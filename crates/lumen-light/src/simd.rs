@@ -909,14 +909,15 @@ fn positional8<S: Lanes>(pl: &PreparedLight, p: V8<S>) -> (V8<S>, S) {
 #[inline(always)]
 fn vertex_program8<S: Lanes>(pl: &PreparedLight, d: V8<S>) -> (V8<S>, S) {
     let one = S::splat(1.0);
-    let r = one / d.dp3(d).sqrt();
+    let dd = d.dp3(d);
+    let r = one / dd.sqrt();
     let finite = r.within(0.0, f32::MAX);
     let l = V8::select(finite, d.scale(r), V8::splat(Vec3::ZERO));
-    let inv = one / r;
+    let inv = dd.sqrt();
     let mut att = if pl.has_attenuation {
         let a = pl.attenuation;
         let den = S::splat(a.constant) * (r * inv)
-            + (S::splat(a.linear) * inv + S::splat(a.quadratic) * (inv * inv));
+            + (S::splat(a.linear) * inv + S::splat(a.quadratic) * dd);
         let att = S::select(den.gt(0.0), one / den, S::splat(0.0));
         S::select(finite, att, S::splat(0.0))
     } else {
