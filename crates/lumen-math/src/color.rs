@@ -263,12 +263,8 @@ mod tests {
             (0x3cd0_d0d1, 6),
             (0x3d08_8889, 8),
             (0x3d28_a8a9, 10),
-        ] {
-            assert_eq!(quantize(f32::from_bits(bits)), mesa, "{bits:#x}");
-        }
-        // And ordinary values, read back the same way.
-        for (bits, mesa) in [
-            (0x3f4e_14ac_u32, 205_u8),
+            // And ordinary values, read back the same way.
+            (0x3f4e_14ac, 205),
             (0x3e92_548f, 73),
             (0x3d5c_e671, 14),
             (0x3d47_b62a, 12),
