@@ -85,6 +85,7 @@ compile_error!(
 
 extern crate alloc;
 
+mod arith;
 mod brdf;
 mod light;
 mod material;
@@ -92,6 +93,7 @@ mod model;
 pub mod pbr;
 mod pow;
 mod pow_llvmpipe;
+mod prepared;
 mod shade;
 pub mod simd;
 mod spot;

@@ -26,7 +26,8 @@ use lumen_math::{Color, clamp01};
 #[cfg(not(any(feature = "std", test)))]
 use lumen_math::float::Float as _;
 
-use crate::shade::{PreparedLight, PreparedLights, light_accumulate};
+use crate::prepared::PreparedLight;
+use crate::shade::{PreparedLights, light_accumulate};
 use crate::{MAX_LIGHTS, PreparedSpot, SpecularModel, Viewer};
 
 /// Points per SIMD group of [`PreparedLights::shade_soa`].

@@ -8,7 +8,7 @@ use lumen_math::clamp01;
 use lumen_math::float::Float as _;
 
 use crate::Spot;
-use crate::shade::{dp3, pow_by};
+use crate::arith::{dp3, pow_by};
 
 /// A light's spot cone, prepared: normalised axis and the cosine form of
 /// its limits.
@@ -25,7 +25,8 @@ pub enum PreparedSpot {
         /// fixed-function vertex program (see
         /// [`PreparedSpot::for_vertex_program`]).
         vertex_program_direction: Vec3,
-        /// `max(cos(cutoff), 0)` as Mesa computes it (see [`gl_cos_cutoff`]).
+        /// `max(cos(cutoff), 0)` as Mesa computes it: `cosf` of the angle
+        /// `cutoff pi / 180` rounded to `f32`.
         cos_cutoff: f32,
         /// Spot exponent, `>= 0`.
         exponent: f32,

@@ -1,0 +1,28 @@
+//! Two pieces of arithmetic every shading path shares, in the order Mesa
+//! computes them: [`dp3`] and [`pow_by`].
+
+use glam::Vec3;
+
+use crate::{pow, pow_llvmpipe};
+
+/// The dot product `a . b` summed as Mesa's fixed-function `DP3` sums it on
+/// llvmpipe, `a.x b.x + (a.y b.y + a.z b.z)` (glam's `dot` sums left to
+/// right). The order decides the sign of an `n . l` whose terms cancel, as
+/// on the terminator of a symmetric mesh, and with it OpenGL's `f` (the
+/// whole specular term at shininess 0) and a spot's strict cutoff test;
+/// measured against glref (`tests/gl_conformance.rs`).
+#[inline(always)]
+pub(crate) fn dp3(a: Vec3, b: Vec3) -> f32 {
+    a.x * b.x + (a.y * b.y + a.z * b.z)
+}
+
+/// `x^y` by llvmpipe's `pow` ([`pow_llvmpipe`]) when `llvmpipe` is set
+/// ([`LightModel::llvmpipe_arithmetic`](crate::LightModel::llvmpipe_arithmetic)), else lumen's [`pow`].
+#[inline(always)]
+pub(crate) fn pow_by(llvmpipe: bool, x: f32, y: f32) -> f32 {
+    if llvmpipe {
+        pow_llvmpipe(x, y)
+    } else {
+        pow(x, y)
+    }
+}
