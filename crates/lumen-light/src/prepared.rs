@@ -156,17 +156,25 @@ impl PreparedLight {
         }
         let dist = dp3(d, d).sqrt();
         let l = if dist > 0.0 { d / dist } else { Vec3::ZERO };
-        let mut att = if self.has_attenuation {
+        let att = if self.has_attenuation {
             self.attenuation.factor(dist)
         } else {
             1.0
         };
+        (l, att * self.range_window(dist))
+    }
+
+    /// glTF's range window at distance `dist`, `clamp(1 - (dist / range)^4,
+    /// 0, 1)`; 1 for a light without a range (not an OpenGL state).
+    #[inline(always)]
+    fn range_window(&self, dist: f32) -> f32 {
         if self.inv_range > 0.0 {
             let q = dist * self.inv_range;
             let q2 = q * q;
-            att *= clamp01(1.0 - q2 * q2);
+            clamp01(1.0 - q2 * q2)
+        } else {
+            1.0
         }
-        (l, att)
     }
 
     /// `l` and the distance attenuation of a positional light as Mesa's
@@ -177,14 +185,14 @@ impl PreparedLight {
     #[inline(always)]
     fn vertex_program_direction(&self, d: Vec3) -> (Vec3, f32) {
         let dd = dp3(d, d);
-        let r = 1.0 / dd.sqrt();
-        let finite = (0.0..=f32::MAX).contains(&r);
-        let l = if finite { d * r } else { Vec3::ZERO };
         // The program's `RCP` of the `RSQ` is `sqrt(d . d)` and the square
         // of that is `d . d` (NIR's `frcp(frsq(a)) -> fsqrt(a)` and
         // `fsqrt(a) fsqrt(a) -> |a|`).
         let inv = dd.sqrt();
-        let mut att = if self.has_attenuation {
+        let r = 1.0 / inv;
+        let finite = (0.0..=f32::MAX).contains(&r);
+        let l = if finite { d * r } else { Vec3::ZERO };
+        let att = if self.has_attenuation {
             let a = self.attenuation;
             let den = a.constant * (r * inv) + (a.linear * inv + a.quadratic * dd);
             let att = if den > 0.0 { 1.0 / den } else { 0.0 };
@@ -192,13 +200,6 @@ impl PreparedLight {
         } else {
             1.0
         };
-        if self.inv_range > 0.0 {
-            // glTF's range window (not an OpenGL state), as in
-            // `direction_and_attenuation`.
-            let q = inv * self.inv_range;
-            let q2 = q * q;
-            att *= clamp01(1.0 - q2 * q2);
-        }
-        (l, att)
+        (l, att * self.range_window(inv))
     }
 }

@@ -911,10 +911,10 @@ fn positional8<S: Lanes>(pl: &PreparedLight, p: V8<S>) -> (V8<S>, S) {
 fn vertex_program8<S: Lanes>(pl: &PreparedLight, d: V8<S>) -> (V8<S>, S) {
     let one = S::splat(1.0);
     let dd = d.dp3(d);
-    let r = one / dd.sqrt();
+    let inv = dd.sqrt();
+    let r = one / inv;
     let finite = r.within(0.0, f32::MAX);
     let l = V8::select(finite, d.scale(r), V8::splat(Vec3::ZERO));
-    let inv = dd.sqrt();
     let mut att = if pl.has_attenuation {
         let a = pl.attenuation;
         let den = S::splat(a.constant) * (r * inv)

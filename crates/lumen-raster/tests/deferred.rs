@@ -185,15 +185,6 @@ fn draw(
     (t, s, shader.counts())
 }
 
-fn funcs() -> impl Strategy<Value = DepthFunc> {
-    prop::sample::select(vec![
-        DepthFunc::Less,
-        DepthFunc::LessEqual,
-        DepthFunc::Greater,
-        DepthFunc::Always,
-    ])
-}
-
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
 

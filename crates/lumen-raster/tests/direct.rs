@@ -14,8 +14,8 @@ mod common;
 use common::*;
 use lumen_math::Vec4;
 use lumen_raster::{
-    BATCH, BlendMode, BlockColor, BlockOutput, DepthFunc, DrawStats, Fragment, FragmentBlock,
-    FragmentShader, RasterState, Renderer, Target, Vertex,
+    BATCH, BlendMode, BlockColor, BlockOutput, DrawStats, Fragment, FragmentBlock, FragmentShader,
+    RasterState, Renderer, Target, Vertex,
 };
 use proptest::prelude::*;
 
@@ -183,15 +183,6 @@ fn draw<S: FragmentShader<4>>(
         .with_avx512(simd > 1);
     let s = r.draw_indexed(&mut t, state, v, idx, shader);
     (t, s)
-}
-
-fn funcs() -> impl Strategy<Value = DepthFunc> {
-    prop::sample::select(vec![
-        DepthFunc::Less,
-        DepthFunc::LessEqual,
-        DepthFunc::Greater,
-        DepthFunc::Always,
-    ])
 }
 
 proptest! {

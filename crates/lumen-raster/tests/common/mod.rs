@@ -135,3 +135,13 @@ pub fn target(width: u32, height: u32) -> Target {
     t.clear([0, 0, 0, 255], 1.0);
     t
 }
+
+/// The depth functions the property tests draw with.
+pub fn funcs() -> impl proptest::strategy::Strategy<Value = DepthFunc> {
+    proptest::sample::select(vec![
+        DepthFunc::Less,
+        DepthFunc::LessEqual,
+        DepthFunc::Greater,
+        DepthFunc::Always,
+    ])
+}
