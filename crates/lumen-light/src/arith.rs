@@ -1,5 +1,5 @@
-//! Two pieces of arithmetic every shading path shares, in the order Mesa
-//! computes them: [`dp3`] and [`pow_by`].
+//! Pieces of arithmetic every shading path shares, in the order Mesa
+//! computes them: [`dp3`], [`normalize_dp3`] and [`pow_by`].
 
 use glam::Vec3;
 
@@ -14,6 +14,21 @@ use crate::{pow, pow_llvmpipe};
 #[inline(always)]
 pub(crate) fn dp3(a: Vec3, b: Vec3) -> f32 {
     a.x * b.x + (a.y * b.y + a.z * b.z)
+}
+
+/// `v / |v|` as Mesa's fixed-function vertex program normalises (its
+/// `emit_normalize_vec3`: `DP3`, `RSQ`, `MUL`), `v (1 / sqrt(dp3(v, v)))`;
+/// the zero vector when that reciprocal is not positive and finite (a zero,
+/// huge or non-finite `v`), as [`lumen_math::halfway`] and
+/// `Vec3::normalize_or_zero`, which sum `|v|^2` left to right.
+#[inline(always)]
+pub(crate) fn normalize_dp3(v: Vec3) -> Vec3 {
+    let r = 1.0 / dp3(v, v).sqrt();
+    if r > 0.0 && r.is_finite() {
+        v * r
+    } else {
+        Vec3::ZERO
+    }
 }
 
 /// `x^y` by llvmpipe's `pow` ([`pow_llvmpipe`]) when `llvmpipe` is set

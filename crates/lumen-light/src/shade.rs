@@ -5,7 +5,7 @@ use alloc::vec::Vec;
 use glam::Vec3;
 use lumen_math::{Color, halfway, reflect};
 
-use crate::arith::{dp3, pow_by};
+use crate::arith::{dp3, normalize_dp3, pow_by};
 pub use crate::prepared::PreparedLight;
 use crate::{Light, LightModel, Material, SpecularModel, Viewer};
 
@@ -153,6 +153,15 @@ pub(crate) fn light_accumulate(
             }
         } else {
             let cos = match model.specular {
+                // The vertex program normalises `l + v` with `DP3`s, but
+                // takes the halfway vector of a distant light and an
+                // infinite viewer from the CPU (`STATE_LIGHT_HALF_VECTOR`,
+                // summed left to right as `halfway`).
+                SpecularModel::BlinnPhong
+                    if pl.vertex_program && (!pl.directional || model.local_viewer) =>
+                {
+                    dp3(n, normalize_dp3(l + v))
+                }
                 SpecularModel::BlinnPhong => dp3(n, halfway(l, v)),
                 SpecularModel::Phong => reflect(l, n).dot(v),
             };
@@ -350,6 +359,10 @@ pub struct PreparedLights {
     pub(crate) lights: Vec<PreparedLight>,
     pub(crate) scene: Color,
     pub(crate) shininess: f32,
+    /// Every light in the vertex program's order
+    /// ([`PreparedLight::vertex_program`]); the local viewer's `v` is then
+    /// normalised as the program does ([`PreparedLights::view_vector`]).
+    pub(crate) vertex_program: bool,
 }
 
 impl PreparedLights {
@@ -365,6 +378,19 @@ impl PreparedLights {
                 .collect(),
             scene: scene_color(model, material),
             shininess: material.shininess.max(0.0),
+            vertex_program: false,
+        }
+    }
+
+    /// The view vector at `p`: [`Viewer::view_vector`], or for the vertex
+    /// program's local viewer `normalize(position - p)` with `DP3`s (Mesa's
+    /// `get_eye_position_normalized`; `-p` normalised is its `-eye_hat`).
+    #[inline(always)]
+    pub(crate) fn view_vector(&self, viewer: &Viewer, p: Vec3) -> Vec3 {
+        if self.vertex_program && self.model.local_viewer {
+            normalize_dp3(viewer.position - p)
+        } else {
+            viewer.view_vector(self.model.local_viewer, p)
         }
     }
 
@@ -408,6 +434,7 @@ impl PreparedLights {
     pub fn with_vertex_program_shininess_zero(mut self) -> Self {
         let on = self.model.shininess_zero_is_one && self.shininess == 0.0;
         let order = self.model.llvmpipe_arithmetic;
+        self.vertex_program = order;
         for pl in &mut self.lights {
             pl.specular_nl_power = on && pl.vertex_program_attenuates();
             pl.vertex_program = order;
@@ -458,6 +485,7 @@ impl PreparedLights {
     pub fn with_vertex_program_lit(mut self) -> Self {
         let on = self.model.shininess_zero_is_one && self.shininess == 0.0;
         let order = self.model.llvmpipe_arithmetic;
+        self.vertex_program = order;
         for pl in &mut self.lights {
             pl.specular_lit_pow = on;
             pl.vertex_program = order;
@@ -510,7 +538,7 @@ impl PreparedLights {
     #[must_use]
     #[inline]
     pub fn shade(&self, p: Vec3, n: Vec3, viewer: &Viewer) -> Color {
-        let v = viewer.view_vector(self.model.local_viewer, p);
+        let v = self.view_vector(viewer, p);
         let mut c = self.scene;
         for pl in &self.lights {
             c = light_accumulate(&self.model, pl, self.shininess, p, n, v, c).0;
@@ -533,7 +561,7 @@ impl PreparedLights {
         viewer: &Viewer,
         mut visible: impl FnMut(usize, &PreparedLight) -> bool,
     ) -> Color {
-        let v = viewer.view_vector(self.model.local_viewer, p);
+        let v = self.view_vector(viewer, p);
         let mut c = self.scene;
         for (i, pl) in self.lights.iter().enumerate() {
             let (sum, terms) = light_accumulate(&self.model, pl, self.shininess, p, n, v, c);
@@ -550,7 +578,7 @@ impl PreparedLights {
     /// The colour at `p` and its terms: the same as [`shade_terms`].
     #[must_use]
     pub fn shade_terms(&self, p: Vec3, n: Vec3, viewer: &Viewer) -> ShadeTerms {
-        let v = viewer.view_vector(self.model.local_viewer, p);
+        let v = self.view_vector(viewer, p);
         terms_of(
             &self.model,
             &self.material,

@@ -753,6 +753,23 @@ fn halfway8<S: Lanes>(l: V8<S>, v: V8<S>) -> (V8<S>, S::Mask) {
     (s.scale(S::splat(1.0) / l2.sqrt()), ok)
 }
 
+/// The halfway vector of a local viewer or a positional light, as the
+/// scalar `light_accumulate` computes it: [`halfway8`] (with the lanes that
+/// need the scalar code), or for the vertex program `normalize_dp3(l + v)`
+/// on every lane.
+#[inline(always)]
+fn halfway8_for<S: Lanes>(prep: &PreparedLights, l: V8<S>, v: V8<S>) -> (V8<S>, Option<S::Mask>) {
+    if prep.vertex_program {
+        let s = l.add(v);
+        let rcp = S::splat(1.0) / s.dp3(s).sqrt();
+        let h = V8::select(rcp.positive_finite(), s.scale(rcp), V8::splat(Vec3::ZERO));
+        (h, None)
+    } else {
+        let (h, ok) = halfway8(l, v);
+        (h, Some(ok))
+    }
+}
+
 /// The specular factor per lane, as the scalar `specular_factor`. Where
 /// no lane has `cos > 0` it is 0 on every lane (shininess 0 aside), without
 /// evaluating the power: `pow(0, s) = 0` for `s > 0`.
@@ -993,9 +1010,15 @@ fn shade_group<S: Lanes>(
     let model = &prep.model;
     // The view vector (constant for an infinite viewer), as
     // `Viewer::view_vector`: `normalize_or_zero(position - p)`.
+    // The vertex program sums `|d|^2` with a `DP3` (`PreparedLights::view_vector`).
     let v = if model.local_viewer {
         let d = V8::splat(viewer.position).sub(p);
-        let rcp = S::splat(1.0) / d.dot(d).sqrt();
+        let d2 = if prep.vertex_program {
+            d.dp3(d)
+        } else {
+            d.dot(d)
+        };
+        let rcp = S::splat(1.0) / d2.sqrt();
         V8::select(rcp.positive_finite(), d.scale(rcp), V8::splat(Vec3::ZERO))
     } else {
         V8::splat(viewer.direction)
@@ -1020,10 +1043,10 @@ fn shade_group<S: Lanes>(
             }
             Kernel::Distant { l, att, h: None } => {
                 let l = V8::splat(l);
-                let (h, ok) = halfway8(l, v);
+                let (h, ok) = halfway8_for(prep, l, v);
                 (
                     combine8(prep, pl, n.dp3(l), n.dp3(h), S::splat(att), acc),
-                    Some(ok),
+                    ok,
                 )
             }
             Kernel::Positional { skippable } => {
@@ -1042,8 +1065,8 @@ fn shade_group<S: Lanes>(
                     }
                     continue;
                 }
-                let (h, ok) = halfway8(l, v);
-                (combine8(prep, pl, n.dp3(l), n.dp3(h), att, acc), Some(ok))
+                let (h, ok) = halfway8_for(prep, l, v);
+                (combine8(prep, pl, n.dp3(l), n.dp3(h), att, acc), ok)
             }
         };
         acc = match ok {

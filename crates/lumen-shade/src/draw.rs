@@ -15,10 +15,12 @@ use lumen_raster::{
 };
 
 use crate::vertex::{
-    BatchScratch, PostTransform, ShadeCache, Transforms, transform_batch, transform_vertex,
+    BatchScratch, PostTransform, ShadeCache, Transforms, mesa_lights_in_object_space,
+    transform_batch, transform_vertex,
 };
 use crate::{
-    AlphaMode, DebugView, DrawCall, Encoding, FlatSource, MatrixArithmetic, Shading, Term, Texture,
+    AlphaMode, DebugView, DrawCall, Encoding, FlatSource, LightingSpace, MatrixArithmetic, Shading,
+    Term, Texture, gl_matmul,
 };
 
 /// Picks the smallest lane count of `$sizes` that is `>= lanes`, builds the
@@ -86,6 +88,13 @@ pub fn draw_with(
             call.shading,
             Shading::Gouraud | Shading::Flat(FlatSource::LastVertex | FlatSource::FirstVertex)
         );
+    if t.vertex_program_normals && call.space == LightingSpace::Eye {
+        let mv = gl_matmul(&call.view, &call.model);
+        let all: Vec<&Light> = call.lights.iter().chain(call.camera_lights).collect();
+        if mesa_lights_in_object_space(&all, call.light_model.local_viewer, &mv) {
+            t.light_in_object_space(&mv);
+        }
+    }
     let lights = t.lights(call.lights, call.camera_lights);
     let normals = vertex_normals(call.mesh);
     let ctx = Context {

@@ -80,79 +80,151 @@ pub fn gl_normal_matrix(mv: &Mat4) -> Mat3 {
     )
 }
 
-/// The upper 3x3 of Mesa's inverse of the column-major `m`, column-major.
-fn gl_inverse_3x3(m: &[f32; 16]) -> [f32; 9] {
-    const IDENTITY: [f32; 9] = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
+/// Mesa's classification of a matrix from its entries
+/// (`analyse_from_scratch` in `m_matrix.c`, as after `glLoadMatrix`): its
+/// type and the geometry flags that decide how it is inverted and whether
+/// it preserves lengths.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum GlMatrixType {
+    /// `MATRIX_IDENTITY`.
+    Identity,
+    /// `MATRIX_2D_NO_ROT` (`scaled`: `m_00 != 1` or `m_11 != 1`,
+    /// `MAT_FLAG_GENERAL_SCALE`) or `MATRIX_3D_NO_ROT` (`scaled`: the
+    /// diagonal is not `1` within `1e-6`, a uniform or general scale): a
+    /// diagonal 3x3; `diag` is 2 or 3.
+    NoRotation { diag: usize, scaled: bool },
+    /// `MATRIX_2D` or `MATRIX_3D`: an affine matrix. `rotation`: no
+    /// general scale and orthogonal columns (`MAT_FLAG_ROTATION` without
+    /// `MAT_FLAG_GENERAL_SCALE`, so angle preserving); `uniform`: with
+    /// that, columns of a common length other than 1
+    /// (`MAT_FLAG_UNIFORM_SCALE`).
+    Affine { rotation: bool, uniform: bool },
+    /// `MATRIX_PERSPECTIVE` (any non-affine matrix).
+    General,
+}
+
+/// [`GlMatrixType`] of the column-major `m`.
+fn gl_analyse(m: &[f32; 16]) -> GlMatrixType {
     let zero = |i: usize| m[i] == 0.0;
     let one = |i: usize| m[i] == 1.0;
-    let affine = zero(3) && zero(7) && zero(11) && one(15);
-    let mat = |r: usize, c: usize| m[c * 4 + r];
-    let out = |e: [[f32; 3]; 3]| -> [f32; 9] {
-        // e[r][c] -> column-major
-        std::array::from_fn(|k| e[k % 3][k / 3])
-    };
-    if !affine {
-        let inv = Mat4::from_cols_array(m).as_dmat4().inverse().as_mat4();
-        let a = inv.to_cols_array();
-        return [a[0], a[1], a[2], a[4], a[5], a[6], a[8], a[9], a[10]];
+    if !(zero(3) && zero(7) && zero(11) && one(15)) {
+        return GlMatrixType::General;
     }
-    let identity =
-        one(0) && one(5) && one(10) && [1, 2, 4, 6, 8, 9, 12, 13, 14].iter().all(|&i| zero(i));
-    if identity {
-        return IDENTITY;
+    if one(0) && one(5) && one(10) && [1, 2, 4, 6, 8, 9, 12, 13, 14].iter().all(|&i| zero(i)) {
+        return GlMatrixType::Identity;
     }
-    let no_rot_2d = [1, 2, 4, 6, 8, 9, 14].iter().all(|&i| zero(i)) && one(10);
-    let no_rot_3d = [1, 2, 4, 6, 8, 9].iter().all(|&i| zero(i));
-    if no_rot_2d || no_rot_3d {
-        // invert_matrix_2d_no_rot / invert_matrix_3d_no_rot.
-        let diag = if no_rot_2d { 2 } else { 3 };
-        if (0..diag).any(|i| mat(i, i) == 0.0) {
-            return IDENTITY;
-        }
-        let mut e = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-        for (i, row) in e.iter_mut().enumerate().take(diag) {
-            row[i] = 1.0 / mat(i, i);
-        }
-        return out(e);
+    let sq = |x: f32| x * x;
+    const TOL2: f64 = 1e-6 * 1e-6;
+    if [1, 2, 4, 6, 8, 9, 14].iter().all(|&i| zero(i)) && one(10) {
+        return GlMatrixType::NoRotation {
+            diag: 2,
+            scaled: !(one(0) && one(5)),
+        };
     }
-    // MATRIX_2D or MATRIX_3D: the flags of analyse_from_scratch.
+    if [1, 2, 4, 6, 8, 9].iter().all(|&i| zero(i)) {
+        let same = f64::from(sq(m[0] - m[5])) < TOL2 && f64::from(sq(m[0] - m[10])) < TOL2;
+        return GlMatrixType::NoRotation {
+            diag: 3,
+            scaled: !same || f64::from(sq(m[0] - 1.0)) > TOL2,
+        };
+    }
     let is_2d = zero(8) && zero(9) && zero(2) && zero(6) && one(10) && zero(14);
     let dot2 = |a: usize, b: usize| m[a] * m[b] + m[a + 1] * m[b + 1];
     let dot3 = |a: usize, b: usize| m[a] * m[b] + m[a + 1] * m[b + 1] + m[a + 2] * m[b + 2];
-    let sq = |x: f32| x * x;
-    const TOL2: f64 = 1e-6 * 1e-6;
-    let (uniform, rotation) = if is_2d {
+    if is_2d {
         let (mm, m4m4, mm4) = (dot2(0, 0), dot2(4, 4), dot2(0, 4));
         // `SQ(mm - 1)`: `mm - 1` is an f32 minus an int, in f32.
         let general_scale = f64::from(sq(mm - 1.0)) > TOL2 || f64::from(sq(m4m4 - 1.0)) > TOL2;
         // MATRIX_2D never sets UNIFORM_SCALE: a scaled 2D matrix is general.
         let rotation = f64::from(sq(mm4)) <= TOL2;
-        (false, rotation && !general_scale)
-    } else {
-        let (c1, c2, c3, d1) = (dot3(0, 0), dot3(4, 4), dot3(8, 8), dot3(0, 4));
-        let (uniform, general_scale) =
-            if f64::from(sq(c1 - c2)) < TOL2 && f64::from(sq(c1 - c3)) < TOL2 {
-                // `SQ(c1 - 1.0)`: a double.
-                ((f64::from(c1) - 1.0).powi(2) > TOL2, false)
-            } else {
-                (false, true)
-            };
-        let rotation = if f64::from(sq(d1)) < TOL2 {
-            let cp = [
-                m[1] * m[6] - m[2] * m[5],
-                m[2] * m[4] - m[0] * m[6],
-                m[0] * m[5] - m[1] * m[4],
-            ];
-            let d = [cp[0] - m[8], cp[1] - m[9], cp[2] - m[10]];
-            f64::from(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) < TOL2
-        } else {
-            false
+        return GlMatrixType::Affine {
+            rotation: rotation && !general_scale,
+            uniform: false,
         };
-        if general_scale || !rotation {
-            (false, false)
-        } else {
-            (uniform, true)
+    }
+    let (c1, c2, c3, d1) = (dot3(0, 0), dot3(4, 4), dot3(8, 8), dot3(0, 4));
+    let (uniform, general_scale) = if f64::from(sq(c1 - c2)) < TOL2 && f64::from(sq(c1 - c3)) < TOL2
+    {
+        // `SQ(c1 - 1.0)`: a double.
+        ((f64::from(c1) - 1.0).powi(2) > TOL2, false)
+    } else {
+        (false, true)
+    };
+    let rotation = if f64::from(sq(d1)) < TOL2 {
+        let cp = [
+            m[1] * m[6] - m[2] * m[5],
+            m[2] * m[4] - m[0] * m[6],
+            m[0] * m[5] - m[1] * m[4],
+        ];
+        let d = [cp[0] - m[8], cp[1] - m[9], cp[2] - m[10]];
+        f64::from(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) < TOL2
+    } else {
+        false
+    };
+    if general_scale || !rotation {
+        GlMatrixType::Affine {
+            rotation: false,
+            uniform: false,
         }
+    } else {
+        GlMatrixType::Affine {
+            rotation: true,
+            uniform,
+        }
+    }
+}
+
+/// Whether Mesa takes the modelview `mv` for length preserving
+/// (`_math_matrix_is_length_preserving`: only translation and rotation
+/// flags, by [`gl_analyse`]'s classification with its `1e-6` tolerances):
+/// the identity, a translation, a rotation (a 2D reflection counts, a 3D
+/// one does not), none of them scaled.
+#[must_use]
+pub(crate) fn gl_is_length_preserving(mv: &Mat4) -> bool {
+    match gl_analyse(&mv.to_cols_array()) {
+        GlMatrixType::Identity => true,
+        GlMatrixType::NoRotation { scaled, .. } => !scaled,
+        GlMatrixType::Affine { rotation, uniform } => rotation && !uniform,
+        GlMatrixType::General => false,
+    }
+}
+
+/// The upper 3x3 of Mesa's `f32` inverse of the modelview `mv` (see
+/// [`gl_normal_matrix`]), with no translation: what Mesa transforms a
+/// distant light's eye-space position by when it lights in object space.
+#[must_use]
+pub(crate) fn gl_inverse_linear(mv: &Mat4) -> Mat4 {
+    let a = gl_inverse_3x3(&mv.to_cols_array());
+    Mat4::from_mat3(Mat3::from_cols_array(&a))
+}
+
+/// The upper 3x3 of Mesa's inverse of the column-major `m`, column-major.
+fn gl_inverse_3x3(m: &[f32; 16]) -> [f32; 9] {
+    const IDENTITY: [f32; 9] = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
+    let mat = |r: usize, c: usize| m[c * 4 + r];
+    let out = |e: [[f32; 3]; 3]| -> [f32; 9] {
+        // e[r][c] -> column-major
+        std::array::from_fn(|k| e[k % 3][k / 3])
+    };
+    let (rotation, uniform) = match gl_analyse(m) {
+        GlMatrixType::General => {
+            let inv = Mat4::from_cols_array(m).as_dmat4().inverse().as_mat4();
+            let a = inv.to_cols_array();
+            return [a[0], a[1], a[2], a[4], a[5], a[6], a[8], a[9], a[10]];
+        }
+        GlMatrixType::Identity => return IDENTITY,
+        GlMatrixType::NoRotation { diag, .. } => {
+            // invert_matrix_2d_no_rot / invert_matrix_3d_no_rot.
+            if (0..diag).any(|i| mat(i, i) == 0.0) {
+                return IDENTITY;
+            }
+            let mut e = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+            for (i, row) in e.iter_mut().enumerate().take(diag) {
+                row[i] = 1.0 / mat(i, i);
+            }
+            return out(e);
+        }
+        GlMatrixType::Affine { rotation, uniform } => (rotation, uniform),
     };
     if rotation {
         // invert_matrix_3d, angle preserving: the transpose, scaled.
@@ -243,6 +315,45 @@ mod tests {
         // Row 0 of e is (1, 1, 1, 0); column 0 of v is (1, 1e-8, -1, 0):
         // (1 + 1e-8) rounds to 1, then 1 - 1 = 0 (f64 would give 1e-8).
         assert_eq!(gl_matmul(&e, &v).x_axis.x, 0.0);
+    }
+
+    #[test]
+    fn length_preserving_as_mesa_classifies() {
+        let t = Mat4::from_translation(Vec3::new(0.3, -2.0, 5.0));
+        let r = Mat4::from_rotation_x(0.3) * Mat4::from_rotation_z(1.1);
+        let yes = [
+            Mat4::IDENTITY,
+            t,
+            t * r,
+            Mat4::from_rotation_z(0.4),
+            // A 2D reflection has orthonormal columns: MAT_FLAG_ROTATION.
+            Mat4::from_cols_array(&[
+                0.6, 0.8, 0.0, 0.0, 0.8, -0.6, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0,
+            ]),
+            // Within Mesa's 1e-6 of unit columns.
+            Mat4::from_scale(Vec3::splat(1.0 + 1e-7)),
+        ];
+        for m in yes {
+            assert!(gl_is_length_preserving(&m), "{m:?}");
+        }
+        let no = [
+            Mat4::from_scale(Vec3::splat(2.0)),
+            Mat4::from_scale(Vec3::new(1.0, 1.0, -1.0)),
+            r * Mat4::from_scale(Vec3::splat(0.005)),
+            // A 3D reflection: the third column is minus the cross product.
+            r * Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0)),
+            // A projection (not affine).
+            Mat4::from_cols_array(&[
+                1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, -1.0, -1.0, 0.0, 0.0, -0.2, 0.0,
+            ]),
+        ];
+        for m in no {
+            assert!(!gl_is_length_preserving(&m), "{m:?}");
+        }
+        // The inverse of a rotation is its transpose, exactly.
+        let inv = gl_inverse_linear(&(t * r));
+        assert_eq!(Mat3::from_mat4(inv), Mat3::from_mat4(r).transpose());
+        assert_eq!(inv.w_axis, lumen_math::Vec4::W);
     }
 
     #[test]

@@ -10,7 +10,9 @@ use lumen_raster::Vertex;
 use lumen_raster::par::prelude::*;
 
 use crate::LightingSpace;
-use crate::matrices::{MatrixArithmetic, gl_matmul, gl_normal_matrix};
+use crate::matrices::{
+    MatrixArithmetic, gl_inverse_linear, gl_is_length_preserving, gl_matmul, gl_normal_matrix,
+};
 
 /// Vertices per parallel work item of the vertex stage. Each vertex is
 /// independent, so the split does not change any result.
@@ -43,6 +45,10 @@ pub(crate) struct Transforms {
     /// per-vertex lighting of [`MatrixArithmetic::OpenGl`]; otherwise as
     /// glam's `Mat3 * Vec3` and `try_normalize` (sums left to right).
     pub vertex_program_normals: bool,
+    /// Eye space to object space, when lighting is done in object space
+    /// ([`Transforms::light_in_object_space`]): applied to every light after
+    /// its conversion to eye space.
+    pub object_from_eye: Option<Mat4>,
 }
 
 impl Transforms {
@@ -104,17 +110,65 @@ impl Transforms {
             lighting_from_world: lighting_from_world.as_mat4(),
             viewer,
             vertex_program_normals: false,
+            object_from_eye: None,
         }
+    }
+
+    /// Lighting in object space, as Mesa's fixed-function vertex program
+    /// lights when OpenGL does not need eye coordinates (`_NeedEyeCoords`
+    /// false: [`mesa_lights_in_object_space`]), for the modelview `mv` (Mesa's
+    /// `f32` product). Then Mesa (`compute_light_positions`, `ffvertex_prog.c`)
+    ///
+    /// - leaves normals untransformed (only renormalised: `DP3`, `RSQ`, `MUL`);
+    /// - takes each light's position to object space by its `f32` inverse
+    ///   of `mv`, `P_obj = MV^-1 P_eye` (`TRANSFORM_POINT`, sums left to right),
+    ///   and `l = normalize(P_obj)` (`NORMALIZE_3FV`);
+    /// - takes the infinite viewer's direction `(0, 0, 1)` to object space
+    ///   as the third row of `mv` (`TRANSFORM_NORMAL`, not renormalised), so
+    ///   that the halfway vector is `normalize(l + (mv_20, mv_21, mv_22))`.
+    ///
+    /// Exactly, for a length-preserving `mv`, these are the eye-space
+    /// terms; in `f32` they round differently (one or two ulps of `n . l`).
+    pub(crate) fn light_in_object_space(&mut self, mv: &Mat4) {
+        self.to_lighting = Mat4::IDENTITY;
+        self.normal = Mat3::IDENTITY;
+        self.object_from_eye = Some(gl_inverse_linear(mv));
+        self.viewer = Viewer {
+            position: Vec3::ZERO,
+            direction: mv.row(2).truncate(),
+        };
     }
 
     /// World-space and eye-space lights converted to the lighting space.
     pub(crate) fn lights(&self, world: &[Light], eye: &[Light]) -> Vec<Light> {
-        world
+        let lights = world
             .iter()
             .map(|l| l.transformed(&self.lighting_from_world))
-            .chain(eye.iter().map(|l| l.transformed(&self.lighting_from_eye)))
-            .collect()
+            .chain(eye.iter().map(|l| l.transformed(&self.lighting_from_eye)));
+        match &self.object_from_eye {
+            Some(m) => lights.map(|l| l.transformed(m)).collect(),
+            None => lights.collect(),
+        }
     }
+}
+
+/// Whether Mesa lights a draw in object space (its `_NeedEyeCoords` false,
+/// `light.c`: `_mesa_update_lighting`, `_mesa_update_tnl_spaces`): when
+/// every enabled light is distant and not a spot (no `LIGHT_POSITIONAL`,
+/// no `LIGHT_SPOT`), the viewer is infinite, and the modelview `mv` is
+/// length preserving ([`gl_is_length_preserving`]). (Separate specular
+/// colour, texture generation in eye space and point attenuation, which
+/// also need eye coordinates, are not lumen states.)
+pub(crate) fn mesa_lights_in_object_space(
+    lights: &[&Light],
+    local_viewer: bool,
+    mv: &Mat4,
+) -> bool {
+    !local_viewer
+        && lights
+            .iter()
+            .all(|l| l.position.w == 0.0 && !l.spot.is_cone())
+        && gl_is_length_preserving(mv)
 }
 
 /// The inverse transpose of the upper 3x3 of `m`, computed in `f64` (so

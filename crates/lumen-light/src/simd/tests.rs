@@ -167,12 +167,13 @@ fn light() -> impl Strategy<Value = Light> {
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(256))]
 
-    /// Any mix of lights, any of the light model's options, both paths:
-    /// the same bits as `PreparedLights::shade`.
+    /// Any mix of lights, any of the light model's options, with and
+    /// without the vertex program's order, both paths: the same bits as
+    /// `PreparedLights::shade`.
     #[test]
     fn shade_soa_equals_shade_bit_for_bit(
         lights in prop::collection::vec(light(), 0..9),
-        flags in 0u8..128,
+        flags in 0u8..=255,
         shininess in prop::sample::select(vec![0.0f32, 1.0, 5.0, 20.0, 128.0]),
         seed in 0.0f32..10.0,
         count in 0usize..40,
@@ -194,7 +195,10 @@ proptest! {
             shininess,
             ..Material::GL_DEFAULT
         };
-        let prep = PreparedLights::new(&model, &lights, &m);
+        let mut prep = PreparedLights::new(&model, &lights, &m);
+        if flags & 128 != 0 {
+            prep = prep.with_vertex_program_lit();
+        }
         let viewer = Viewer::new(Vec3::new(0.2, 0.1, 3.0), Vec3::new(0.0, 0.6, 0.8));
         let (mut p, n) = sphere_points(count, seed);
         for q in &mut p {
