@@ -167,6 +167,7 @@ mod raster;
 mod renderer;
 mod scanline;
 mod scratch;
+mod segments;
 mod setup;
 mod state;
 mod target;

@@ -4,6 +4,7 @@
 use crate::fragment::{FragmentShader, Vertex};
 use crate::par::prelude::*;
 use crate::raster::Band;
+use crate::segments::{clipped_segments, segment_len};
 use crate::setup::{
     Edge, Fast, GROUP, Outcome, Piece, PreVertex, Setup, Viewport, culled_group, prepare_vertices,
     setup_fast, setup_triangle,
@@ -72,6 +73,9 @@ pub struct Renderer {
     chunks: Vec<Chunk>,
     /// Per-vertex outcodes and snapped positions of the current draw.
     pre: Vec<PreVertex>,
+    /// Per draw segment, whether Mesa's draw pipeline culls it (see
+    /// `crate::segments`).
+    segments: Vec<bool>,
     /// Use the AVX2 build of the traversal (only set when detected).
     simd: bool,
     /// Also use the AVX-512 kernels (only set when detected, with `simd`).
@@ -139,6 +143,7 @@ impl Renderer {
             pool: None,
             chunks: Vec::new(),
             pre: Vec::new(),
+            segments: Vec::new(),
             simd: avx2_detected(),
             avx512: avx2_detected() && avx512_detected(),
             clear: None,
@@ -428,6 +433,24 @@ impl Renderer {
             prepare((&mut self.pre, vertices));
         }
         let pre = &self.pre;
+        // Which draw segments Mesa's pipeline culls (only with culling on).
+        if state.cull == CullMode::None {
+            self.segments.clear();
+        } else {
+            let indices = match tris {
+                Tris::Indexed(ix) => Some(ix),
+                Tris::Sequential(_) => None,
+            };
+            let n = pre.len();
+            clipped_segments(
+                indices,
+                count,
+                n,
+                |i| pre[i].outside_view(),
+                &mut self.segments,
+            );
+        }
+        let segments = &self.segments;
 
         // Setup and binning.
         let setup_chunk = |(ci, chunk): (usize, &mut Chunk)| {
@@ -443,6 +466,7 @@ impl Renderer {
                 pre,
                 tris,
                 tiles_x,
+                segments,
             };
             chunk.stats = setup_range(&input, start..end, chunk, simd);
         };
@@ -712,6 +736,9 @@ struct SetupInput<'a, const N: usize> {
     pre: &'a [PreVertex],
     tris: Tris<'a>,
     tiles_x: usize,
+    /// Per draw segment, whether it has a clipped vertex (empty without
+    /// culling; see `crate::segments`).
+    segments: &'a [bool],
 }
 
 /// Sets up triangles `range` into `chunk`'s records and bins; returns the
@@ -826,6 +853,7 @@ fn setup_one<const N: usize, const SIMD: bool>(
         pre,
         tris,
         tiles_x,
+        segments,
     } = *input;
     let n = vertices.len().min(pre.len());
     let count = |stats: &mut DrawStats, outcome| match outcome {
@@ -858,22 +886,29 @@ fn setup_one<const N: usize, const SIMD: bool>(
     let (a, b, c) = (&vertices[i0], &vertices[i1], &vertices[i2]);
     let p = [pre[i0], pre[i1], pre[i2]];
     let clip = || [a.clip, b.clip, c.clip];
-    match setup_fast::<SIMD>(vp, state.winding_cull(), state.cw(), t as u32, idx, clip, p) {
-        Fast::Record(s) => {
-            stats.drawn += 1;
-            stats.boxed_pixels += boxed_pixels(&s);
-            // Pushed first and binned from its place in `records`, so
-            // the record goes from registers to the vector directly.
-            let ri = records.len();
-            records.push(s);
-            bin(&records[ri], ri as u32, tiles_x, bins);
-            return;
+    // A triangle of a segment with a clipped vertex is culled as Mesa's
+    // draw pipeline culls it, in `setup_triangle` (see `crate::segments`).
+    let pipeline = segments
+        .get(t / segment_len(matches!(tris, Tris::Indexed(_))))
+        .is_some_and(|&b| b);
+    if !pipeline {
+        match setup_fast::<SIMD>(vp, state.winding_cull(), state.cw(), t as u32, idx, clip, p) {
+            Fast::Record(s) => {
+                stats.drawn += 1;
+                stats.boxed_pixels += boxed_pixels(&s);
+                // Pushed first and binned from its place in `records`, so
+                // the record goes from registers to the vector directly.
+                let ri = records.len();
+                records.push(s);
+                bin(&records[ri], ri as u32, tiles_x, bins);
+                return;
+            }
+            Fast::Done(outcome) => {
+                count(stats, outcome);
+                return;
+            }
+            Fast::General => {}
         }
-        Fast::Done(outcome) => {
-            count(stats, outcome);
-            return;
-        }
-        Fast::General => {}
     }
     let mut boxed = 0u64;
     let mut emit = |s: &Setup, _: &Piece| {
@@ -890,6 +925,7 @@ fn setup_one<const N: usize, const SIMD: bool>(
         idx,
         clip(),
         p,
+        pipeline,
         &mut emit,
     );
     stats.clipped += clipped as u64;

@@ -5,6 +5,7 @@
 
 use crate::fragment::{Fragment, FragmentShader, Vertex};
 use crate::raster::Band;
+use crate::segments::{INDEXED_SEGMENT, clipped_segments};
 use crate::setup::{Edge, Outcome, Piece, PreVertex, Setup, Viewport, setup_triangle};
 use crate::state::{DrawStats, RasterState};
 use crate::target::Target;
@@ -85,6 +86,13 @@ pub fn draw_indexed_scanline<const N: usize, S: FragmentShader<N>>(
         triangles_in: (indices.len() / 3) as u64,
         ..DrawStats::default()
     };
+    // The draw segments Mesa's pipeline culls (`crate::segments`).
+    let mut segments = Vec::new();
+    if state.cull != crate::CullMode::None {
+        let count = indices.len() / 3;
+        let outside = |i: usize| PreVertex::new(&vp, vertices[i].clip).outside_view();
+        clipped_segments(Some(indices), count, vertices.len(), outside, &mut segments);
+    }
     for (t, tri) in indices.chunks_exact(3).enumerate() {
         let idx = [tri[0], tri[1], tri[2]];
         let (Some(a), Some(b), Some(c)) = (
@@ -106,6 +114,7 @@ pub fn draw_indexed_scanline<const N: usize, S: FragmentShader<N>>(
             idx,
             clip,
             pre,
+            segments.get(t / INDEXED_SEGMENT).is_some_and(|&b| b),
             &mut emit,
         );
         stats.clipped += clipped as u64;

@@ -209,6 +209,13 @@ pub(crate) struct PreVertex {
 }
 
 impl PreVertex {
+    /// Whether the vertex is outside a plane of the view volume (Mesa's
+    /// clip test: `x > w`, `x < -w`, likewise `y` and `z`).
+    #[inline(always)]
+    pub fn outside_view(&self) -> bool {
+        self.code & OUT_VIEW != 0
+    }
+
     #[inline]
     pub fn new(vp: &Viewport, c: Vec4) -> Self {
         Self::with::<false>(vp, c)
@@ -360,6 +367,7 @@ fn emit_piece(
     s: [[i32; 2]; 3],
     win: [[f32; 3]; 3],
     piece: u8,
+    pipeline: bool,
     emit: &mut impl FnMut(&Setup, &Piece),
 ) -> Outcome {
     let area = (s[1][0] as i64 - s[0][0] as i64) * (s[2][1] as i64 - s[0][1] as i64)
@@ -377,10 +385,12 @@ fn emit_piece(
     if culls(front) {
         return Outcome::Culled;
     }
-    if piece != 0 && cull != CullMode::None {
-        // A piece of a clipped triangle passes the draw module's cull stage
-        // first (`draw_pipe_cull.c`, after the clipper when culling is on):
-        // the f32 `det = e_x f_y - e_y f_x` of its window positions,
+    if (piece != 0 || pipeline) && cull != CullMode::None {
+        // A piece of a clipped triangle, and any triangle of a draw segment
+        // with a clipped vertex (`pipeline`, see `crate::segments`), passes
+        // the draw module's cull stage first (`draw_pipe_cull.c`, after the
+        // clipper when culling is on): the f32 `det = e_x f_y - e_y f_x` of
+        // its window positions,
         // `e = v0 - v2`, `f = v1 - v2`, negative for a front face; a zero
         // determinant drops it.
         let (ex, ey) = (win[0][0] - win[2][0], win[0][1] - win[2][1]);
@@ -569,7 +579,9 @@ pub(crate) fn setup_fast<const SIMD: bool>(
 /// coordinates), by which `cull` (the culling by winding,
 /// `RasterState::winding_cull`) culls it; it faces front when it is CCW
 /// and `cw` is false or CW and `cw` is true. A piece of zero snapped area is
-/// empty. The outcome is drawn if a piece was, else culled if a piece was,
+/// empty. With `pipeline` (the triangle's draw segment has a clipped vertex,
+/// see `crate::segments`) an unclipped triangle is culled by the draw
+/// module's `f32` determinant first, as every piece of a clipped one is. The outcome is drawn if a piece was, else culled if a piece was,
 /// else empty.
 #[inline]
 #[allow(clippy::too_many_arguments)]
@@ -581,6 +593,7 @@ pub(crate) fn setup_triangle(
     vidx: [u32; 3],
     c: [Vec4; 3],
     pre: [PreVertex; 3],
+    pipeline: bool,
     emit: &mut impl FnMut(&Setup, &Piece),
 ) -> (Outcome, bool) {
     let (o0, o1, o2) = (pre[0].code, pre[1].code, pre[2].code);
@@ -616,6 +629,7 @@ pub(crate) fn setup_triangle(
             snapped,
             win,
             0,
+            pipeline,
             emit,
         );
         return (outcome, false);
@@ -689,6 +703,7 @@ pub(crate) fn setup_triangle(
             snapped,
             win,
             k as u8,
+            pipeline,
             emit,
         ) {
             Outcome::Drawn => drawn = true,

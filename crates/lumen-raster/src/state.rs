@@ -121,7 +121,11 @@ impl ProvokingVertex {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[non_exhaustive]
 pub struct RasterState {
-    /// Face culling.
+    /// Face culling, by the sign of each triangle's snapped area; as in
+    /// Mesa's llvmpipe, a triangle of a draw segment of 341 triangles with a
+    /// vertex outside the view volume (and every piece of a clipped one) is
+    /// first culled by the `f32` determinant of its window positions, which
+    /// also drops it when that is 0.
     pub cull: CullMode,
     /// The depth comparison, done before shading (early depth test).
     pub depth_func: DepthFunc,

@@ -223,7 +223,7 @@ fn triangle(rng: &mut Rng, vp: &Viewport) -> [Vec4; 3] {
 fn exact(vp: &Viewport, cull: CullMode, c: [Vec4; 3]) -> (Outcome, Vec<Setup>) {
     let pre = c.map(|c| PreVertex::new(vp, c));
     let mut out = vec![];
-    let (o, _) = setup_triangle(vp, cull, false, 7, [3, 4, 5], c, pre, &mut |s, _| {
+    let (o, _) = setup_triangle(vp, cull, false, 7, [3, 4, 5], c, pre, false, &mut |s, _| {
         out.push(*s)
     });
     (o, out)
@@ -569,6 +569,7 @@ fn clipping_never_divides_by_non_positive_w() {
         [0, 1, 2],
         c,
         pre,
+        false,
         &mut |s, p| pieces.push((*s, *p)),
     );
     assert!(clipped);
