@@ -1519,9 +1519,11 @@ fn conversion_maps_gl_state_to_lumen() {
     assert_eq!(img.dimensions(), (160, 120));
     let c = img.get_pixel(0, 0).0;
     assert_eq!([c[0], c[1], c[2]], [13, 26, 51]);
-    // normalize 0 with non-unit normals is flagged.
+    // normalize 0 is GL_NORMALIZE off, which lumen reproduces (no note).
+    assert!(l.options.normalize);
     let s = GlScene::parse("normalize 0\n", "t").expect("parses");
-    assert_eq!(s.to_lumen(&tilted_grid()).notes.len(), 1);
+    let l = s.to_lumen(&tilted_grid());
+    assert!(!l.options.normalize && l.notes.is_empty());
 }
 
 fn arb_rgba() -> impl Strategy<Value = [f32; 4]> {

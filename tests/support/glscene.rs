@@ -946,14 +946,9 @@ impl GlScene {
         let view = Mat4::IDENTITY;
         let projection = mat4_rows(&self.projection_matrix());
         let mesh = mesh.clone();
-        let mut notes = Vec::new();
-        if !self.normalize && !normals_stay_unit(&mesh, model) {
-            notes.push(
-                "normalize 0 with eye-space normals that are not unit length: lumen \
-                 renormalises them, OpenGL does not"
-                    .to_owned(),
-            );
-        }
+        // `normalize 0` is `RenderOptions::normalize` (GL_NORMALIZE off);
+        // every GL state glref reads has its lumen counterpart.
+        let notes = Vec::new();
         let materials = Materials {
             front: self.front.to_lumen(),
             back: self.back_material().to_lumen(),
@@ -1001,6 +996,7 @@ impl GlScene {
             })
             .with_lighting_space(LightingSpace::Eye)
             .with_matrix_arithmetic(MatrixArithmetic::OpenGl)
+            .with_normalize(self.normalize)
             .with_threads(None);
         LumenSetup {
             scene,
@@ -1089,22 +1085,12 @@ impl LumenSetup {
                 .with_encoding(o.encoding)
                 .with_alpha_mode(AlphaMode::Opaque)
                 .with_raster(raster)
-                .with_matrix_arithmetic(o.matrix_arithmetic);
+                .with_matrix_arithmetic(o.matrix_arithmetic)
+                .with_normalize(o.normalize);
             lumen_render::shade::draw(&mut renderer, &mut target, &call);
         }
         Ok(lumen_render::resolve(&target, 1, o.encoding))
     }
-}
-
-/// Whether every transformed normal of `mesh` is unit length to within
-/// `1e-6` (then `normalize 0` changes nothing measurable).
-fn normals_stay_unit(mesh: &Mesh, mv: Mat4) -> bool {
-    let n = lumen_render::math::normal_matrix(&mv);
-    mesh.normals
-        .as_deref()
-        .unwrap_or(&[])
-        .iter()
-        .all(|&v| ((n * v).length() - 1.0).abs() <= 1e-6)
 }
 
 /// The product `a b` of two row-major matrices as glref's `mat_mul`

@@ -87,6 +87,11 @@ pub struct RenderOptions {
     /// multiplied: in `f64` (default) or in `f32` as OpenGL does
     /// ([`MatrixArithmetic`]).
     pub matrix_arithmetic: MatrixArithmetic,
+    /// OpenGL's `GL_NORMALIZE` for flat and Gouraud shading: renormalise
+    /// transformed normals (default `true`), or light with them at their
+    /// length as OpenGL does with it off ([`lumen_shade::DrawCall::normalize`]).
+    #[cfg_attr(feature = "serde", serde(default = "default_normalize"))]
+    pub normalize: bool,
     /// Worker threads for rasterization: `None` uses rayon's global pool,
     /// `Some(1)` renders on the calling thread. The image does not depend
     /// on it.
@@ -121,6 +126,11 @@ fn default_max_overdraw() -> f32 {
     crate::fill::DEFAULT_MAX_OVERDRAW
 }
 
+#[cfg(feature = "serde")]
+fn default_normalize() -> bool {
+    true
+}
+
 impl Default for RenderOptions {
     fn default() -> Self {
         Self {
@@ -133,6 +143,7 @@ impl Default for RenderOptions {
             culling: Culling::PerObject,
             lighting_space: LightingSpace::Eye,
             matrix_arithmetic: MatrixArithmetic::F64,
+            normalize: true,
             threads: None,
             renderer: RenderMethod::Raster,
             depth: 5,
@@ -199,6 +210,14 @@ impl RenderOptions {
     #[must_use]
     pub fn with_matrix_arithmetic(mut self, arithmetic: MatrixArithmetic) -> Self {
         self.matrix_arithmetic = arithmetic;
+        self
+    }
+
+    /// The same options with `GL_NORMALIZE` on or off
+    /// ([`RenderOptions::normalize`]).
+    #[must_use]
+    pub fn with_normalize(mut self, normalize: bool) -> Self {
+        self.normalize = normalize;
         self
     }
 

@@ -328,7 +328,8 @@ impl FrameRenderer {
                 .with_alpha_mode(object.alpha_mode)
                 .with_depth_range(depth_range)
                 .with_raster(raster)
-                .with_matrix_arithmetic(options.matrix_arithmetic);
+                .with_matrix_arithmetic(options.matrix_arithmetic)
+                .with_normalize(options.normalize);
             let pbr = match (&object.pbr, options.material_model, options.shading) {
                 (Some(p), MaterialModel::Pbr, Shading::Phong) => Some(PbrDraw {
                     surface: &p.surface,

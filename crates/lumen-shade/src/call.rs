@@ -53,6 +53,12 @@ pub struct DrawCall<'a> {
     /// ([`MatrixArithmetic`]; default `f64`). The metallic-roughness path
     /// ([`crate::draw_pbr`]) always uses `f64`.
     pub matrix_arithmetic: MatrixArithmetic,
+    /// OpenGL's `GL_NORMALIZE` for per-vertex lighting (flat and Gouraud):
+    /// `true` (default) renormalises each transformed normal; `false` lights
+    /// with the normal matrix times the mesh's normal at its length, as
+    /// OpenGL does with `GL_NORMALIZE` off. Phong shading normalises per
+    /// pixel either way.
+    pub normalize: bool,
 }
 
 impl<'a> DrawCall<'a> {
@@ -80,6 +86,7 @@ impl<'a> DrawCall<'a> {
             depth_range: None,
             raster: RasterState::default(),
             matrix_arithmetic: MatrixArithmetic::F64,
+            normalize: true,
         }
     }
 
@@ -175,6 +182,13 @@ impl<'a> DrawCall<'a> {
     #[must_use]
     pub fn with_matrix_arithmetic(mut self, arithmetic: MatrixArithmetic) -> Self {
         self.matrix_arithmetic = arithmetic;
+        self
+    }
+
+    /// The same draw with `GL_NORMALIZE` on or off ([`DrawCall::normalize`]).
+    #[must_use]
+    pub fn with_normalize(mut self, normalize: bool) -> Self {
+        self.normalize = normalize;
         self
     }
 }

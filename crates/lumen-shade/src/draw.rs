@@ -88,6 +88,12 @@ pub fn draw_with(
             call.shading,
             Shading::Gouraud | Shading::Flat(FlatSource::LastVertex | FlatSource::FirstVertex)
         );
+    // `GL_NORMALIZE` off applies to per-vertex lighting only.
+    t.renormalize = call.normalize
+        || !matches!(
+            call.shading,
+            Shading::Gouraud | Shading::Flat(FlatSource::LastVertex | FlatSource::FirstVertex)
+        );
     if t.vertex_program_normals && call.space == LightingSpace::Eye {
         let mv = gl_matmul(&call.view, &call.model);
         let all: Vec<&Light> = call.lights.iter().chain(call.camera_lights).collect();

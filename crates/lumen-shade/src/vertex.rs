@@ -45,6 +45,9 @@ pub(crate) struct Transforms {
     /// per-vertex lighting of [`MatrixArithmetic::OpenGl`]; otherwise as
     /// glam's `Mat3 * Vec3` and `try_normalize` (sums left to right).
     pub vertex_program_normals: bool,
+    /// Transformed normals are renormalised (OpenGL's `GL_NORMALIZE`); off,
+    /// they keep their length (a zero or non-finite one still becomes `+Z`).
+    pub renormalize: bool,
     /// Eye space to object space, when lighting is done in object space
     /// ([`Transforms::light_in_object_space`]): applied to every light after
     /// its conversion to eye space.
@@ -110,6 +113,7 @@ impl Transforms {
             lighting_from_world: lighting_from_world.as_mat4(),
             viewer,
             vertex_program_normals: false,
+            renormalize: true,
             object_from_eye: None,
         }
     }
@@ -235,8 +239,8 @@ impl ShadeCache {
 
 /// Vertex `i` of `mesh` transformed: its clip position `P V M p`, its
 /// lighting-space position, and its unit lighting-space normal (the normal
-/// matrix times `normals[i]`, renormalised; a missing, zero or non-finite
-/// one becomes `+Z`, never NaN).
+/// matrix times `normals[i]`, renormalised unless [`Transforms::renormalize`]
+/// is off; a missing, zero or non-finite one becomes `+Z`, never NaN).
 #[inline(always)]
 pub(crate) fn transform_vertex(
     t: &Transforms,
@@ -253,8 +257,16 @@ pub(crate) fn transform_vertex(
         let row = |c: usize| m.x_axis[c] * nn.x + (m.y_axis[c] * nn.y + m.z_axis[c] * nn.z);
         let v = Vec3::new(row(0), row(1), row(2));
         let rcp = 1.0 / (v.x * v.x + (v.y * v.y + v.z * v.z)).sqrt();
-        if rcp.is_finite() && rcp > 0.0 {
-            v * rcp
+        match (rcp.is_finite() && rcp > 0.0, t.renormalize) {
+            (true, true) => v * rcp,
+            (true, false) => v,
+            _ => Vec3::Z,
+        }
+    } else if !t.renormalize {
+        let v = t.normal * nn;
+        let l2 = v.length_squared();
+        if l2 > 0.0 && l2.is_finite() {
+            v
         } else {
             Vec3::Z
         }
@@ -352,6 +364,8 @@ pub(crate) fn transform_batch<const B: usize>(
         };
         let rcp = 1.0 / l2.sqrt();
         let good = rcp.is_finite() && rcp > 0.0;
+        // Without renormalisation the normal keeps its length.
+        let rcp = if t.renormalize { rcp } else { 1.0 };
         ox[k] = if good { x * rcp } else { 0.0 };
         oy[k] = if good { y * rcp } else { 0.0 };
         oz[k] = if good { z * rcp } else { 1.0 };

@@ -125,6 +125,42 @@ fn batched_vertex_lighting_equals_per_vertex_lighting() {
     }
 }
 
+/// `GL_NORMALIZE` off: per-vertex lighting uses the normal at its length,
+/// so normals of length 2 double the diffuse term; on (the default) they
+/// are renormalised; Phong normalises per pixel either way.
+#[test]
+fn normalize_off_lights_with_the_normals_length() {
+    let mut mesh = Mesh::new(
+        vec![
+            Vec3::new(-0.8, -0.8, 0.0),
+            Vec3::new(0.8, -0.8, 0.0),
+            Vec3::new(0.0, 0.8, 0.0),
+        ],
+        vec![0, 1, 2],
+    );
+    mesh.normals = Some(vec![Vec3::new(0.0, 0.0, 2.0); 3]);
+    let light = [Light::directional(Vec3::Z, Color::WHITE)];
+    let m = Materials::same(Material::matte(Color::splat(0.25)));
+    let model = LightModel::OPENGL.with_ambient(Color::BLACK);
+    let centre = |shading: Shading, normalize: bool| {
+        let mut target = Target::new(32, 32).unwrap();
+        target.clear([0, 0, 0, 255], 1.0);
+        let call = DrawCall::new(&mesh, &m)
+            .with_lights(&light)
+            .with_light_model(&model)
+            .with_shading(shading)
+            .with_encoding(Encoding::Linear)
+            .with_normalize(normalize);
+        draw(&mut Renderer::with_threads(1), &mut target, &call);
+        target.color_bytes()[4 * (16 * 32 + 16)]
+    };
+    for shading in [Shading::Gouraud, Shading::Flat(FlatSource::LastVertex)] {
+        assert_eq!(centre(shading, true), 64, "{shading:?}");
+        assert_eq!(centre(shading, false), 128, "{shading:?}");
+    }
+    assert_eq!(centre(Shading::Phong, false), 64);
+}
+
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(256))]
 
