@@ -4,7 +4,7 @@
 use crate::fragment::{FragmentShader, Vertex};
 use crate::par::prelude::*;
 use crate::raster::Band;
-use crate::segments::{clipped_segments, segment_len};
+use crate::segments::{segment_clipped, segment_len};
 use crate::setup::{
     Edge, Fast, GROUP, Outcome, Piece, PreVertex, Setup, Viewport, culled_group, prepare_vertices,
     setup_fast, setup_triangle,
@@ -73,9 +73,6 @@ pub struct Renderer {
     chunks: Vec<Chunk>,
     /// Per-vertex outcodes and snapped positions of the current draw.
     pre: Vec<PreVertex>,
-    /// Per draw segment, whether Mesa's draw pipeline culls it (see
-    /// `crate::segments`).
-    segments: Vec<bool>,
     /// Use the AVX2 build of the traversal (only set when detected).
     simd: bool,
     /// Also use the AVX-512 kernels (only set when detected, with `simd`).
@@ -143,7 +140,6 @@ impl Renderer {
             pool: None,
             chunks: Vec::new(),
             pre: Vec::new(),
-            segments: Vec::new(),
             simd: avx2_detected(),
             avx512: avx2_detected() && avx512_detected(),
             clear: None,
@@ -433,24 +429,6 @@ impl Renderer {
             prepare((&mut self.pre, vertices));
         }
         let pre = &self.pre;
-        // Which draw segments Mesa's pipeline culls (only with culling on).
-        if state.cull == CullMode::None {
-            self.segments.clear();
-        } else {
-            let indices = match tris {
-                Tris::Indexed(ix) => Some(ix),
-                Tris::Sequential(_) => None,
-            };
-            let n = pre.len();
-            clipped_segments(
-                indices,
-                count,
-                n,
-                |i| pre[i].outside_view(),
-                &mut self.segments,
-            );
-        }
-        let segments = &self.segments;
 
         // Setup and binning.
         let setup_chunk = |(ci, chunk): (usize, &mut Chunk)| {
@@ -466,7 +444,6 @@ impl Renderer {
                 pre,
                 tris,
                 tiles_x,
-                segments,
             };
             chunk.stats = setup_range(&input, start..end, chunk, simd);
         };
@@ -736,9 +713,6 @@ struct SetupInput<'a, const N: usize> {
     pre: &'a [PreVertex],
     tris: Tris<'a>,
     tiles_x: usize,
-    /// Per draw segment, whether it has a clipped vertex (empty without
-    /// culling; see `crate::segments`).
-    segments: &'a [bool],
 }
 
 /// Sets up triangles `range` into `chunk`'s records and bins; returns the
@@ -793,6 +767,28 @@ fn setup_range_body<const N: usize, const SIMD: bool>(
     let Chunk { records, bins, .. } = chunk;
     let mut stats = DrawStats::default();
     let n = vertices.len().min(pre.len());
+    // Whether triangle `t`'s draw segment has a vertex outside the view
+    // volume, so that Mesa's draw pipeline culls it (`crate::segments`;
+    // only with culling on). Each segment is scanned once per chunk, just
+    // before its triangles are set up.
+    let indices = match tris {
+        Tris::Indexed(ix) => Some(ix),
+        Tris::Sequential(_) => None,
+    };
+    let per = segment_len(indices.is_some());
+    let count = tris.count();
+    let mut segment = (usize::MAX, false);
+    let mut pipeline = |t: usize| {
+        if state.cull == CullMode::None {
+            return false;
+        }
+        let k = t / per;
+        if segment.0 != k {
+            let outside = |i: usize| pre[i].outside_view();
+            segment = (k, segment_clipped(indices, count, n, outside, k));
+        }
+        segment.1
+    };
     let mut t = range.start;
     while t < range.end {
         // Eight indexed triangles at a time through the group cull (the
@@ -821,13 +817,15 @@ fn setup_range_body<const N: usize, const SIMD: bool>(
                 if culled >> k & 1 == 1 {
                     stats.culled += 1;
                 } else {
-                    setup_one::<N, SIMD>(input, t + k, &mut stats, records, bins);
+                    let p = pipeline(t + k);
+                    setup_one::<N, SIMD>(input, t + k, p, &mut stats, records, bins);
                 }
             }
             t += GROUP;
             continue;
         }
-        setup_one::<N, SIMD>(input, t, &mut stats, records, bins);
+        let p = pipeline(t);
+        setup_one::<N, SIMD>(input, t, p, &mut stats, records, bins);
         t += 1;
     }
     stats
@@ -842,6 +840,7 @@ fn setup_range_body<const N: usize, const SIMD: bool>(
 fn setup_one<const N: usize, const SIMD: bool>(
     input: &SetupInput<'_, N>,
     t: usize,
+    pipeline: bool,
     stats: &mut DrawStats,
     records: &mut Vec<Setup>,
     bins: &mut [Vec<u32>],
@@ -853,7 +852,6 @@ fn setup_one<const N: usize, const SIMD: bool>(
         pre,
         tris,
         tiles_x,
-        segments,
     } = *input;
     let n = vertices.len().min(pre.len());
     let count = |stats: &mut DrawStats, outcome| match outcome {
@@ -886,11 +884,9 @@ fn setup_one<const N: usize, const SIMD: bool>(
     let (a, b, c) = (&vertices[i0], &vertices[i1], &vertices[i2]);
     let p = [pre[i0], pre[i1], pre[i2]];
     let clip = || [a.clip, b.clip, c.clip];
-    // A triangle of a segment with a clipped vertex is culled as Mesa's
-    // draw pipeline culls it, in `setup_triangle` (see `crate::segments`).
-    let pipeline = segments
-        .get(t / segment_len(matches!(tris, Tris::Indexed(_))))
-        .is_some_and(|&b| b);
+    // A triangle of a segment with a clipped vertex (`pipeline`) is culled
+    // as Mesa's draw pipeline culls it, in `setup_triangle` (see
+    // `crate::segments`).
     if !pipeline {
         match setup_fast::<SIMD>(vp, state.winding_cull(), state.cw(), t as u32, idx, clip, p) {
             Fast::Record(s) => {

@@ -35,15 +35,28 @@ pub(crate) fn clipped_segments(
 ) {
     let per = segment_len(indices.is_some());
     out.clear();
-    out.resize(count.div_ceil(per), false);
-    for (k, flag) in out.iter_mut().enumerate() {
-        let tris = k * per..((k + 1) * per).min(count);
-        *flag = match indices {
-            Some(ix) => ix[3 * tris.start..3 * tris.end]
-                .iter()
-                .any(|&i| (i as usize) < nverts && outside(i as usize)),
-            None => (3 * tris.start..(3 * tris.end).min(nverts)).any(&outside),
-        };
+    out.extend(
+        (0..count.div_ceil(per)).map(|k| segment_clipped(indices, count, nverts, &outside, k)),
+    );
+}
+
+/// Whether segment `k` (see [`clipped_segments`]) has a vertex for which
+/// `outside(i)`.
+#[inline]
+pub(crate) fn segment_clipped(
+    indices: Option<&[u32]>,
+    count: usize,
+    nverts: usize,
+    outside: impl Fn(usize) -> bool,
+    k: usize,
+) -> bool {
+    let per = segment_len(indices.is_some());
+    let tris = (k * per).min(count)..((k + 1) * per).min(count);
+    match indices {
+        Some(ix) => ix[3 * tris.start..3 * tris.end]
+            .iter()
+            .any(|&i| (i as usize) < nverts && outside(i as usize)),
+        None => (3 * tris.start..(3 * tris.end).min(nverts)).any(outside),
     }
 }
 
