@@ -45,6 +45,7 @@ use std::arch::x86_64::*;
 
 mod any;
 mod lanes;
+mod one;
 
 pub(crate) use any::any8;
 use lanes::{Frustum, Lanes, Packet, bcast_max, mask_of, setup, widen_hi};

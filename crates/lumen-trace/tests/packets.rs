@@ -143,3 +143,81 @@ fn a_packet_with_an_invalid_lane_answers_per_lane() {
     }
     assert!(bvh.traces_as_packet(&[good; 8]) || bvh.simd() == Simd::Portable);
 }
+
+/// An `n x n` grid of unit squares (two triangles each, some cells also
+/// reversed) in the plane `z = 0`, vertices at integers: rays through its
+/// vertices and edges have exact zeros among the watertight test's
+/// `U, V, W`.
+fn lattice(n: usize) -> Vec<[Vec3; 3]> {
+    let p = |i: usize, j: usize| Vec3::new(i as f32, j as f32, 0.0);
+    let mut tris = Vec::new();
+    for i in 0..n {
+        for j in 0..n {
+            let (a, b, c, d) = (p(i, j), p(i + 1, j), p(i + 1, j + 1), p(i, j + 1));
+            if (i + j) % 2 == 0 {
+                tris.extend([[a, b, c], [a, c, d]]);
+            } else {
+                tris.extend([[a, b, d], [b, c, d]]);
+            }
+            if (i * 7 + j) % 5 == 0 {
+                tris.push([a, c, b]);
+            }
+        }
+    }
+    tris
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// Packets of parallel rays (one direction, as shadow rays towards a
+    /// distant light) at quarter-integer points over the lattice, often
+    /// exactly through its vertices and edges: either all 8 close together
+    /// (every lane enters the same leaves: triangle by triangle) or spread
+    /// over the grid (one lane per leaf: lane by lane); the ranges end
+    /// just before, at and after the plane. Each lane's any hit is brute
+    /// force's and the portable single ray's.
+    #[test]
+    fn parallel_packets_through_edges_and_vertices_equal_each_ray(
+        n in 2usize..24,
+        spread in any::<bool>(),
+        // No zero component: a ray lying in a box's face plane along an
+        // axis it does not move on is another matter (the slab test's
+        // `0 * (1 / MIN_POSITIVE)`), not this test's.
+        dir in prop::sample::select(vec![
+            Vec3::new(0.25, -0.5, -1.0),
+            Vec3::new(1.0, 1.0, -1.0),
+            Vec3::new(-0.125, 0.0625, -2.0),
+            Vec3::new(0.5, 0.5, -0.25),
+        ]),
+        picks in prop::collection::vec((0u32..96, 0u32..96, 0u8..3), 16 * 8),
+    ) {
+        let tris = lattice(n);
+        let bvh = Bvh::build(&tris).unwrap();
+        let portable = bvh.clone().with_simd(Simd::Portable);
+        let scale = if spread { n as f32 / 96.0 } else { 0.25 };
+        for chunk in picks.chunks_exact(8) {
+            let (x0, y0) = (chunk[0].0 % 4, chunk[0].1 % 4);
+            let rays: [Ray; 8] = core::array::from_fn(|k| {
+                let (x, y, end) = chunk[k];
+                let (x, y) = if spread {
+                    ((x as f32 * scale * 4.0).floor() / 4.0, (y as f32 * scale * 4.0).floor() / 4.0)
+                } else {
+                    ((x0 * 4 + x % 4) as f32 * scale, (y0 * 4 + y % 4) as f32 * scale)
+                };
+                // The point (x, y, 0) reached at t_plane, from 2 above it.
+                let t_plane = 2.0 / -dir.z;
+                let o = Vec3::new(x, y, 0.0) - dir * t_plane;
+                let t_max = [t_plane * 0.999, t_plane, t_plane * 1.5][end as usize];
+                Ray::new(o, dir).with_range(0.0, t_max)
+            });
+            let any = bvh.any_hit8(&rays);
+            prop_assert_eq!(portable.any_hit8(&rays), any);
+            for k in 0..8 {
+                let want = closest_hit_brute_force(&tris, &rays[k]).is_some();
+                prop_assert_eq!(any & (1 << k) != 0, want, "lane {} of {:?}", k, rays);
+                prop_assert_eq!(bvh.any_hit(&rays[k]), want);
+            }
+        }
+    }
+}

@@ -1,14 +1,17 @@
 //! Occlusion of 8 rays as one packet ([`any8`]): the frustum culls nodes,
 //! and a leaf's triangles are tested only in the lanes whose own ray
 //! enters its box (the single ray's box test, lane by lane), so a leaf that
-//! only the frustum reaches costs no triangle test. The answers are each
-//! ray's [`Bvh::any_hit`], bit for bit (the parent module's doc).
+//! only the frustum reaches costs no triangle test. A leaf that few lanes
+//! enter is tested lane by lane (`one.rs`: 8 triangles per test, against
+//! one 8-lane test per triangle). The answers are each ray's
+//! [`Bvh::any_hit`], bit for bit (the parent module's doc).
 #![allow(unsafe_code)]
 #![allow(clippy::undocumented_unsafe_blocks)]
 
 use std::arch::x86_64::*;
 
 use super::lanes::{Frustum, Lanes, Packet, bcast_max, frustum, setup, widen_hi};
+use super::one::{LaneRays, leaf_hit};
 use super::{Stack, node_box, triangle};
 use crate::Ray;
 use crate::traverse::ROBUST;
@@ -52,6 +55,17 @@ fn lanes_entering(
     }
 }
 
+/// Whether a leaf of `blocks` blocks that the lanes in `active` enter is
+/// cheaper to test lane by lane ([`leaf_hit`]: one 8-triangle test per
+/// lane and pair of blocks) than triangle by triangle (one 8-lane test
+/// per triangle, up to 4 per block): at most `MAX_LANES[blocks]` lanes
+/// (measured on the shadow rays of `benches/vs-embree.sh`).
+#[inline(always)]
+fn one_by_one(active: u32, blocks: usize) -> bool {
+    const MAX_LANES: [u32; 5] = [0, 2, 4, 0, 0];
+    active.count_ones() <= MAX_LANES[blocks]
+}
+
 /// True per lane when the ray hits anything, or `None` when the rays do
 /// not go as one packet ([`setup`]). A lane stops testing triangles at its
 /// first hit, the packet when every lane has one.
@@ -60,6 +74,7 @@ pub(crate) fn any8(bvh: &Bvh, rays: &[Ray; 8]) -> Option<u32> {
     let (Packet { l, mut f, k }, t_max) = setup(rays, bvh.bounds())?;
     let lane_max = widen_hi(&l, t_max);
     let b_max = bcast_max(lane_max);
+    let one = LaneRays::new(&l, t_max);
     let mut done = 0u32;
     // The `done` lanes the frustum last left out.
     let mut narrowed = 0u32;
@@ -82,14 +97,30 @@ pub(crate) fn any8(bvh: &Bvh, rays: &[Ray; 8]) -> Option<u32> {
             let skip = done | (!lanes_entering(n, (at & 7) as usize, &l, &f, lane_max) & 0xff);
             if skip != 0xff {
                 let (first, count) = leaf_blocks(code);
-                for b in &bvh.blocks[first..first + count] {
-                    for lane in 0..BLOCK {
-                        if b.id[lane] == u32::MAX {
-                            break;
+                let blocks = &bvh.blocks[first..first + count];
+                let active = !skip & 0xff;
+                if one_by_one(active, count) {
+                    let mut m = active;
+                    while m != 0 {
+                        let lane = m.trailing_zeros() as usize;
+                        m &= m - 1;
+                        if leaf_hit(blocks, &one, lane, k) {
+                            done |= 1 << lane;
                         }
-                        done |= triangle(b, lane, &l, k, t_max, skip | done).mask;
-                        if done == 0xff {
-                            return Some(done);
+                    }
+                    if done == 0xff {
+                        return Some(done);
+                    }
+                } else {
+                    for b in blocks {
+                        for lane in 0..BLOCK {
+                            if b.id[lane] == u32::MAX {
+                                break;
+                            }
+                            done |= triangle(b, lane, &l, k, t_max, skip | done).mask;
+                            if done == 0xff {
+                                return Some(done);
+                            }
                         }
                     }
                 }
