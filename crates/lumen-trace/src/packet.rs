@@ -63,24 +63,32 @@ pub(crate) fn is_packet(rays: &[Ray; 8], bounds: Option<(Vec3, Vec3)>) -> bool {
 
 /// A node's 8 children against the packet's frustum (module doc), on
 /// `[box_min, b_max]` (`b_max` the largest lane's, broadcast): the mask of
-/// the children entered and their entry bounds `tn`.
+/// the children entered and their entry bounds `tn`. `P`: the lanes'
+/// inverse directions are equal (`inv_lo = inv_hi` on every axis, as for
+/// shadow rays towards a distant light), so `min((N - o) inv_lo, (N - o)
+/// inv_hi)` is the one product `(N - o) inv_lo`, the same bits.
 #[inline(always)]
-fn node_box(n: &crate::wide::WideNode, f: &Frustum, b_max: __m256, tn: &mut [f32; WIDTH]) -> u32 {
+fn node_box<const P: bool>(
+    n: &crate::wide::WideNode,
+    f: &Frustum,
+    b_max: __m256,
+    tn: &mut [f32; WIDTH],
+) -> u32 {
     // SAFETY: the rows are 32-byte aligned (`WideNode` is `align(32)` and
     // each row 32 bytes), `tn` is 8 floats.
     unsafe {
         let t_near = _mm256_max_ps(
             _mm256_max_ps(
-                _mm256_max_ps(plane_lo(n, f, 0), plane_lo(n, f, 1)),
-                plane_lo(n, f, 2),
+                _mm256_max_ps(plane_lo::<P>(n, f, 0), plane_lo::<P>(n, f, 1)),
+                plane_lo::<P>(n, f, 2),
             ),
             f.box_min,
         );
         let t_far = _mm256_min_ps(
             _mm256_mul_ps(
                 _mm256_min_ps(
-                    _mm256_min_ps(plane_hi(n, f, 0), plane_hi(n, f, 1)),
-                    plane_hi(n, f, 2),
+                    _mm256_min_ps(plane_hi::<P>(n, f, 0), plane_hi::<P>(n, f, 1)),
+                    plane_hi::<P>(n, f, 2),
                 ),
                 _mm256_set1_ps(ROBUST),
             ),
@@ -92,23 +100,31 @@ fn node_box(n: &crate::wide::WideNode, f: &Frustum, b_max: __m256, tn: &mut [f32
 }
 
 /// The lower bound of the lanes' distances to the near plane of axis `a`
-/// of the 8 children (module doc).
+/// of the 8 children (module doc; `P` as in [`node_box`]).
 #[inline(always)]
-fn plane_lo(n: &crate::wide::WideNode, f: &Frustum, a: usize) -> __m256 {
+fn plane_lo<const P: bool>(n: &crate::wide::WideNode, f: &Frustum, a: usize) -> __m256 {
     // SAFETY: as in `node_box`.
     unsafe {
         let d = _mm256_sub_ps(_mm256_load_ps(n.b[f.near[a]].as_ptr()), f.o_near[a]);
-        _mm256_min_ps(_mm256_mul_ps(d, f.inv_lo[a]), _mm256_mul_ps(d, f.inv_hi[a]))
+        if P {
+            _mm256_mul_ps(d, f.inv_lo[a])
+        } else {
+            _mm256_min_ps(_mm256_mul_ps(d, f.inv_lo[a]), _mm256_mul_ps(d, f.inv_hi[a]))
+        }
     }
 }
 
 /// The upper bound of the lanes' distances to the far plane of axis `a`.
 #[inline(always)]
-fn plane_hi(n: &crate::wide::WideNode, f: &Frustum, a: usize) -> __m256 {
+fn plane_hi<const P: bool>(n: &crate::wide::WideNode, f: &Frustum, a: usize) -> __m256 {
     // SAFETY: as in `node_box`.
     unsafe {
         let d = _mm256_sub_ps(_mm256_load_ps(n.b[f.far[a]].as_ptr()), f.o_far[a]);
-        _mm256_max_ps(_mm256_mul_ps(d, f.inv_lo[a]), _mm256_mul_ps(d, f.inv_hi[a]))
+        if P {
+            _mm256_mul_ps(d, f.inv_lo[a])
+        } else {
+            _mm256_max_ps(_mm256_mul_ps(d, f.inv_lo[a]), _mm256_mul_ps(d, f.inv_hi[a]))
+        }
     }
 }
 
@@ -176,6 +192,30 @@ fn cross_f64(p: __m256, q: __m256, r: __m256, s: __m256) -> __m256 {
     }
 }
 
+/// Per lane: all ones when `U, V, W` have mixed signs (one negative and
+/// one positive; zeros and NaN count as neither).
+#[inline(always)]
+fn mixed_signs(u: __m256, v: __m256, w: __m256) -> __m256 {
+    unsafe {
+        let z = _mm256_setzero_ps();
+        let neg = _mm256_or_ps(
+            _mm256_or_ps(
+                _mm256_cmp_ps::<_CMP_LT_OQ>(u, z),
+                _mm256_cmp_ps::<_CMP_LT_OQ>(v, z),
+            ),
+            _mm256_cmp_ps::<_CMP_LT_OQ>(w, z),
+        );
+        let pos = _mm256_or_ps(
+            _mm256_or_ps(
+                _mm256_cmp_ps::<_CMP_GT_OQ>(u, z),
+                _mm256_cmp_ps::<_CMP_GT_OQ>(v, z),
+            ),
+            _mm256_cmp_ps::<_CMP_GT_OQ>(w, z),
+        );
+        _mm256_and_ps(neg, pos)
+    }
+}
+
 /// One triangle's hit in the 8 lanes: the mask of the lanes hit, and per
 /// lane `t`, `V`, `W` and `1 / det` (so `b1 = V / det`, `b2 = W / det`).
 struct TriHit {
@@ -208,40 +248,12 @@ fn triangle(
         let vv = _mm256_sub_ps(_mm256_mul_ps(ax, cy), _mm256_mul_ps(ay, cx));
         let w = _mm256_sub_ps(_mm256_mul_ps(bx, ay), _mm256_mul_ps(by, ax));
         let z = _mm256_setzero_ps();
-        let zero = _mm256_or_ps(
-            _mm256_or_ps(
-                _mm256_cmp_ps::<_CMP_EQ_OQ>(u, z),
-                _mm256_cmp_ps::<_CMP_EQ_OQ>(vv, z),
-            ),
-            _mm256_cmp_ps::<_CMP_EQ_OQ>(w, z),
-        );
-        // An exact 0: recompute U, V, W of those lanes in f64 (the
-        // products of two f32 are exact there), as the scalar test does.
-        let (u, vv, w) = if _mm256_movemask_ps(zero) != 0 {
-            let (u2, v2, w2) = edges_f64(ax, ay, bx, by, cx, cy);
-            (
-                _mm256_blendv_ps(u, u2, zero),
-                _mm256_blendv_ps(vv, v2, zero),
-                _mm256_blendv_ps(w, w2, zero),
-            )
-        } else {
-            (u, vv, w)
-        };
-        let neg = _mm256_or_ps(
-            _mm256_or_ps(
-                _mm256_cmp_ps::<_CMP_LT_OQ>(u, z),
-                _mm256_cmp_ps::<_CMP_LT_OQ>(vv, z),
-            ),
-            _mm256_cmp_ps::<_CMP_LT_OQ>(w, z),
-        );
-        let pos = _mm256_or_ps(
-            _mm256_or_ps(
-                _mm256_cmp_ps::<_CMP_GT_OQ>(u, z),
-                _mm256_cmp_ps::<_CMP_GT_OQ>(vv, z),
-            ),
-            _mm256_cmp_ps::<_CMP_GT_OQ>(w, z),
-        );
-        let mixed = _mm256_and_ps(neg, pos);
+        // Lanes whose f32 U, V, W have mixed signs miss: a strictly
+        // negative (positive) f32 U means the exact `C_x' B_y' - C_y' B_x'`
+        // is negative (positive), rounding being monotone, so the f64
+        // recomputation below keeps those signs. When they are all the
+        // lanes asked about, the rest is not done.
+        let mixed = mixed_signs(u, vv, w);
         if (_mm256_movemask_ps(mixed) as u32 | skip) == 0xff {
             return TriHit {
                 mask: 0,
@@ -251,6 +263,26 @@ fn triangle(
                 inv: z,
             };
         }
+        let zero = _mm256_or_ps(
+            _mm256_or_ps(
+                _mm256_cmp_ps::<_CMP_EQ_OQ>(u, z),
+                _mm256_cmp_ps::<_CMP_EQ_OQ>(vv, z),
+            ),
+            _mm256_cmp_ps::<_CMP_EQ_OQ>(w, z),
+        );
+        // An exact 0: recompute U, V, W of those lanes in f64 (the
+        // products of two f32 are exact there), as the scalar test does.
+        let (u, vv, w, mixed) = if _mm256_movemask_ps(zero) != 0 {
+            let (u2, v2, w2) = edges_f64(ax, ay, bx, by, cx, cy);
+            let (u, vv, w) = (
+                _mm256_blendv_ps(u, u2, zero),
+                _mm256_blendv_ps(vv, v2, zero),
+                _mm256_blendv_ps(w, w2, zero),
+            );
+            (u, vv, w, mixed_signs(u, vv, w))
+        } else {
+            (u, vv, w, mixed)
+        };
         let det = _mm256_add_ps(_mm256_add_ps(u, vv), w);
         let bad = _mm256_or_ps(
             mixed,
@@ -333,7 +365,7 @@ pub(crate) fn closest8(bvh: &Bvh, rays: &[Ray; 8]) -> Option<[Option<Hit>; 8]> {
     loop {
         if code & LEAF == 0 {
             let n = &bvh.nodes[code as usize];
-            let mask = node_box(n, &f, b_max, &mut tn);
+            let mask = node_box::<false>(n, &f, b_max, &mut tn);
             if mask != 0 {
                 code = descend(n, mask, &tn, &mut stack);
                 continue;

@@ -71,7 +71,23 @@ fn one_by_one(active: u32, blocks: usize) -> bool {
 /// first hit, the packet when every lane has one.
 #[target_feature(enable = "avx2,fma")]
 pub(crate) fn any8(bvh: &Bvh, rays: &[Ray; 8]) -> Option<u32> {
-    let (Packet { l, mut f, k }, t_max) = setup(rays, bvh.bounds())?;
+    let (p, t_max) = setup(rays, bvh.bounds())?;
+    let f = &p.f;
+    let parallel = (0..3)
+        .all(|a| _mm256_movemask_ps(_mm256_cmp_ps::<_CMP_EQ_OQ>(f.inv_lo[a], f.inv_hi[a])) == 0xff);
+    Some(if parallel {
+        any8_in::<true>(bvh, p, t_max)
+    } else {
+        any8_in::<false>(bvh, p, t_max)
+    })
+}
+
+/// [`any8`] of the packet `p` (lanes' `t_max`), `P`: the lanes' inverse
+/// directions are equal ([`node_box`]; they stay so in every narrower
+/// frustum).
+#[target_feature(enable = "avx2,fma")]
+fn any8_in<const P: bool>(bvh: &Bvh, p: Packet, t_max: __m256) -> u32 {
+    let Packet { l, mut f, k } = p;
     let lane_max = widen_hi(&l, t_max);
     let b_max = bcast_max(lane_max);
     let one = LaneRays::new(&l, t_max);
@@ -86,7 +102,7 @@ pub(crate) fn any8(bvh: &Bvh, rays: &[Ray; 8]) -> Option<u32> {
     loop {
         if code & LEAF == 0 {
             let n = &bvh.nodes[code as usize];
-            let mask = node_box(n, &f, b_max, &mut tn);
+            let mask = node_box::<P>(n, &f, b_max, &mut tn);
             if mask != 0 {
                 (code, at) = descend_any(code, n, mask, &tn, &mut stack);
                 continue;
@@ -109,7 +125,7 @@ pub(crate) fn any8(bvh: &Bvh, rays: &[Ray; 8]) -> Option<u32> {
                         }
                     }
                     if done == 0xff {
-                        return Some(done);
+                        return done;
                     }
                 } else {
                     for b in blocks {
@@ -119,7 +135,7 @@ pub(crate) fn any8(bvh: &Bvh, rays: &[Ray; 8]) -> Option<u32> {
                             }
                             done |= triangle(b, lane, &l, k, t_max, skip | done).mask;
                             if done == 0xff {
-                                return Some(done);
+                                return done;
                             }
                         }
                     }
@@ -134,7 +150,7 @@ pub(crate) fn any8(bvh: &Bvh, rays: &[Ray; 8]) -> Option<u32> {
         }
         match stack.pop() {
             Some((c, a)) => (code, at) = (c, a.to_bits()),
-            None => return Some(done),
+            None => return done,
         }
     }
 }
