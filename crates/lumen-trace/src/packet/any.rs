@@ -158,7 +158,9 @@ fn any8_in<const P: bool>(bvh: &Bvh, p: Packet, t_max: __m256) -> u32 {
 /// [`descend`] for [`any8`]: the entered children of node `me` (`n`,
 /// `mask`, entry bounds `tn`) pushed farthest first but the nearest, which
 /// is returned (an occluder near the origin ends a lane soonest); each
-/// with `8 me + slot` (in the entry key's bits), where its box is.
+/// with `8 me + slot` (in the entry key's bits), where its box is. Two
+/// children (the most common case after one) are ordered by a select
+/// rather than a branch, which mispredicts about half the time.
 #[inline(always)]
 fn descend_any(
     me: u32,
@@ -171,6 +173,18 @@ fn descend_any(
     mask &= mask - 1;
     if mask == 0 {
         return (n.child[first as usize], 8 * me + first);
+    }
+    let second = mask.trailing_zeros();
+    if mask & (mask - 1) == 0 {
+        // Two: one comparison, without a branch.
+        let first_nearer = tn[first as usize] < tn[second as usize];
+        let (near, far) = if first_nearer {
+            (first, second)
+        } else {
+            (second, first)
+        };
+        stack.push((n.child[far as usize], f32::from_bits(8 * me + far)));
+        return (n.child[near as usize], 8 * me + near);
     }
     let mut c = [(0u32, 0.0f32); WIDTH];
     c[0] = (first, tn[first as usize]);
