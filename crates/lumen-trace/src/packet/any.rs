@@ -155,12 +155,15 @@ fn any8_in<const P: bool>(bvh: &Bvh, p: Packet, t_max: __m256) -> u32 {
     }
 }
 
-/// [`descend`] for [`any8`]: the entered children of node `me` (`n`,
-/// `mask`, entry bounds `tn`) pushed farthest first but the nearest, which
-/// is returned (an occluder near the origin ends a lane soonest); each
-/// with `8 me + slot` (in the entry key's bits), where its box is. Two
-/// children (the most common case after one) are ordered by a select
-/// rather than a branch, which mispredicts about half the time.
+/// [`descend`] for [`any8`]: the nearest of the entered children of node
+/// `me` (`n`, `mask`, entry bounds `tn`) is returned (an occluder near
+/// the origin ends a lane soonest), the others pushed; each with `8 me +
+/// slot` (in the entry key's bits), where its box is. Two children are
+/// ordered by a select, not a branch (which mispredicts about half the
+/// time); of three or more only the nearest is found (the first on ties,
+/// by selects too), and the rest go in slot order (the lowest slot popped
+/// first): most shadow rays hit nothing, and for them the order is
+/// wasted work, while the nearest child still finds most occluders first.
 #[inline(always)]
 fn descend_any(
     me: u32,
@@ -186,24 +189,22 @@ fn descend_any(
         stack.push((n.child[far as usize], f32::from_bits(8 * me + far)));
         return (n.child[near as usize], 8 * me + near);
     }
-    let mut c = [(0u32, 0.0f32); WIDTH];
-    c[0] = (first, tn[first as usize]);
-    let mut len = 1;
-    while mask != 0 {
-        let i = mask.trailing_zeros();
-        mask &= mask - 1;
-        let e = (i, tn[i as usize]);
-        let mut j = len;
-        while j > 0 && c[j - 1].1 < e.1 {
-            c[j] = c[j - 1];
-            j -= 1;
-        }
-        c[j] = e;
-        len += 1;
+    let all = mask | (1 << first);
+    let (mut near, mut t) = (first, tn[first as usize]);
+    let mut m = mask;
+    while m != 0 {
+        let i = m.trailing_zeros();
+        m &= m - 1;
+        let ti = tn[i as usize];
+        let closer = ti < t;
+        near = if closer { i } else { near };
+        t = if closer { ti } else { t };
     }
-    for &(i, _) in &c[..len - 1] {
+    let mut rest = all & !(1 << near);
+    while rest != 0 {
+        let i = 31 - rest.leading_zeros();
+        rest &= !(1 << i);
         stack.push((n.child[i as usize], f32::from_bits(8 * me + i)));
     }
-    let i = c[len - 1].0;
-    (n.child[i as usize], 8 * me + i)
+    (n.child[near as usize], 8 * me + near)
 }
