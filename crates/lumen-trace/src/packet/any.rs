@@ -62,7 +62,7 @@ fn lanes_entering(
 /// (measured on the shadow rays of `benches/vs-embree.sh`).
 #[inline(always)]
 fn one_by_one(active: u32, blocks: usize) -> bool {
-    const MAX_LANES: [u32; 5] = [0, 2, 4, 0, 0];
+    const MAX_LANES: [u32; 5] = [0, 1, 2, 0, 0];
     active.count_ones() <= MAX_LANES[blocks]
 }
 
