@@ -195,7 +195,7 @@ fn cross_f64(p: __m256, q: __m256, r: __m256, s: __m256) -> __m256 {
 /// Per lane: all ones when `U, V, W` have mixed signs (one negative and
 /// one positive; zeros and NaN count as neither).
 #[inline(always)]
-fn mixed_signs(u: __m256, v: __m256, w: __m256) -> __m256 {
+pub(super) fn mixed_signs(u: __m256, v: __m256, w: __m256) -> __m256 {
     unsafe {
         let z = _mm256_setzero_ps();
         let neg = _mm256_or_ps(
@@ -213,6 +213,37 @@ fn mixed_signs(u: __m256, v: __m256, w: __m256) -> __m256 {
             _mm256_cmp_ps::<_CMP_GT_OQ>(w, z),
         );
         _mm256_and_ps(neg, pos)
+    }
+}
+
+/// Per lane, from the edge functions `U, V, W`, the sheared `z` of the
+/// three vertices and the lanes of `mixed` signs: the lanes that cannot
+/// hit (mixed signs, `det = U + V + W` zero or NaN), the distance
+/// `t = (U a_z + V b_z + W c_z) (1 / det)` and `1 / det`.
+#[inline(always)]
+pub(super) fn distance(
+    u: __m256,
+    v: __m256,
+    w: __m256,
+    [az, bz, cz]: [__m256; 3],
+    mixed: __m256,
+) -> (__m256, __m256, __m256) {
+    unsafe {
+        let z = _mm256_setzero_ps();
+        let det = _mm256_add_ps(_mm256_add_ps(u, v), w);
+        let bad = _mm256_or_ps(
+            mixed,
+            _mm256_or_ps(
+                _mm256_cmp_ps::<_CMP_EQ_OQ>(det, z),
+                _mm256_cmp_ps::<_CMP_UNORD_Q>(det, det),
+            ),
+        );
+        let tt = _mm256_add_ps(
+            _mm256_add_ps(_mm256_mul_ps(u, az), _mm256_mul_ps(v, bz)),
+            _mm256_mul_ps(w, cz),
+        );
+        let inv = _mm256_div_ps(_mm256_set1_ps(1.0), det);
+        (bad, _mm256_mul_ps(tt, inv), inv)
     }
 }
 
@@ -283,20 +314,7 @@ fn triangle(
         } else {
             (u, vv, w, mixed)
         };
-        let det = _mm256_add_ps(_mm256_add_ps(u, vv), w);
-        let bad = _mm256_or_ps(
-            mixed,
-            _mm256_or_ps(
-                _mm256_cmp_ps::<_CMP_EQ_OQ>(det, z),
-                _mm256_cmp_ps::<_CMP_UNORD_Q>(det, det),
-            ),
-        );
-        let tt = _mm256_add_ps(
-            _mm256_add_ps(_mm256_mul_ps(u, az), _mm256_mul_ps(vv, bz)),
-            _mm256_mul_ps(w, cz),
-        );
-        let inv = _mm256_div_ps(_mm256_set1_ps(1.0), det);
-        let t = _mm256_mul_ps(tt, inv);
+        let (bad, t, inv) = distance(u, vv, w, [az, bz, cz], mixed);
         let inside = _mm256_and_ps(
             _mm256_cmp_ps::<_CMP_GE_OQ>(t, l.t_min),
             _mm256_cmp_ps::<_CMP_LE_OQ>(t, t_max),

@@ -19,6 +19,7 @@ use std::arch::x86_64::*;
 use glam::Vec3;
 
 use super::lanes::Lanes;
+use super::{distance, mixed_signs};
 use crate::triangle::ShearedRay;
 use crate::wide::{BLOCK, TriBlock};
 
@@ -98,25 +99,8 @@ pub(super) fn leaf_hit(
             let u = _mm256_sub_ps(_mm256_mul_ps(cx, by), _mm256_mul_ps(cy, bx));
             let v = _mm256_sub_ps(_mm256_mul_ps(ax, cy), _mm256_mul_ps(ay, cx));
             let w = _mm256_sub_ps(_mm256_mul_ps(bx, ay), _mm256_mul_ps(by, ax));
-            let neg = _mm256_or_ps(
-                _mm256_or_ps(
-                    _mm256_cmp_ps::<_CMP_LT_OQ>(u, z),
-                    _mm256_cmp_ps::<_CMP_LT_OQ>(v, z),
-                ),
-                _mm256_cmp_ps::<_CMP_LT_OQ>(w, z),
-            );
-            let pos = _mm256_or_ps(
-                _mm256_or_ps(
-                    _mm256_cmp_ps::<_CMP_GT_OQ>(u, z),
-                    _mm256_cmp_ps::<_CMP_GT_OQ>(v, z),
-                ),
-                _mm256_cmp_ps::<_CMP_GT_OQ>(w, z),
-            );
             // Mixed signs, or a NaN vertex (an unused slot: no hit either way).
-            let mixed = _mm256_or_ps(
-                _mm256_and_ps(neg, pos),
-                _mm256_cmp_ps::<_CMP_UNORD_Q>(ax, ax),
-            );
+            let mixed = _mm256_or_ps(mixed_signs(u, v, w), _mm256_cmp_ps::<_CMP_UNORD_Q>(ax, ax));
             if _mm256_movemask_ps(mixed) == 0xff {
                 continue;
             }
@@ -127,19 +111,7 @@ pub(super) fn leaf_hit(
                 ),
                 _mm256_cmp_ps::<_CMP_EQ_OQ>(w, z),
             )) as u32;
-            let det = _mm256_add_ps(_mm256_add_ps(u, v), w);
-            let bad = _mm256_or_ps(
-                mixed,
-                _mm256_or_ps(
-                    _mm256_cmp_ps::<_CMP_EQ_OQ>(det, z),
-                    _mm256_cmp_ps::<_CMP_UNORD_Q>(det, det),
-                ),
-            );
-            let tt = _mm256_add_ps(
-                _mm256_add_ps(_mm256_mul_ps(u, az), _mm256_mul_ps(v, bz)),
-                _mm256_mul_ps(w, cz),
-            );
-            let t = _mm256_mul_ps(tt, _mm256_div_ps(_mm256_set1_ps(1.0), det));
+            let (bad, t, _) = distance(u, v, w, [az, bz, cz], mixed);
             let inside = _mm256_and_ps(
                 _mm256_cmp_ps::<_CMP_GE_OQ>(t, t_min),
                 _mm256_cmp_ps::<_CMP_LE_OQ>(t, t_max),
