@@ -169,6 +169,7 @@ mod scanline;
 mod scratch;
 mod segments;
 mod setup;
+mod setup_pass;
 mod state;
 mod target;
 
