@@ -272,20 +272,46 @@ impl BinaryBvh {
     }
 }
 
+/// A box's faces moved outward by one `f32` step, and at least by
+/// [`WIDEN_ABS`]: the slab tests replace a zero direction component by
+/// `f32::MIN_POSITIVE` (inverse `H = 1 / MIN_POSITIVE`), which turns an
+/// origin lying exactly in a box's face plane into an exit at `t = 0` (the
+/// ray would miss the triangles on that face, e.g. an axis-aligned ray
+/// along a mesh's boundary edge). With the face moved out by `s`, such an
+/// origin is inside the slab until `t = s H >= 2^-64 H > 4e18`; an origin on
+/// the moved face is beyond every triangle of the box, so missing it is
+/// right. Every kernel (single rays, packets, each SIMD level) reads the
+/// same planes.
+pub(crate) fn widened(lo: Vec3, hi: Vec3) -> (Vec3, Vec3) {
+    let down = |x: f32| x.next_down().min(x - WIDEN_ABS);
+    let up = |x: f32| x.next_up().max(x + WIDEN_ABS);
+    (
+        Vec3::new(down(lo.x), down(lo.y), down(lo.z)),
+        Vec3::new(up(hi.x), up(hi.y), up(hi.z)),
+    )
+}
+
+/// The least outward move of a box face ([`widened`]), `2^-64`.
+const WIDEN_ABS: f32 = 1.0 / 18_446_744_073_709_551_616.0;
+
 fn flatten(t: &Tmp, out: &mut Vec<Node>) {
     match t {
-        Tmp::Leaf { bb, start, count } => out.push(Node {
-            lo: bb.lo3(),
-            a: *start,
-            hi: bb.hi3(),
-            b: *count,
-        }),
+        Tmp::Leaf { bb, start, count } => {
+            let (lo, hi) = widened(bb.lo3(), bb.hi3());
+            out.push(Node {
+                lo,
+                a: *start,
+                hi,
+                b: *count,
+            });
+        }
         Tmp::Inner { bb, axis, kids } => {
             let me = out.len();
+            let (lo, hi) = widened(bb.lo3(), bb.hi3());
             out.push(Node {
-                lo: bb.lo3(),
+                lo,
                 a: 0,
-                hi: bb.hi3(),
+                hi,
                 b: axis << 30,
             });
             flatten(&kids.0, out);

@@ -323,3 +323,46 @@ fn one_thread_builds_the_same_tree_as_many() {
     assert_eq!(b1, binary(2));
     assert_eq!(Bvh::from_binary(&b1), one);
 }
+
+/// Axis-aligned rays whose origin lies exactly in a face plane of a node's
+/// box (a zero direction component): they hit what lies on that face, as
+/// brute force says, for every query, SIMD level and the binary tree.
+/// (Found by a helper session: the slab test's `0 * (1 / MIN_POSITIVE)`
+/// made the far distance 0, and the ray missed.)
+#[test]
+fn rays_in_a_box_face_plane_hit_the_triangles_on_it() {
+    let (a, b, c, d) = (
+        Vec3::new(0.0, 0.0, 0.0),
+        Vec3::new(2.0, 0.0, 0.0),
+        Vec3::new(2.0, 2.0, 0.0),
+        Vec3::new(0.0, 2.0, 0.0),
+    );
+    let tris = vec![[a, b, c], [a, c, d]];
+    let wide = Bvh::build(&tris).unwrap();
+    let binary = BinaryBvh::build(&tris).unwrap();
+    let mut cases = Vec::new();
+    for o in [
+        Vec3::new(1.5, 2.0, 2.0),  // on the box's y = 2 face
+        Vec3::new(1.5, 0.0, 2.0),  // y = 0
+        Vec3::new(0.0, 0.7, 2.0),  // x = 0
+        Vec3::new(2.0, 1.2, -2.0), // x = 2, from below
+    ] {
+        let dz = if o.z > 0.0 { -1.0 } else { 1.0 };
+        for dir in [Vec3::new(0.0, 0.0, dz), Vec3::new(-0.0, -0.0, dz)] {
+            cases.push(Ray::new(o, dir).with_range(0.0, 3.0));
+        }
+    }
+    for ray in &cases {
+        let want = closest_hit_brute_force(&tris, ray);
+        assert!(want.is_some(), "{ray:?}");
+        for simd in [Simd::Portable, wide.simd()] {
+            let w = wide.clone().with_simd(simd);
+            assert_eq!(w.closest_hit(ray), want, "{simd:?} {ray:?}");
+            assert!(w.any_hit(ray), "{simd:?} {ray:?}");
+            assert_eq!(w.closest_hit8(&[*ray; 8]), [want; 8], "{simd:?} {ray:?}");
+            assert_eq!(w.any_hit8(&[*ray; 8]), 0xff, "{simd:?} {ray:?}");
+        }
+        assert_eq!(binary.closest_hit(ray), want, "binary {ray:?}");
+        assert!(binary.any_hit(ray), "binary {ray:?}");
+    }
+}

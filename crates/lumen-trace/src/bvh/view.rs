@@ -77,8 +77,10 @@ impl<'a> BinaryView for &'a Tree<'_> {
         self.root.as_ref().expect("a non-empty tree")
     }
     fn bounds(&self, n: &'a Tmp) -> (Vec3, Vec3) {
+        // Moved outward as the flat binary nodes are (`widened`), so that
+        // both views collapse into the same wide tree.
         let (Tmp::Leaf { bb, .. } | Tmp::Inner { bb, .. }) = n;
-        (bb.lo3(), bb.hi3())
+        crate::bvh::widened(bb.lo3(), bb.hi3())
     }
     fn leaf(&self, n: &'a Tmp) -> Option<(usize, usize)> {
         match n {
