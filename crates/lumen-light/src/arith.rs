@@ -2,6 +2,9 @@
 //! computes them: [`dp3`], [`normalize_dp3`] and [`pow_by`].
 
 use glam::Vec3;
+// Without std the float functions are libm's (see `simd.rs`).
+#[cfg(not(any(feature = "std", test)))]
+use lumen_math::float::Float as _;
 
 use crate::{pow, pow_llvmpipe};
 
