@@ -81,23 +81,19 @@ pub fn draw_with(
         call.space,
         call.matrix_arithmetic,
     );
+    let per_vertex = matches!(
+        call.shading,
+        Shading::Gouraud | Shading::Flat(FlatSource::LastVertex | FlatSource::FirstVertex)
+    );
     // Mesa lights flat and Gouraud shading in its fixed-function vertex
     // program, which transforms and renormalises normals with `DP3`s.
-    t.vertex_program_normals = call.matrix_arithmetic == MatrixArithmetic::OpenGl
-        && matches!(
-            call.shading,
-            Shading::Gouraud | Shading::Flat(FlatSource::LastVertex | FlatSource::FirstVertex)
-        );
+    t.vertex_program_normals = call.matrix_arithmetic == MatrixArithmetic::OpenGl && per_vertex;
     // `GL_NORMALIZE` off applies to per-vertex lighting only.
-    t.renormalize = call.normalize
-        || !matches!(
-            call.shading,
-            Shading::Gouraud | Shading::Flat(FlatSource::LastVertex | FlatSource::FirstVertex)
-        );
+    t.renormalize = call.normalize || !per_vertex;
     if t.vertex_program_normals && call.space == LightingSpace::Eye {
         let mv = gl_matmul(&call.view, &call.model);
-        let all: Vec<&Light> = call.lights.iter().chain(call.camera_lights).collect();
-        if mesa_lights_in_object_space(&all, call.light_model.local_viewer, &mv) {
+        let lights = call.lights.iter().chain(call.camera_lights);
+        if mesa_lights_in_object_space(lights, call.light_model.local_viewer, &mv) {
             t.light_in_object_space(&mv);
         }
     }

@@ -163,15 +163,13 @@ impl Transforms {
 /// length preserving ([`gl_is_length_preserving`]). (Separate specular
 /// colour, texture generation in eye space and point attenuation, which
 /// also need eye coordinates, are not lumen states.)
-pub(crate) fn mesa_lights_in_object_space(
-    lights: &[&Light],
+pub(crate) fn mesa_lights_in_object_space<'a>(
+    mut lights: impl Iterator<Item = &'a Light>,
     local_viewer: bool,
     mv: &Mat4,
 ) -> bool {
     !local_viewer
-        && lights
-            .iter()
-            .all(|l| l.position.w == 0.0 && !l.spot.is_cone())
+        && lights.all(|l| l.position.w == 0.0 && !l.spot.is_cone())
         && gl_is_length_preserving(mv)
 }
 
