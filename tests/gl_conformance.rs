@@ -66,31 +66,15 @@ struct Env {
 }
 
 /// Cases that meet the bar of issue 6 but not yet issue 12's tightened bar
-/// (coverage identical; flat and smooth 99.99 %, Phong 99.9 %, max 1), or
-/// (the full-size real models) not at all: the open classes of issue 12.
+/// (coverage identical; flat and smooth 99.99 %, Phong 99.9 %, max 1).
 /// Like Mesa's expected-failure lists, each is still run and reported on
 /// every run; it does not fail the test, every other case does, and a
 /// listed case that passes is reported so that the list is shortened.
-/// - smooth cases at 99.979-99.990 %, every difference 1 level: the same
-///   cases drawn flat from each vertex in turn are identical, so the vertex
-///   colours agree to within a rounding of the 8-bit output; multiplying
-///   the matrices and inverting `MV` as Mesa does (below,
-///   `gl_normal_matrix`) fixed `bowl_cull_front_smooth`; what is left is
-///   per-vertex arithmetic not yet matched (class 3);
-/// - the real spheres at 1920x1080: visibility where surfaces touch or
-///   overlap, within a unit or two of llvmpipe's 24-bit depth steps (class
-///   4). The 24-bit depth and llvmpipe's depth plane took the engine from 10
-///   pixels to 5; multiplying the matrices as OpenGL does (`MV` loaded, `P
-///   MV` in `f32`, `MatrixArithmetic::OpenGl`) took it to none (both
-///   engine scenes now meet the bar); the spheres still differ on a few
-///   pixels.
-const KNOWN_OPEN: [&str; 5] = [
-    "plane_spot_smooth",
-    "raw_matrices_smooth",
-    "spot_exponent_smooth",
-    "real_spheres_phong_full",
-    "real_spheres_smooth_full",
-];
+/// Empty since session 10: the last five (per-vertex arithmetic, the
+/// spheres' visibility at 1920x1080, their Phong) all meet the bar after
+/// the classes of `tests/gl_cases` were fixed, the last by Phong's
+/// varyings on llvmpipe's planes and GLSL's `normalize`.
+const KNOWN_OPEN: [&str; 0] = [];
 
 /// The environment, or `None` after printing why the comparison is skipped.
 fn env(test: &str) -> Option<Env> {

@@ -19,13 +19,30 @@ pub(crate) fn dp3(a: Vec3, b: Vec3) -> f32 {
     a.x * b.x + (a.y * b.y + a.z * b.z)
 }
 
-/// `v / |v|` as Mesa's fixed-function vertex program normalises (its
-/// `emit_normalize_vec3`: `DP3`, `RSQ`, `MUL`), `v (1 / sqrt(dp3(v, v)))`;
+/// `v / |v|` as Mesa normalises on llvmpipe: the fixed-function vertex
+/// program's `emit_normalize_vec3` (`DP3`, `RSQ`, `MUL`) and GLSL's
+/// `normalize` (`v * inversesqrt(dot(v, v))`, NIR's `fdot3` summed
+/// `x + (y + z)`, `frsq` as `1 / sqrt`, `lp_build_rsqrt`), i.e.
+///
+/// ```text
+/// v (1 / sqrt(v.x v.x + (v.y v.y + v.z v.z)))
+/// ```
+///
 /// the zero vector when that reciprocal is not positive and finite (a zero,
 /// huge or non-finite `v`), as [`lumen_math::halfway`] and
 /// `Vec3::normalize_or_zero`, which sum `|v|^2` left to right.
+///
+/// ```
+/// use lumen_light::normalize_dp3;
+/// use lumen_math::Vec3;
+///
+/// let v = Vec3::new(3.0, 0.0, 4.0);
+/// assert_eq!(normalize_dp3(v), Vec3::new(0.6, 0.0, 0.8));
+/// assert_eq!(normalize_dp3(Vec3::ZERO), Vec3::ZERO);
+/// ```
+#[must_use]
 #[inline(always)]
-pub(crate) fn normalize_dp3(v: Vec3) -> Vec3 {
+pub fn normalize_dp3(v: Vec3) -> Vec3 {
     let r = 1.0 / dp3(v, v).sqrt();
     if r > 0.0 && r.is_finite() {
         v * r

@@ -113,15 +113,49 @@ impl PreparedLight {
         }
     }
 
-    /// [`PreparedLight::new`] for `model`: the spot power as the model
-    /// computes it ([`LightModel::llvmpipe_arithmetic`](crate::LightModel::llvmpipe_arithmetic)).
+    /// [`PreparedLight::new`] for `model`. Under
+    /// [`LightModel::llvmpipe_arithmetic`](crate::LightModel::llvmpipe_arithmetic)
+    /// the spot power is llvmpipe's, and the distant light's `l` and the spot
+    /// axis are normalised as glref's per-pixel GLSL normalises its uniforms
+    /// on every fragment, `normalize(gl_LightSource[i].position.xyz)` and
+    /// `normalize(gl_LightSource[i].spotDirection)`
+    /// ([`normalize_dp3`](crate::normalize_dp3): `x + (y + z)`; glam sums
+    /// left to right). The vertex program's forms (Mesa's CPU
+    /// normalisation) come back with
+    /// [`PreparedLights::with_vertex_program_lit`](crate::PreparedLights::with_vertex_program_lit)
+    /// and its sibling.
     #[must_use]
     pub(crate) fn for_model(light: &Light, material: &Material, model: &LightModel) -> Self {
         let mut pl = Self::new(light, material);
         if let PreparedSpot::Cutoff { llvmpipe_pow, .. } = &mut pl.spot {
             *llvmpipe_pow = model.llvmpipe_arithmetic;
         }
+        if model.llvmpipe_arithmetic {
+            if pl.directional {
+                pl.to_light = crate::normalize_dp3(pl.position);
+            }
+            if let (
+                PreparedSpot::Cutoff { direction, .. },
+                crate::Spot::Cutoff { direction: raw, .. },
+            ) = (&mut pl.spot, &light.spot)
+            {
+                *direction = crate::normalize_dp3(*raw);
+            }
+        }
         pl
+    }
+
+    /// This light with the vertex program's forms of what
+    /// [`PreparedLight::for_model`] normalised as GLSL does: the distant
+    /// light's `l` normalised on the CPU (`_VP_inf_norm`, summed left to
+    /// right) and the spot axis of
+    /// [`PreparedSpot::for_vertex_program`](crate::PreparedSpot::for_vertex_program).
+    pub(crate) fn use_vertex_program(&mut self) {
+        self.vertex_program = true;
+        if self.directional {
+            self.to_light = self.position.normalize_or_zero();
+        }
+        self.spot = self.spot.for_vertex_program();
     }
 
     /// Whether Mesa's fixed-function vertex program computes an attenuation

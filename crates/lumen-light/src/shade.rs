@@ -157,8 +157,11 @@ pub(crate) fn light_accumulate(
                 // takes the halfway vector of a distant light and an
                 // infinite viewer from the CPU (`STATE_LIGHT_HALF_VECTOR`,
                 // summed left to right as `halfway`).
+                // glref's GLSL normalises `l + v` on every fragment, with
+                // GLSL's `normalize` (the same `DP3`s).
                 SpecularModel::BlinnPhong
-                    if pl.vertex_program && (!pl.directional || model.local_viewer) =>
+                    if model.llvmpipe_arithmetic
+                        && (!pl.vertex_program || !pl.directional || model.local_viewer) =>
                 {
                     dp3(n, normalize_dp3(l + v))
                 }
@@ -208,6 +211,16 @@ pub(crate) fn light_accumulate(
         n_dot_l: nl,
     };
     (sum, terms)
+}
+
+/// The view vector at `p` under `model` ([`PreparedLights::view_vector`]).
+#[inline(always)]
+fn view_vector_for(model: &LightModel, viewer: &Viewer, p: Vec3) -> Vec3 {
+    if model.llvmpipe_arithmetic && model.local_viewer {
+        normalize_dp3(viewer.position - p)
+    } else {
+        viewer.view_vector(model.local_viewer, p)
+    }
 }
 
 /// The scene colour `e_cm + a_cm a_cs`: emission plus the global ambient
@@ -274,7 +287,7 @@ pub fn shade(
     n: Vec3,
     viewer: &Viewer,
 ) -> Color {
-    let v = viewer.view_vector(model.local_viewer, p);
+    let v = view_vector_for(model, viewer, p);
     let shininess = material.shininess.max(0.0);
     let mut c = scene_color(model, material);
     for light in lights {
@@ -297,7 +310,7 @@ pub fn shade_terms(
     n: Vec3,
     viewer: &Viewer,
 ) -> ShadeTerms {
-    let v = viewer.view_vector(model.local_viewer, p);
+    let v = view_vector_for(model, viewer, p);
     let shininess = material.shininess.max(0.0);
     terms_of(
         model,
@@ -382,16 +395,14 @@ impl PreparedLights {
         }
     }
 
-    /// The view vector at `p`: [`Viewer::view_vector`], or for the vertex
-    /// program's local viewer `normalize(position - p)` with `DP3`s (Mesa's
-    /// `get_eye_position_normalized`; `-p` normalised is its `-eye_hat`).
+    /// The view vector at `p`: [`Viewer::view_vector`], or under
+    /// [`LightModel::llvmpipe_arithmetic`] a local viewer's
+    /// `normalize(position - p)` with `DP3`s, as the vertex program
+    /// (`get_eye_position_normalized`; `-p` normalised is its `-eye_hat`)
+    /// and glref's GLSL (`-normalize(v_pos)`) compute it.
     #[inline(always)]
     pub(crate) fn view_vector(&self, viewer: &Viewer, p: Vec3) -> Vec3 {
-        if self.vertex_program && self.model.local_viewer {
-            normalize_dp3(viewer.position - p)
-        } else {
-            viewer.view_vector(self.model.local_viewer, p)
-        }
+        view_vector_for(&self.model, viewer, p)
     }
 
     /// These lights as Mesa's fixed-function vertex program lights a vertex
@@ -437,9 +448,8 @@ impl PreparedLights {
         self.vertex_program = order;
         for pl in &mut self.lights {
             pl.specular_nl_power = on && pl.vertex_program_attenuates();
-            pl.vertex_program = order;
             if order {
-                pl.spot = pl.spot.for_vertex_program();
+                pl.use_vertex_program();
             }
         }
         self
@@ -488,9 +498,8 @@ impl PreparedLights {
         self.vertex_program = order;
         for pl in &mut self.lights {
             pl.specular_lit_pow = on;
-            pl.vertex_program = order;
             if order {
-                pl.spot = pl.spot.for_vertex_program();
+                pl.use_vertex_program();
             }
         }
         self

@@ -285,7 +285,15 @@ fn kernel(pl: &PreparedLight, prep: &PreparedLights, viewer: &Viewer, skippable:
     if pl.directional {
         let (l, attenuation) = pl.direction_and_attenuation(Vec3::ZERO);
         let att = attenuation * pl.spot.factor(l);
-        let h = (!prep.model.local_viewer).then(|| lumen_math::halfway(l, viewer.direction));
+        // GLSL normalises `l + v` on every fragment (`normalize_dp3`); the
+        // vertex program takes Mesa's CPU halfway vector.
+        let h = (!prep.model.local_viewer).then(|| {
+            if prep.model.llvmpipe_arithmetic && !pl.vertex_program {
+                crate::normalize_dp3(l + viewer.direction)
+            } else {
+                lumen_math::halfway(l, viewer.direction)
+            }
+        });
         Kernel::Distant { l, att, h }
     } else {
         Kernel::Positional { skippable }
@@ -375,11 +383,11 @@ fn halfway8<S: Lanes>(l: V8<S>, v: V8<S>) -> (V8<S>, S::Mask) {
 
 /// The halfway vector of a local viewer or a positional light, as the
 /// scalar `light_accumulate` computes it: [`halfway8`] (with the lanes that
-/// need the scalar code), or for the vertex program `normalize_dp3(l + v)`
-/// on every lane.
+/// need the scalar code), or under llvmpipe's arithmetic (the vertex
+/// program and GLSL) `normalize_dp3(l + v)` on every lane.
 #[inline(always)]
 fn halfway8_for<S: Lanes>(prep: &PreparedLights, l: V8<S>, v: V8<S>) -> (V8<S>, Option<S::Mask>) {
-    if prep.vertex_program {
+    if prep.model.llvmpipe_arithmetic {
         let s = l.add(v);
         let rcp = S::splat(1.0) / s.dp3(s).sqrt();
         let h = V8::select(rcp.positive_finite(), s.scale(rcp), V8::splat(Vec3::ZERO));
@@ -630,10 +638,11 @@ fn shade_group<S: Lanes>(
     let model = &prep.model;
     // The view vector (constant for an infinite viewer), as
     // `Viewer::view_vector`: `normalize_or_zero(position - p)`.
-    // The vertex program sums `|d|^2` with a `DP3` (`PreparedLights::view_vector`).
+    // The vertex program and GLSL sum `|d|^2` with a `DP3`
+    // (`PreparedLights::view_vector`).
     let v = if model.local_viewer {
         let d = V8::splat(viewer.position).sub(p);
-        let d2 = if prep.vertex_program {
+        let d2 = if prep.model.llvmpipe_arithmetic {
             d.dp3(d)
         } else {
             d.dot(d)

@@ -63,7 +63,7 @@ fn shading_pow_is_plain_arithmetic() {
             }
         }
     }
-    assert_eq!(hash, 0xd565_89de_6885_7542, "{hash:#x}");
+    assert_eq!(hash, 0x59bd_437f_cbe8_f619, "{hash:#x}");
 }
 
 #[test]

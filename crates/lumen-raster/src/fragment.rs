@@ -212,6 +212,24 @@ pub trait FragmentShader<const N: usize>: Sync {
         false
     }
 
+    /// `true` asks for the varyings of [`FragmentBlock`] (and
+    /// [`Fragment`]) interpolated as Mesa's llvmpipe interpolates a
+    /// perspective-correct attribute, for a shader that reproduces
+    /// llvmpipe's fragment shaders to the bit (lumen's OpenGL preset): per
+    /// triangle the `f32` planes of `a / w` and of `1 / w` relative to
+    /// pixel `(0, 0)` (`lp_state_setup.c`), per pixel
+    /// `a = plane_a(x, y) * (1 / plane_w(x, y))` with fused multiply-adds
+    /// (`lp_bld_interp.c`), as the Gouraud colours of
+    /// [`BlockColor::Varyings`] always are. Flat lanes are unaffected, and
+    /// [`Fragment::barycentric`] keeps lumen's weights. The default `false`
+    /// keeps lumen's interpolation (perspective weights from planes
+    /// relative to each triangle's bounding box, more accurate far from
+    /// the origin).
+    #[inline]
+    fn llvmpipe_varyings(&self) -> bool {
+        false
+    }
+
     /// Shades the fragments `0..block.len` of one triangle inside one
     /// rectangle of at most 8x8 pixels (distinct pixels that passed the
     /// depth test; fragments of several triangles when

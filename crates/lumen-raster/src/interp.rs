@@ -17,8 +17,11 @@
 //! but rounds differently: a colour channel whose exact value lies near a
 //! rounding boundary of the 8-bit output lands one level apart on a few
 //! pixels in ten thousand. Gouraud colours are interpolated the llvmpipe way
-//! so that the OpenGL preset matches Mesa to the last pixel; the other
-//! varyings (Phong's normals and positions, texture coordinates) keep
+//! so that the OpenGL preset matches Mesa to the last pixel, and so are
+//! the varyings of a shader that asks for it
+//! ([`FragmentShader::llvmpipe_varyings`](crate::FragmentShader::llvmpipe_varyings):
+//! the OpenGL preset's Phong normals and positions, through the same
+//! [`PlaneSetup`], `Lanes::set_llvmpipe_planes`); other varyings keep
 //! lumen's weights. A piece of a triangle cut by the clipper gets the
 //! planes of the piece's own vertices, as llvmpipe sets them up: the
 //! clipper's new vertices with colours interpolated by the draw module's

@@ -19,7 +19,9 @@ use lumen_math::quantize;
 
 mod block;
 pub(crate) mod deferred;
+mod lanes;
 mod small;
+pub(crate) use lanes::Lanes;
 #[cfg(test)]
 mod tests;
 
@@ -29,51 +31,6 @@ pub(crate) const BLOCK: u32 = 8;
 /// The most fragments handed to [`FragmentShader::shade_block`] at once (one
 /// 8x8 block of one triangle).
 pub const BATCH: usize = (BLOCK * BLOCK) as usize;
-
-/// The per-triangle varying setup: `a = base + b1 d1 + b2 d2` per lane, with
-/// `base = a_0`, `d1 = a_1 - a_0`, `d2 = a_2 - a_0`, which is
-/// `b0 a0 + b1 a1 + b2 a2` for `b0 + b1 + b2 = 1` and reproduces a constant
-/// lane exactly. Flat lanes get `base` = the provoking vertex's value and
-/// `d1 = d2 = 0`.
-#[derive(Clone, Copy)]
-pub(crate) struct Lanes<const N: usize> {
-    base: [f32; N],
-    d1: [f32; N],
-    d2: [f32; N],
-}
-
-impl<const N: usize> Default for Lanes<N> {
-    fn default() -> Self {
-        Self {
-            base: [0.0; N],
-            d1: [0.0; N],
-            d2: [0.0; N],
-        }
-    }
-}
-
-impl<const N: usize> Lanes<N> {
-    #[inline]
-    pub fn new(v: [&[f32; N]; 3], flat_mask: u64, provoking: usize) -> Self {
-        let mut base = *v[0];
-        let mut d1 = [0.0; N];
-        let mut d2 = [0.0; N];
-        for k in 0..N {
-            if k < 64 && flat_mask >> k & 1 == 1 {
-                base[k] = v[provoking][k];
-            } else {
-                d1[k] = v[1][k] - v[0][k];
-                d2[k] = v[2][k] - v[0][k];
-            }
-        }
-        Self { base, d1, d2 }
-    }
-
-    #[inline]
-    pub fn eval(&self, b1: f32, b2: f32) -> [f32; N] {
-        std::array::from_fn(|k| self.base[k] + b1 * self.d1[k] + b2 * self.d2[k])
-    }
-}
 
 /// Perspective-correct barycentrics from the plane values `f_i = b_i / w`:
 /// `b_i = f_i / (f_0 + f_1 + f_2)` (one reciprocal). Where the sum is not
@@ -365,6 +322,9 @@ pub(crate) struct Band<'a, const N: usize, S> {
     /// Half the target's width and height, for llvmpipe's window positions
     /// of Gouraud colours ([`ColorPlanes`]); `None` keeps lumen's weights.
     pub half: Option<[f32; 2]>,
+    /// Interpolate the shader's varyings as llvmpipe does
+    /// ([`FragmentShader::llvmpipe_varyings`]; only with [`Band::half`]).
+    llvmpipe_varyings: bool,
     /// Tiles may defer their shading ([`Band::defer_shading`] on a batching
     /// band; see the `deferred` module).
     defer_allowed: bool,
@@ -434,6 +394,7 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             avx512: false,
             clear: None,
             half: None,
+            llvmpipe_varyings: shader.llvmpipe_varyings(),
             defer_allowed: false,
             defer: false,
             tile: [0; 4],
@@ -612,7 +573,7 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             return;
         }
         let vs = self.vertices;
-        let lanes = Lanes::new(
+        let mut lanes = Lanes::new(
             [
                 &vs[s.vidx[0] as usize].varyings,
                 &vs[s.vidx[1] as usize].varyings,
@@ -647,6 +608,11 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
                     swap,
                 )));
             }
+        }
+        if let (None, true, Some(half)) = (direct, self.llvmpipe_varyings, self.half) {
+            let v = s.vidx.map(|i| &vs[i as usize]);
+            let swap = s.front == self.state.cw();
+            lanes.set_llvmpipe_planes(v, self.state.flat_mask, half, swap, s.piece);
         }
         if direct.is_some() {
             // The deferred or gathered fragments are shaded and written

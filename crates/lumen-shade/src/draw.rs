@@ -598,6 +598,13 @@ pub(crate) trait LaneShader: Sync {
         false
     }
 
+    /// [`FragmentShader::llvmpipe_varyings`]: the default keeps lumen's
+    /// interpolation.
+    #[inline]
+    fn llvmpipe_varyings(&self) -> bool {
+        false
+    }
+
     /// Shades the fragments `0..block.len` of one block; the same results as
     /// [`LaneShader::shade_lanes`] per fragment (the default does exactly
     /// that).
@@ -663,6 +670,11 @@ impl<S: LaneShader, const N: usize> FragmentShader<N> for Adapter<'_, S, N> {
     #[inline]
     fn batches_triangles(&self) -> bool {
         self.shader.batches_triangles()
+    }
+
+    #[inline]
+    fn llvmpipe_varyings(&self) -> bool {
+        self.shader.llvmpipe_varyings()
     }
 }
 
@@ -930,9 +942,10 @@ impl LaneShader for PhongShader<'_> {
     fn shade_lanes(&self, lanes: &[f32], frag: FragInfo) -> Option<[f32; 4]> {
         let p = Vec3::from_slice(&lanes[0..3]);
         // Renormalise the interpolated normal per pixel.
-        let n = Vec3::from_slice(&lanes[3..6])
-            .try_normalize()
-            .unwrap_or(Vec3::Z);
+        let n = unit_normal(
+            Vec3::from_slice(&lanes[3..6]),
+            self.model.llvmpipe_arithmetic,
+        );
         let facing = Facing::from_front(frag.front_facing);
         let (material, n) = self.materials.for_facing(self.model, facing, n);
         let side = usize::from(self.model.two_sided && !frag.front_facing);
@@ -996,6 +1009,13 @@ impl LaneShader for PhongShader<'_> {
         !matches!(self.alpha_mode, AlphaMode::Mask(_))
     }
 
+    /// The OpenGL preset interpolates the position and normal as llvmpipe
+    /// interpolates glref's `v_pos` and `v_nrm`.
+    #[inline]
+    fn llvmpipe_varyings(&self) -> bool {
+        self.model.llvmpipe_arithmetic
+    }
+
     /// The common case (no debug view, texture or vertex colours): the
     /// normals renormalised and flipped for the side as in
     /// [`LaneShader::shade_lanes`], then all fragments lit eight at a time by
@@ -1029,8 +1049,9 @@ impl LaneShader for PhongShader<'_> {
         let mut n = [[0.0f32; BATCH]; 3];
         let end = (len.div_ceil(8) * 8).min(BATCH);
         let (vx, vy, vz) = (&block.varyings[3], &block.varyings[4], &block.varyings[5]);
+        let glsl = self.model.llvmpipe_arithmetic;
         for (i, ((x, y), z)) in vx.iter().zip(vy).zip(vz).enumerate().take(end) {
-            let v = Vec3::new(*x, *y, *z).try_normalize().unwrap_or(Vec3::Z);
+            let v = unit_normal(Vec3::new(*x, *y, *z), glsl);
             let v = if flip { -v } else { v };
             (n[0][i], n[1][i], n[2][i]) = (v.x, v.y, v.z);
         }
@@ -1050,6 +1071,20 @@ impl LaneShader for PhongShader<'_> {
                 finish(rgb, material.alpha, self.alpha_mode, self.encoding),
             );
         }
+    }
+}
+
+/// The interpolated normal `v` made unit length per pixel: as glref's GLSL
+/// does, `normalize(v_nrm)` ([`lumen_light::normalize_dp3`]), when `glsl`
+/// (the OpenGL preset, [`LightModel::llvmpipe_arithmetic`]), else
+/// [`Vec3::try_normalize`]; `+z` where that fails (a zero normal).
+#[inline(always)]
+fn unit_normal(v: Vec3, glsl: bool) -> Vec3 {
+    if glsl {
+        let n = lumen_light::normalize_dp3(v);
+        if n == Vec3::ZERO { Vec3::Z } else { n }
+    } else {
+        v.try_normalize().unwrap_or(Vec3::Z)
     }
 }
 

@@ -178,10 +178,22 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             for j in 0..3 {
                 blk.barycentric[j][dst.clone()].copy_from_slice(&b[j]);
             }
+            // llvmpipe's planes (`Lanes::at`), lane by lane over the row.
+            let yf = y as f32;
+            let xf: [f32; L] = std::array::from_fn(|i| xs[i] as f32);
+            let inv: [f32; L] = if lanes.planes != 0 {
+                std::array::from_fn(|i| lanes.inv_w(xf[i], yf))
+            } else {
+                [0.0; L]
+            };
             for k in 0..N {
-                let lane: [f32; L] = std::array::from_fn(|i| {
-                    lanes.base[k] + b[1][i] * lanes.d1[k] + b[2][i] * lanes.d2[k]
-                });
+                let lane: [f32; L] = if lanes.is_plane(k) {
+                    std::array::from_fn(|i| lanes.plane_at(k, xf[i], yf) * inv[i])
+                } else {
+                    std::array::from_fn(|i| {
+                        lanes.base[k] + b[1][i] * lanes.d1[k] + b[2][i] * lanes.d2[k]
+                    })
+                };
                 blk.varyings[k][dst.clone()].copy_from_slice(&lane);
             }
             let pos: [u32; L] = std::array::from_fn(|i| (row + i) as u32);
@@ -376,7 +388,7 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
                 blk.x[i] = x;
                 blk.y[i] = y;
                 blk.depth[i] = z;
-                let v = lanes.eval(b[1], b[2]);
+                let v = lanes.at(x as f32, y as f32, b[1], b[2]);
                 for (lane, v) in blk.varyings.iter_mut().zip(v) {
                     lane[i] = v;
                 }

@@ -174,7 +174,7 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
                         (f[1][0] + f[1][2] * fy) + f[1][1] * fx,
                         (f[2][0] + f[2][2] * fy) + f[2][1] * fx,
                     );
-                    let v = e.lanes.eval(b[1], b[2]);
+                    let v = e.lanes.at(x as f32, y as f32, b[1], b[2]);
                     // With depth writes the buffer holds the last passing
                     // fragment's depth, this one's.
                     let z = if dw {

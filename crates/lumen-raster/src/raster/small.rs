@@ -76,10 +76,24 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
                 let w = perspective_weights(f[0][i], f[1][i], f[2][i]);
                 (b[0][i], b[1][i], b[2][i]) = (w[0], w[1], w[2]);
             }
+            // llvmpipe's planes (`Lanes::at`) at the pixels' own indices.
+            let (xf, yf): ([f32; L], [f32; L]) = (
+                std::array::from_fn(|i| (bx + (bits[i] & 7)) as f32),
+                std::array::from_fn(|i| (by + (bits[i] >> 3)) as f32),
+            );
+            let inv: [f32; L] = if lanes.planes != 0 {
+                std::array::from_fn(|i| lanes.inv_w(xf[i], yf[i]))
+            } else {
+                [0.0; L]
+            };
             let v: [[f32; L]; N] = std::array::from_fn(|k| {
-                std::array::from_fn(|i| {
-                    lanes.base[k] + b[1][i] * lanes.d1[k] + b[2][i] * lanes.d2[k]
-                })
+                if lanes.is_plane(k) {
+                    std::array::from_fn(|i| lanes.plane_at(k, xf[i], yf[i]) * inv[i])
+                } else {
+                    std::array::from_fn(|i| {
+                        lanes.base[k] + b[1][i] * lanes.d1[k] + b[2][i] * lanes.d2[k]
+                    })
+                }
             });
             while pass != 0 {
                 let i = pass.trailing_zeros() as usize;
