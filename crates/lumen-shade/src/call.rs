@@ -53,11 +53,12 @@ pub struct DrawCall<'a> {
     /// ([`MatrixArithmetic`]; default `f64`). The metallic-roughness path
     /// ([`crate::draw_pbr`]) always uses `f64`.
     pub matrix_arithmetic: MatrixArithmetic,
-    /// OpenGL's `GL_NORMALIZE` for per-vertex lighting (flat and Gouraud):
-    /// `true` (default) renormalises each transformed normal; `false` lights
-    /// with the normal matrix times the mesh's normal at its length, as
-    /// OpenGL does with `GL_NORMALIZE` off. Phong shading normalises per
-    /// pixel either way.
+    /// OpenGL's `GL_NORMALIZE`: `true` (default) renormalises each
+    /// transformed normal; `false` lights (flat and Gouraud) with the normal
+    /// matrix times the mesh's normal at its length, as OpenGL does with
+    /// `GL_NORMALIZE` off, and Phong interpolates that normal at its length
+    /// (as a vertex shader that honours the state, glref's, passes it on)
+    /// before normalising it per pixel.
     pub normalize: bool,
 }
 

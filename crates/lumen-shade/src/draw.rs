@@ -88,8 +88,11 @@ pub fn draw_with(
     // Mesa lights flat and Gouraud shading in its fixed-function vertex
     // program, which transforms and renormalises normals with `DP3`s.
     t.vertex_program_normals = call.matrix_arithmetic == MatrixArithmetic::OpenGl && per_vertex;
-    // `GL_NORMALIZE` off applies to per-vertex lighting only.
-    t.renormalize = call.normalize || !per_vertex;
+    // Per-pixel lighting reproduces glref's Phong vertex shader:
+    // `normalize(gl_NormalMatrix * gl_Normal)` (or, `GL_NORMALIZE` off, the
+    // normal at its length), interpolated, normalised again per pixel.
+    t.glsl_normals = call.matrix_arithmetic == MatrixArithmetic::OpenGl && !per_vertex;
+    t.renormalize = call.normalize;
     if t.vertex_program_normals && call.space == LightingSpace::Eye {
         let mv = gl_matmul(&call.view, &call.model);
         let lights = call.lights.iter().chain(call.camera_lights);

@@ -45,6 +45,12 @@ pub(crate) struct Transforms {
     /// per-vertex lighting of [`MatrixArithmetic::OpenGl`]; otherwise as
     /// glam's `Mat3 * Vec3` and `try_normalize` (sums left to right).
     pub vertex_program_normals: bool,
+    /// Normals transformed as glam's `Mat3 * Vec3` (GLSL's
+    /// `gl_NormalMatrix * gl_Normal`, summed column by column left to
+    /// right) and renormalised as GLSL's `normalize` (`DP3`, `1/sqrt`,
+    /// `MUL`; summed `x + (y + z)`): glref's Phong vertex shader, for the
+    /// per-pixel lighting of [`MatrixArithmetic::OpenGl`].
+    pub glsl_normals: bool,
     /// Transformed normals are renormalised (OpenGL's `GL_NORMALIZE`); off,
     /// they keep their length (a zero or non-finite one still becomes `+Z`).
     pub renormalize: bool,
@@ -113,6 +119,7 @@ impl Transforms {
             lighting_from_world: lighting_from_world.as_mat4(),
             viewer,
             vertex_program_normals: false,
+            glsl_normals: false,
             renormalize: true,
             object_from_eye: None,
         }
@@ -250,10 +257,14 @@ pub(crate) fn transform_vertex(
     let clip = t.mvp * p.extend(1.0);
     let pos = t.to_lighting.transform_point3(p);
     let nn = normals.get(i).copied().unwrap_or(Vec3::Z);
-    let n = if t.vertex_program_normals {
+    let n = if t.vertex_program_normals || t.glsl_normals {
         let m = &t.normal;
-        let row = |c: usize| m.x_axis[c] * nn.x + (m.y_axis[c] * nn.y + m.z_axis[c] * nn.z);
-        let v = Vec3::new(row(0), row(1), row(2));
+        let v = if t.vertex_program_normals {
+            let row = |c: usize| m.x_axis[c] * nn.x + (m.y_axis[c] * nn.y + m.z_axis[c] * nn.z);
+            Vec3::new(row(0), row(1), row(2))
+        } else {
+            *m * nn
+        };
         let rcp = 1.0 / (v.x * v.x + (v.y * v.y + v.z * v.z)).sqrt();
         match (rcp.is_finite() && rcp > 0.0, t.renormalize) {
             (true, true) => v * rcp,
@@ -338,10 +349,11 @@ pub(crate) fn transform_batch<const B: usize>(
         affine(&t.to_lighting, c, &mut out[..len]);
     }
     let m = &t.normal;
-    let dp3 = t.vertex_program_normals;
+    let rows = t.vertex_program_normals;
+    let dp3 = rows || t.glsl_normals;
     for (c, out) in [&mut *mx, &mut *my, &mut *mz].into_iter().enumerate() {
         let (a, b, cc) = (m.x_axis[c], m.y_axis[c], m.z_axis[c]);
-        if dp3 {
+        if rows {
             for (k, o) in out.iter_mut().enumerate().take(len) {
                 *o = a * nx[k] + (b * ny[k] + cc * nz[k]);
             }

@@ -127,7 +127,8 @@ fn batched_vertex_lighting_equals_per_vertex_lighting() {
 
 /// `GL_NORMALIZE` off: per-vertex lighting uses the normal at its length,
 /// so normals of length 2 double the diffuse term; on (the default) they
-/// are renormalised; Phong normalises per pixel either way.
+/// are renormalised; Phong interpolates them at their length and
+/// normalises per pixel.
 #[test]
 fn normalize_off_lights_with_the_normals_length() {
     let mut mesh = Mesh::new(
