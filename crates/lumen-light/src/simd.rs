@@ -81,6 +81,21 @@ impl Path {
 struct Soa<'a> {
     p: [&'a [f32]; 3],
     n: [&'a [f32]; 3],
+    /// `Some(flip)`: the normals are not unit yet; each is first made unit
+    /// by [`unit_normal`] (and negated when `flip`).
+    raw: Option<bool>,
+}
+
+/// A normal that is not unit length yet made unit as GLSL's `normalize`
+/// computes it on llvmpipe ([`crate::normalize_dp3`]), `+z` where that
+/// fails (a zero or non-finite normal), negated when `flip` (the back face
+/// of two-sided lighting): what
+/// [`SoaLights::shade_raw_normals`] does to each normal before shading.
+#[inline(always)]
+fn unit_normal(n: Vec3, flip: bool) -> Vec3 {
+    let u = crate::normalize_dp3(n);
+    let u = if u == Vec3::ZERO { Vec3::Z } else { u };
+    if flip { -u } else { u }
 }
 
 impl PreparedLights {
@@ -218,6 +233,54 @@ impl SoaLights<'_> {
         normal: [&[f32]; 3],
         out: [&mut [f32]; 3],
     ) {
+        self.shade_soa(len, position, normal, None, out);
+    }
+
+    /// [`SoaLights::shade`] for normals that are not unit length yet (the
+    /// interpolated normals of per-pixel lighting): each normal `n_i` is
+    /// first made unit as GLSL's `normalize` does on llvmpipe,
+    /// `n (1 / sqrt(n.x n.x + (n.y n.y + n.z n.z)))`
+    /// ([`normalize_dp3`](crate::normalize_dp3); `+z` for a zero or
+    /// non-finite normal), and negated when `flip` (the back face of
+    /// two-sided lighting), inside the SIMD kernels. The colours are
+    /// bit-identical to [`SoaLights::shade`] of the normals so prepared
+    /// (tested).
+    ///
+    /// ```
+    /// use lumen_light::{Light, LightModel, Material, PreparedLights, Viewer, normalize_dp3};
+    /// use lumen_math::{Color, Vec3};
+    ///
+    /// let lights = [Light::directional(Vec3::new(-1.0, 1.0, 1.0), Color::WHITE)];
+    /// let m = Material::shiny(Color::splat(0.8), Color::WHITE, 32.0);
+    /// let prep = PreparedLights::new(&LightModel::OPENGL, &lights, &m);
+    /// let soa = prep.for_viewer(&Viewer::EYE);
+    /// let (x, y, z) = ([0.3f32; 8], [0.0f32; 8], [-4.0f32; 8]);
+    /// let (nx, ny, nz) = ([0.5f32; 8], [0.25f32; 8], [2.0f32; 8]);
+    /// let (mut r, mut g, mut b) = ([0.0f32; 8], [0.0f32; 8], [0.0f32; 8]);
+    /// soa.shade_raw_normals(8, [&x, &y, &z], [&nx, &ny, &nz], false, [&mut r, &mut g, &mut b]);
+    /// let n = normalize_dp3(Vec3::new(0.5, 0.25, 2.0));
+    /// let c = prep.shade(Vec3::new(0.3, 0.0, -4.0), n, &Viewer::EYE);
+    /// assert_eq!((r[5], g[5], b[5]), (c.r, c.g, c.b));
+    /// ```
+    pub fn shade_raw_normals(
+        &self,
+        len: usize,
+        position: [&[f32]; 3],
+        normal: [&[f32]; 3],
+        flip: bool,
+        out: [&mut [f32]; 3],
+    ) {
+        self.shade_soa(len, position, normal, Some(flip), out);
+    }
+
+    fn shade_soa(
+        &self,
+        len: usize,
+        position: [&[f32]; 3],
+        normal: [&[f32]; 3],
+        raw: Option<bool>,
+        out: [&mut [f32]; 3],
+    ) {
         let (prep, viewer, path) = (self.prep, &self.viewer, self.path);
         let avail = position
             .iter()
@@ -235,6 +298,7 @@ impl SoaLights<'_> {
         let soa = Soa {
             p: position,
             n: normal,
+            raw,
         };
         let [r, g, b] = out;
         let mut out = [r, g, b];
@@ -268,6 +332,10 @@ fn scalar_point(
 ) {
     let p = Vec3::new(soa.p[0][i], soa.p[1][i], soa.p[2][i]);
     let n = Vec3::new(soa.n[0][i], soa.n[1][i], soa.n[2][i]);
+    let n = match soa.raw {
+        Some(flip) => unit_normal(n, flip),
+        None => n,
+    };
     let c = pl.shade(p, n, viewer);
     out[0][i] = c.r;
     out[1][i] = c.g;
@@ -634,6 +702,15 @@ fn shade_group<S: Lanes>(
         x: S::load(soa.n[0], start),
         y: S::load(soa.n[1], start),
         z: S::load(soa.n[2], start),
+    };
+    // `unit_normal` on every lane.
+    let n = match soa.raw {
+        Some(flip) => {
+            let r = S::splat(1.0) / n.dp3(n).sqrt();
+            let u = V8::select(r.positive_finite(), n.scale(r), V8::splat(Vec3::Z));
+            if flip { u.neg() } else { u }
+        }
+        None => n,
     };
     let model = &prep.model;
     // The view vector (constant for an infinite viewer), as

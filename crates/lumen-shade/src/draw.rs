@@ -1049,23 +1049,35 @@ impl LaneShader for PhongShader<'_> {
         let (material, _) = self.materials.for_facing(self.model, facing, Vec3::Z);
         let side = usize::from(self.model.two_sided && !block.front_facing);
         let flip = self.model.two_sided && !block.front_facing;
-        let mut n = [[0.0f32; BATCH]; 3];
-        let end = (len.div_ceil(8) * 8).min(BATCH);
         let (vx, vy, vz) = (&block.varyings[3], &block.varyings[4], &block.varyings[5]);
-        let glsl = self.model.llvmpipe_arithmetic;
-        for (i, ((x, y), z)) in vx.iter().zip(vy).zip(vz).enumerate().take(end) {
-            let v = unit_normal(Vec3::new(*x, *y, *z), glsl);
-            let v = if flip { -v } else { v };
-            (n[0][i], n[1][i], n[2][i]) = (v.x, v.y, v.z);
-        }
-        let [nx, ny, nz] = &n;
         let [r, g, b, _] = &mut out.rgba;
-        self.soa[side].shade(
-            len,
-            [&block.varyings[0], &block.varyings[1], &block.varyings[2]],
-            [nx, ny, nz],
-            [r, g, b],
-        );
+        let position: [&[f32]; 3] = [&block.varyings[0], &block.varyings[1], &block.varyings[2]];
+        if self.model.llvmpipe_arithmetic {
+            // GLSL's `normalize` (`unit_normal`), inside the SIMD kernels.
+            self.soa[side].shade_raw_normals(len, position, [vx, vy, vz], flip, [r, g, b]);
+        } else {
+            let mut n = [[0.0f32; BATCH]; 3];
+            let end = (len.div_ceil(8) * 8).min(BATCH);
+            for (i, ((x, y), z)) in vx.iter().zip(vy).zip(vz).enumerate().take(end) {
+                let v = unit_normal(Vec3::new(*x, *y, *z), false);
+                let v = if flip { -v } else { v };
+                (n[0][i], n[1][i], n[2][i]) = (v.x, v.y, v.z);
+            }
+            let [nx, ny, nz] = &n;
+            self.soa[side].shade(len, position, [nx, ny, nz], [r, g, b]);
+        }
+        if self.alpha_mode == AlphaMode::Opaque && self.encoding == Encoding::Linear {
+            // `finish` of an opaque linear colour, channel by channel in
+            // loops that vectorise: clamped, alpha 1, kept.
+            for ch in &mut out.rgba[..3] {
+                for v in &mut ch[..len] {
+                    *v = clamp01(*v);
+                }
+            }
+            out.rgba[3][..len].fill(1.0);
+            out.keep[..len].fill(true);
+            return;
+        }
         for i in 0..len {
             let rgb = Vec3::new(out.rgba[0][i], out.rgba[1][i], out.rgba[2][i]);
             store(

@@ -210,6 +210,53 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(128))]
+
+    /// Normals not unit yet (lengths 0 to 3, zeros and a NaN among them),
+    /// either facing, both paths: `shade_raw_normals` gives the bits of
+    /// `PreparedLights::shade` with each normal made unit by GLSL's
+    /// `normalize` (`+z` where that fails) and negated for the back.
+    #[test]
+    fn raw_normals_are_normalised_as_glsl_does(
+        lights in prop::collection::vec(light(), 0..9),
+        local in any::<bool>(),
+        flip in any::<bool>(),
+        seed in 0.0f32..10.0,
+        count in 0usize..40,
+    ) {
+        let model = LightModel { local_viewer: local, ..LightModel::OPENGL };
+        let m = Material::shiny(Color::splat(0.5), Color::new(0.5, 0.4, 0.3), 20.0);
+        let prep = PreparedLights::new(&model, &lights, &m);
+        let viewer = Viewer::EYE;
+        let (p, mut n) = sphere_points(count, seed);
+        for (i, q) in n.iter_mut().enumerate() {
+            let len = (i % 7) as f32 * 0.5;
+            *q = (Vec3::from(*q) * len).to_array();
+        }
+        if count > 5 {
+            n[5] = [f32::NAN, 0.0, 1.0];
+        }
+        let unit: Vec<[f32; 3]> = n.iter().map(|v| super::unit_normal(Vec3::from(*v), flip).to_array()).collect();
+        let want = bits(&scalar(&prep, &viewer, &p, &unit));
+        let col = |v: &[[f32; 3]], k: usize| v.iter().map(|a| a[k]).collect::<Vec<f32>>();
+        let (px, py, pz) = (col(&p, 0), col(&p, 1), col(&p, 2));
+        let (nx, ny, nz) = (col(&n, 0), col(&n, 1), col(&n, 2));
+        for path in [Path::Plain, Path::detect()] {
+            let (mut r, mut g, mut b) = (vec![0.0; count], vec![0.0; count], vec![0.0; count]);
+            prep.for_viewer_on(path, &viewer).shade_raw_normals(
+                count,
+                [&px, &py, &pz],
+                [&nx, &ny, &nz],
+                flip,
+                [&mut r, &mut g, &mut b],
+            );
+            let got: Vec<[f32; 3]> = (0..count).map(|i| [r[i], g[i], b[i]]).collect();
+            prop_assert_eq!(bits(&got), want.clone());
+        }
+    }
+}
+
 /// Spots that miss whole groups take the shortcut of
 /// `Kernel::Positional`; unattenuated ambient (the textbook model) keeps
 /// its ambient term there. Both as the scalar code, bit for bit.
