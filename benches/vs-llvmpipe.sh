@@ -85,9 +85,9 @@ peak_kb() {
     sed -n 's/^MAXRSS //p' "$1" | tail -n 1
 }
 
-# compare A.png B.png SHADE: "identical% maxdiff bar" (bar: tests/gl_conformance.rs,
-# flat/smooth >= 99.9% identical and max <= 1, phong >= 99% and max <= 2;
-# coverage is not checked here).
+# compare A.png B.png SHADE: "identical% maxdiff bar" (the bar of
+# tests/support/glcompare.rs: flat/smooth >= 99.99% identical, phong >= 99.9%,
+# max <= 1; coverage is not checked here).
 compare() {
     python3 - "$1" "$2" "$3" <<'EOF'
 import sys
@@ -101,7 +101,7 @@ if a.shape != b.shape:
 d = np.abs(a - b).max(axis=2)
 same = 100.0 * float(np.count_nonzero(d == 0)) / d.size
 mx = int(d.max())
-pct, lim = (99.0, 2) if sys.argv[3] == "phong" else (99.9, 1)
+pct, lim = (99.9, 1) if sys.argv[3] == "phong" else (99.99, 1)
 print("%.4f %d %s" % (same, mx, "yes" if same >= pct and mx <= lim else "no"))
 EOF
 }
@@ -142,7 +142,7 @@ LOG=$OUT/results.log
     echo "median measured here is the last column)."
     echo "lumen: 2 threads, FrameRenderer::render = clear + transform + lighting + rasterization, no PNG encoding."
     echo "Pixels: lumen's PNG against llvmpipe's (bar of tests/gl_conformance.rs without the coverage check:"
-    echo "smooth >= 99.9% identical and max diff <= 1, phong >= 99% and <= 2); 1t = 2t: lumen's 1- and 2-thread PNGs."
+    echo "flat/smooth >= 99.99% identical, phong >= 99.9%, max diff <= 1); 1t = 2t: lumen's 1- and 2-thread PNGs."
     echo
     echo "| case | llvmpipe ms | lumen ms | lumen/llvmpipe | llvmpipe min ms | lumen min ms | identical px % | max diff | bar | 1t = 2t | llvmpipe clear ms | llvmpipe peak MiB | lumen peak MiB |"
     echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|"

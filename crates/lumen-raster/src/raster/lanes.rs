@@ -125,7 +125,9 @@ impl<const N: usize> Lanes<N> {
     /// (llvmpipe's `apply_perspective_corr`): `oow_i = 1 / w_i`, each lane
     /// premultiplied `a_i oow_i`, then [`PlaneSetup::plane`]. Unchanged (lumen's
     /// weights) when a piece cannot be rebuilt.
-    #[inline]
+    // Inlined into the AVX2+FMA traversal, where `mul_add` is one
+    // instruction (an out-of-line copy would call the software `fmaf`).
+    #[inline(always)]
     pub fn set_llvmpipe_planes(
         &mut self,
         v: [&Vertex<N>; 3],
