@@ -99,6 +99,33 @@ impl PlaneSetup {
     }
 }
 
+/// The plane setup of the triangle with clip positions `clip` (window
+/// positions computed fused where `fused[i]`, see
+/// [`crate::clip::mesa_piece`]) in a viewport of half sides `half`, and
+/// its vertices' `oow_i = 1 / w_i` (llvmpipe's `apply_perspective_corr`);
+/// `swap` as [`PlaneSetup::new`]. A perspective-correct attribute's plane
+/// is `setup.plane([a_0 oow_0, a_1 oow_1, a_2 oow_2])`, that of `1/w`
+/// `setup.plane(oow)`.
+#[inline(always)]
+pub(crate) fn perspective_setup(
+    clip: [[f32; 4]; 3],
+    fused: [bool; 3],
+    half: [f32; 2],
+    swap: bool,
+) -> (PlaneSetup, [f32; 3]) {
+    // Written out (no closures or `array::map`): this is inlined into the
+    // AVX2+FMA kernels, where `mul_add` is one instruction; an out-of-line
+    // copy would call the software `fmaf`.
+    let (hw, hh) = (half[0], half[1]);
+    let win = [
+        window_position(clip[0], hw, hh, fused[0]),
+        window_position(clip[1], hw, hh, fused[1]),
+        window_position(clip[2], hw, hh, fused[2]),
+    ];
+    let oow = [1.0 / clip[0][3], 1.0 / clip[1][3], 1.0 / clip[2][3]];
+    (PlaneSetup::new(win, swap), oow)
+}
+
 /// The planes of a Gouraud triangle's colour, as llvmpipe interpolates a
 /// perspective-correct colour: `w` is the plane of `1/w` (the window
 /// position's fourth component), `c[j]` that of channel `j` times `1/w`.
@@ -131,17 +158,7 @@ impl ColorPlanes {
         rgb: [[f32; 3]; 3],
         swap: bool,
     ) -> Self {
-        // Written out (no closures or `array::map`): this is inlined into
-        // the AVX2+FMA kernels, where `mul_add` is one instruction; an
-        // out-of-line copy would call the software `fmaf`.
-        let (hw, hh) = (half[0], half[1]);
-        let win = [
-            window_position(clip[0], hw, hh, fused[0]),
-            window_position(clip[1], hw, hh, fused[1]),
-            window_position(clip[2], hw, hh, fused[2]),
-        ];
-        let setup = PlaneSetup::new(win, swap);
-        let oow = [1.0 / clip[0][3], 1.0 / clip[1][3], 1.0 / clip[2][3]];
+        let (setup, oow) = perspective_setup(clip, fused, half, swap);
         let mut c = [[0.0; 3]; 3];
         for (j, cj) in c.iter_mut().enumerate() {
             *cj = setup.plane([rgb[0][j] * oow[0], rgb[1][j] * oow[1], rgb[2][j] * oow[2]]);

@@ -5,9 +5,9 @@
 //!
 //! [`FragmentShader::llvmpipe_varyings`]: crate::FragmentShader::llvmpipe_varyings
 
-use crate::depth::{depth_at, window_position};
+use crate::depth::depth_at;
 use crate::fragment::Vertex;
-use crate::interp::PlaneSetup;
+use crate::interp::perspective_setup;
 
 /// The per-triangle varying setup: `a = base + b1 d1 + b2 d2` per lane, with
 /// `base = a_0`, `d1 = a_1 - a_0`, `d2 = a_2 - a_0`, which is
@@ -117,13 +117,13 @@ impl<const N: usize> Lanes<N> {
 
     /// Turns the interpolated (not flat) lanes below 64 into llvmpipe's
     /// planes for the triangle `v` (submitted order), in a viewport of half
-    /// sides `half`; `swap` as [`PlaneSetup::new`], `piece` as
+    /// sides `half`; `swap` as [`PlaneSetup::new`](crate::interp::PlaneSetup::new), `piece` as
     /// [`Setup::piece`](crate::setup::Setup): a piece of a clipped triangle
     /// gets the planes of the clipper's vertices, their varyings
     /// interpolated as the draw module does (`c_out + t (c_in - c_out)`,
     /// [`crate::clip::mesa_piece`], three lanes at a time). Per vertex
     /// (llvmpipe's `apply_perspective_corr`): `oow_i = 1 / w_i`, each lane
-    /// premultiplied `a_i oow_i`, then [`PlaneSetup::plane`]. Unchanged (lumen's
+    /// premultiplied `a_i oow_i`, then [`PlaneSetup::plane`](crate::interp::PlaneSetup::plane). Unchanged (lumen's
     /// weights) when a piece cannot be rebuilt.
     // Inlined into the AVX2+FMA traversal, where `mul_add` is one
     // instruction (an out-of-line copy would call the software `fmaf`).
@@ -171,14 +171,7 @@ impl<const N: usize> Lanes<N> {
                 k0 += 3;
             }
         }
-        let (hw, hh) = (half[0], half[1]);
-        let win = [
-            window_position(clip[0], hw, hh, fused[0]),
-            window_position(clip[1], hw, hh, fused[1]),
-            window_position(clip[2], hw, hh, fused[2]),
-        ];
-        let setup = PlaneSetup::new(win, swap);
-        let oow = [1.0 / clip[0][3], 1.0 / clip[1][3], 1.0 / clip[2][3]];
+        let (setup, oow) = perspective_setup(clip, fused, half, swap);
         self.w = setup.plane(oow);
         for k in 0..lanes {
             if interp >> k & 1 == 1 {
