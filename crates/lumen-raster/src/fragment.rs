@@ -43,7 +43,9 @@ pub struct Fragment<const N: usize> {
     pub varyings: [f32; N],
     /// Perspective-correct barycentric weights of the triangle's three
     /// vertices in index order (they sum to 1, up to rounding). They refer to
-    /// the triangle as submitted, also when it was clipped.
+    /// the triangle as submitted, also when it was clipped. Zeros for a
+    /// shader that takes llvmpipe's varyings
+    /// ([`FragmentShader::llvmpipe_varyings`]).
     pub barycentric: [f32; 3],
     /// Whether the triangle is front-facing (counter-clockwise in OpenGL
     /// window coordinates); two-sided lighting flips the normal when false.
@@ -220,8 +222,10 @@ pub trait FragmentShader<const N: usize>: Sync {
     /// pixel `(0, 0)` (`lp_state_setup.c`), per pixel
     /// `a = plane_a(x, y) * (1 / plane_w(x, y))` with fused multiply-adds
     /// (`lp_bld_interp.c`), as the Gouraud colours of
-    /// [`BlockColor::Varyings`] always are. Flat lanes are unaffected, and
-    /// [`Fragment::barycentric`] keeps lumen's weights. The default `false`
+    /// [`BlockColor::Varyings`] always are. Flat lanes are unaffected.
+    /// The perspective-correct weights are then not computed (up to 64
+    /// lanes): [`Fragment::barycentric`] and [`FragmentBlock::barycentric`]
+    /// hold zeros. The default `false`
     /// keeps lumen's interpolation (perspective weights from planes
     /// relative to each triangle's bounding box, more accurate far from
     /// the origin).

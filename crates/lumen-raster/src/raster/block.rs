@@ -158,15 +158,17 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
                 continue;
             }
             let mut b = [[0.0f32; L]; 3];
-            for i in 0..L {
-                let w = perspective_weights(
-                    f0r + s.f[0][1] * fx[i],
-                    f1r + s.f[1][1] * fx[i],
-                    f2r + s.f[2][1] * fx[i],
-                );
-                b[0][i] = w[0];
-                b[1][i] = w[1];
-                b[2][i] = w[2];
+            if lanes.needs_weights() {
+                for i in 0..L {
+                    let w = perspective_weights(
+                        f0r + s.f[0][1] * fx[i],
+                        f1r + s.f[1][1] * fx[i],
+                        f2r + s.f[2][1] * fx[i],
+                    );
+                    b[0][i] = w[0];
+                    b[1][i] = w[1];
+                    b[2][i] = w[2];
+                }
             }
             let blk = &mut *self.block;
             let at = blk.len;
@@ -190,9 +192,7 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
                 let lane: [f32; L] = if lanes.is_plane(k) {
                     std::array::from_fn(|i| lanes.plane_at(k, xf[i], yf) * inv[i])
                 } else {
-                    std::array::from_fn(|i| {
-                        lanes.base[k] + b[1][i] * lanes.d1[k] + b[2][i] * lanes.d2[k]
-                    })
+                    std::array::from_fn(|i| lanes.lane_by_weights(k, b[1][i], b[2][i]))
                 };
                 blk.varyings[k][dst.clone()].copy_from_slice(&lane);
             }
@@ -378,11 +378,15 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
                     self.defer_pixel(x, y, s, lanes);
                     continue;
                 }
-                let b = perspective_weights(
-                    f0r + s.f[0][1] * fx,
-                    f1r + s.f[1][1] * fx,
-                    f2r + s.f[2][1] * fx,
-                );
+                let b = if lanes.needs_weights() {
+                    perspective_weights(
+                        f0r + s.f[0][1] * fx,
+                        f1r + s.f[1][1] * fx,
+                        f2r + s.f[2][1] * fx,
+                    )
+                } else {
+                    [0.0; 3]
+                };
                 let blk = &mut *self.block;
                 let i = blk.len;
                 blk.x[i] = x;

@@ -169,11 +169,15 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
                     // The values of `Band::block` and `Band::small`.
                     let (fx, fy) = ((x - e.origin[0]) as f32, (y - e.origin[1]) as f32);
                     let f = &e.f;
-                    let b = perspective_weights(
-                        (f[0][0] + f[0][2] * fy) + f[0][1] * fx,
-                        (f[1][0] + f[1][2] * fy) + f[1][1] * fx,
-                        (f[2][0] + f[2][2] * fy) + f[2][1] * fx,
-                    );
+                    let b = if e.lanes.needs_weights() {
+                        perspective_weights(
+                            (f[0][0] + f[0][2] * fy) + f[0][1] * fx,
+                            (f[1][0] + f[1][2] * fy) + f[1][1] * fx,
+                            (f[2][0] + f[2][2] * fy) + f[2][1] * fx,
+                        )
+                    } else {
+                        [0.0; 3]
+                    };
                     let v = e.lanes.at(x as f32, y as f32, b[1], b[2]);
                     // With depth writes the buffer holds the last passing
                     // fragment's depth, this one's.

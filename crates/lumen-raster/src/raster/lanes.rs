@@ -34,6 +34,9 @@ pub(crate) struct Lanes<const N: usize> {
     w: [f32; 3],
     /// Bit `k`: lane `k` is a plane (see the type's doc).
     pub(crate) planes: u64,
+    /// Every lane is a plane or flat: the varyings need no barycentric
+    /// weights ([`Lanes::needs_weights`]).
+    all_planes: bool,
 }
 
 impl<const N: usize> Default for Lanes<N> {
@@ -44,6 +47,7 @@ impl<const N: usize> Default for Lanes<N> {
             d2: [0.0; N],
             w: [0.0; 3],
             planes: 0,
+            all_planes: false,
         }
     }
 }
@@ -68,6 +72,7 @@ impl<const N: usize> Lanes<N> {
             d2,
             w: [0.0; 3],
             planes: 0,
+            all_planes: false,
         }
     }
 
@@ -75,6 +80,28 @@ impl<const N: usize> Lanes<N> {
     #[inline]
     pub fn eval(&self, b1: f32, b2: f32) -> [f32; N] {
         std::array::from_fn(|k| self.base[k] + b1 * self.d1[k] + b2 * self.d2[k])
+    }
+
+    /// Whether some lane needs the perspective-correct weights: false when
+    /// every lane is one of llvmpipe's planes or flat, whose values
+    /// [`Lanes::at`] then computes without them (the traversal skips the
+    /// weights, and [`Fragment::barycentric`](crate::Fragment::barycentric)
+    /// is not filled: see
+    /// [`FragmentShader::llvmpipe_varyings`](crate::FragmentShader::llvmpipe_varyings)).
+    #[inline(always)]
+    pub fn needs_weights(&self) -> bool {
+        !self.all_planes
+    }
+
+    /// Lane `k` where it is not a plane: lumen's form at the weights
+    /// `(_, b1, b2)`, or, when no lane needs weights, the flat value.
+    #[inline(always)]
+    pub fn lane_by_weights(&self, k: usize, b1: f32, b2: f32) -> f32 {
+        if self.all_planes {
+            self.base[k]
+        } else {
+            self.base[k] + b1 * self.d1[k] + b2 * self.d2[k]
+        }
     }
 
     /// Whether lane `k` is one of llvmpipe's planes.
@@ -98,8 +125,8 @@ impl<const N: usize> Lanes<N> {
     }
 
     /// The varyings at pixel `(x, y)` whose perspective-correct weights are
-    /// `(_, b1, b2)`: planes evaluated at the pixel, the other lanes by
-    /// [`Lanes::eval`].
+    /// `(_, b1, b2)` (ignored unless [`Lanes::needs_weights`]): planes
+    /// evaluated at the pixel, the other lanes by [`Lanes::lane_by_weights`].
     #[inline(always)]
     pub fn at(&self, x: f32, y: f32, b1: f32, b2: f32) -> [f32; N] {
         if self.planes == 0 {
@@ -110,7 +137,7 @@ impl<const N: usize> Lanes<N> {
             if self.is_plane(k) {
                 self.plane_at(k, x, y) * inv
             } else {
-                self.base[k] + b1 * self.d1[k] + b2 * self.d2[k]
+                self.lane_by_weights(k, b1, b2)
             }
         })
     }
@@ -184,6 +211,8 @@ impl<const N: usize> Lanes<N> {
             }
         }
         self.planes = interp;
+        // Lanes from 64 up are never planes (nor flat).
+        self.all_planes = N <= 64;
     }
 }
 

@@ -72,9 +72,11 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
                 std::array::from_fn(|i| (s.f[j][0] + s.f[j][2] * fy[i]) + s.f[j][1] * fx[i])
             });
             let mut b = [[0.0f32; L]; 3];
-            for i in 0..L {
-                let w = perspective_weights(f[0][i], f[1][i], f[2][i]);
-                (b[0][i], b[1][i], b[2][i]) = (w[0], w[1], w[2]);
+            if lanes.needs_weights() {
+                for i in 0..L {
+                    let w = perspective_weights(f[0][i], f[1][i], f[2][i]);
+                    (b[0][i], b[1][i], b[2][i]) = (w[0], w[1], w[2]);
+                }
             }
             // llvmpipe's planes (`Lanes::at`) at the pixels' own indices.
             let (xf, yf): ([f32; L], [f32; L]) = (
@@ -90,9 +92,7 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
                 if lanes.is_plane(k) {
                     std::array::from_fn(|i| lanes.plane_at(k, xf[i], yf[i]) * inv[i])
                 } else {
-                    std::array::from_fn(|i| {
-                        lanes.base[k] + b[1][i] * lanes.d1[k] + b[2][i] * lanes.d2[k]
-                    })
+                    std::array::from_fn(|i| lanes.lane_by_weights(k, b[1][i], b[2][i]))
                 }
             });
             while pass != 0 {
