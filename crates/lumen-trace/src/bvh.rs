@@ -13,7 +13,7 @@ mod view;
 use build::{bounds_of, build_node};
 pub(crate) use refs::Aabb;
 use refs::{ID_BIAS, PrimRef};
-pub(crate) use view::{BinaryView, Tmp, Tree};
+pub(crate) use view::{BinaryView, Flat, Tmp, Tree};
 
 /// Why a BVH was not built.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -159,11 +159,12 @@ impl BinaryBvh {
         needed: u64,
         options: &BuildOptions,
     ) -> Result<Self, BuildError> {
-        let tree = Self::build_tree(triangles, needed, options)?;
+        let mut tree = Self::build_tree(triangles, needed, options)?;
         let mut nodes = Vec::new();
-        if let Some(root) = &tree.root {
+        if let Some(root) = tree.root.take() {
             nodes.reserve(2 * tree.ids.len());
-            flatten(root, &mut nodes);
+            flatten(&root, &mut nodes);
+            root.drop_in_parallel();
         }
         let tris = crate::par::map_collect(&tree.ids, |_, &i| triangles[i as usize]);
         Ok(BinaryBvh {
@@ -295,28 +296,26 @@ pub(crate) fn widened(lo: Vec3, hi: Vec3) -> (Vec3, Vec3) {
 const WIDEN_ABS: f32 = 1.0 / 18_446_744_073_709_551_616.0;
 
 fn flatten(t: &Tmp, out: &mut Vec<Node>) {
-    match t {
-        Tmp::Leaf { bb, start, count } => {
-            let (lo, hi) = widened(bb.lo3(), bb.hi3());
-            out.push(Node {
-                lo,
-                a: *start,
-                hi,
-                b: *count,
-            });
-        }
-        Tmp::Inner { bb, axis, kids } => {
+    let (lo, hi) = widened(t.bb.lo3(), t.bb.hi3());
+    match (t.range(), &t.kids) {
+        (Some((start, count)), _) => out.push(Node {
+            lo,
+            a: start,
+            hi,
+            b: count,
+        }),
+        (None, Some(kids)) => {
             let me = out.len();
-            let (lo, hi) = widened(bb.lo3(), bb.hi3());
             out.push(Node {
                 lo,
                 a: 0,
                 hi,
-                b: axis << 30,
+                b: t.axis() << 30,
             });
             flatten(&kids.0, out);
             out[me].a = out.len() as u32;
             flatten(&kids.1, out);
         }
+        (None, None) => unreachable!("an interior node has kids"),
     }
 }

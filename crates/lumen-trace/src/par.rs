@@ -77,3 +77,17 @@ pub(crate) fn map_collect<T: Sync, R: Send>(
         items.iter().enumerate().map(|(i, t)| f(i, t)).collect()
     }
 }
+
+/// `len` copies of `value`, written in parallel with rayon (so that the
+/// pages of a large array are first touched on every thread).
+pub(crate) fn filled<T: Clone + Send + Sync>(len: usize, value: T) -> Vec<T> {
+    #[cfg(feature = "rayon")]
+    {
+        use rayon::prelude::*;
+        rayon::iter::repeat_n(value, len).collect()
+    }
+    #[cfg(not(feature = "rayon"))]
+    {
+        vec![value; len]
+    }
+}

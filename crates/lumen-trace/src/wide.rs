@@ -5,8 +5,10 @@
 
 use glam::Vec3;
 
-use crate::bvh::{BinaryBvh, BinaryView, BuildError, BuildOptions, MAX_LEAF};
+use crate::bvh::{BinaryBvh, BuildError, BuildOptions, Flat};
 use crate::simd::Simd;
+
+mod collapse;
 
 /// Triangles per leaf block (the lanes of one triangle test).
 pub(crate) const BLOCK: usize = 4;
@@ -65,7 +67,7 @@ pub(crate) fn leaf_blocks(code: u32) -> (usize, usize) {
 /// top down: each node takes its binary node's two children and repeatedly
 /// replaces the interior child of largest surface area by that child's own
 /// two children, until it has 8 children or only leaves. A binary leaf (at
-/// most [`MAX_LEAF`] triangles) becomes 1 or 2 blocks of 4 triangles.
+/// most [`crate::MAX_LEAF`] triangles) becomes 1 or 2 blocks of 4 triangles.
 /// Nodes are 224 bytes: the 8 boxes as 6 rows of 8 floats, and 8 child
 /// codes; a block is 160 bytes.
 ///
@@ -140,11 +142,15 @@ impl Bvh {
             });
         }
         // Collapsed straight from the build's tree (no flat binary nodes).
-        let tree = BinaryBvh::build_tree(triangles, needed, options)?;
+        let mut tree = BinaryBvh::build_tree(triangles, needed, options)?;
         if tree.root.is_none() {
             return Ok(Self::empty(triangles.len()));
         }
-        Ok(Self::collapse_view(&tree, triangles.len()))
+        let bvh = Self::collapse_view(&tree, triangles.len());
+        if let Some(root) = tree.root.take() {
+            root.drop_in_parallel();
+        }
+        Ok(bvh)
     }
 
     /// Collapses a binary tree into the wide one.
@@ -157,7 +163,7 @@ impl Bvh {
         if bin.nodes.is_empty() {
             return Self::empty(bin.input_count);
         }
-        Self::collapse_view(bin, bin.input_count)
+        Self::collapse_view(Flat::new(bin), bin.input_count)
     }
 
     fn empty(input_count: usize) -> Self {
@@ -168,89 +174,6 @@ impl Bvh {
             bounds: None,
             simd: Simd::detect(),
         }
-    }
-
-    /// Collapses a non-empty binary tree (flat [`BinaryBvh`] nodes or the
-    /// build's own tree: the same wide tree).
-    fn collapse_view<V: BinaryView>(bin: V, input_count: usize) -> Self {
-        let root = bin.root();
-        let mut out = Self::empty(input_count);
-        out.bounds = Some(bin.bounds(root));
-        let tris = bin.tri_count();
-        out.nodes.reserve(tris / 8 + 1);
-        out.blocks.reserve(tris / 2 + 1);
-        if bin.leaf(root).is_some() {
-            // A single leaf: a root node with one child.
-            out.nodes.push(empty_node());
-            let code = out.push_leaf(&bin, root);
-            set_child(&mut out.nodes[0], 0, bin.bounds(root), code);
-        } else {
-            out.collapse_inner(&bin, root);
-        }
-        out
-    }
-
-    /// Appends the wide node of the binary interior node `i` (and, depth
-    /// first, its subtree); returns its index.
-    fn collapse_inner<V: BinaryView>(&mut self, bin: &V, i: V::N) -> u32 {
-        let mut children = [i; WIDTH];
-        [children[0], children[1]] = bin.kids(i);
-        let mut len = 2;
-        while len < WIDTH {
-            // Open the interior child of largest area (the first on ties).
-            let mut open: Option<(usize, f32)> = None;
-            for (k, &j) in children[..len].iter().enumerate() {
-                if bin.leaf(j).is_none() {
-                    let a = area(bin.bounds(j));
-                    if open.is_none_or(|(_, b)| a > b) {
-                        open = Some((k, a));
-                    }
-                }
-            }
-            let Some((k, _)) = open else { break };
-            let [l, r] = bin.kids(children[k]);
-            children.copy_within(k + 1..len, k + 2);
-            children[k] = l;
-            children[k + 1] = r;
-            len += 1;
-        }
-        let children = &children[..len];
-        let me = self.nodes.len();
-        self.nodes.push(empty_node());
-        for (slot, &j) in children.iter().enumerate() {
-            let code = if bin.leaf(j).is_some() {
-                self.push_leaf(bin, j)
-            } else {
-                self.collapse_inner(bin, j)
-            };
-            set_child(&mut self.nodes[me], slot, bin.bounds(j), code);
-        }
-        me as u32
-    }
-
-    /// Appends the blocks of the binary leaf `n`; returns its code.
-    fn push_leaf<V: BinaryView>(&mut self, bin: &V, n: V::N) -> u32 {
-        let first = self.blocks.len();
-        let (start, count) = bin.leaf(n).unwrap_or((0, 0));
-        debug_assert!((1..=MAX_LEAF).contains(&count));
-        for c0 in (start..start + count).step_by(BLOCK) {
-            let mut b = TriBlock {
-                v: [[[f32::NAN; BLOCK]; 3]; 3],
-                id: [u32::MAX; BLOCK],
-            };
-            for (lane, k) in (c0..(c0 + BLOCK).min(start + count)).enumerate() {
-                let (tri, id) = bin.tri(k);
-                for (vi, p) in tri.iter().enumerate() {
-                    b.v[vi][0][lane] = p.x;
-                    b.v[vi][1][lane] = p.y;
-                    b.v[vi][2][lane] = p.z;
-                }
-                b.id[lane] = id;
-            }
-            self.blocks.push(b);
-        }
-        let nb = (self.blocks.len() - first) as u32;
-        LEAF | ((nb - 1) << LEAF_SHIFT) | first as u32
     }
 
     /// The number of triangles given to the build (also those left out).
@@ -302,28 +225,4 @@ impl Bvh {
         self.simd = simd.supported();
         self
     }
-}
-
-fn empty_node() -> WideNode {
-    let mut b = [[f32::INFINITY; WIDTH]; 6];
-    for axis in 0..3 {
-        b[2 * axis + 1] = [f32::NEG_INFINITY; WIDTH];
-    }
-    WideNode {
-        b,
-        child: [EMPTY; WIDTH],
-    }
-}
-
-fn set_child(w: &mut WideNode, slot: usize, (lo, hi): (Vec3, Vec3), code: u32) {
-    for axis in 0..3 {
-        w.b[2 * axis][slot] = lo[axis];
-        w.b[2 * axis + 1][slot] = hi[axis];
-    }
-    w.child[slot] = code;
-}
-
-fn area((lo, hi): (Vec3, Vec3)) -> f32 {
-    let d = (hi - lo).max(Vec3::ZERO);
-    d.x * d.y + d.y * d.z + d.z * d.x
 }

@@ -40,11 +40,7 @@ pub(super) fn build_node(
     (bb, cb): (Aabb, Aabb),
 ) -> Tmp {
     let n = refs.len();
-    let leaf = |bb: Aabb| Tmp::Leaf {
-        bb,
-        start: start as u32,
-        count: n as u32,
-    };
+    let leaf = |bb: Aabb| Tmp::leaf(bb, start as u32, n as u32);
     // At most one block: a split costs C_t + (A_L + A_R) / A >= 1 =
     // B(n), never less, so this is a leaf (what the SAH below decides).
     if n <= crate::wide::BLOCK {
@@ -94,11 +90,7 @@ pub(super) fn build_node(
             build_node(r, start + mid, depth + 1, rb),
         )
     };
-    Tmp::Inner {
-        bb,
-        axis: axis as u32,
-        kids: Box::new((left, right)),
-    }
+    Tmp::inner(bb, axis as u32, (left, right))
 }
 
 /// `B(n) = ceil(n / 4)`: the 4-triangle blocks the wide BVH's leaves test
