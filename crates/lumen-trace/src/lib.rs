@@ -60,6 +60,7 @@ mod bvh;
 pub mod optics;
 #[cfg(target_arch = "x86_64")]
 mod packet;
+mod pages;
 mod par;
 mod ray;
 mod simd;

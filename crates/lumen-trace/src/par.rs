@@ -62,32 +62,45 @@ pub(crate) fn for_each_mut<T: Send>(items: &mut [T], f: impl Fn(usize, &mut T) +
 }
 
 /// `items.iter().enumerate().map(f).collect()`, in order (in parallel with
-/// rayon, each result written in place).
+/// rayon, each result written in place; a large result on huge pages,
+/// [`crate::pages`]).
 pub(crate) fn map_collect<T: Sync, R: Send>(
     items: &[T],
     f: impl Fn(usize, &T) -> R + Sync + Send,
 ) -> Vec<R> {
+    let mut out = crate::pages::vec_with_capacity(items.len());
     #[cfg(feature = "rayon")]
     {
         use rayon::prelude::*;
-        items.par_iter().enumerate().map(|(i, t)| f(i, t)).collect()
+        items
+            .par_iter()
+            .enumerate()
+            .map(|(i, t)| f(i, t))
+            .collect_into_vec(&mut out);
     }
     #[cfg(not(feature = "rayon"))]
     {
-        items.iter().enumerate().map(|(i, t)| f(i, t)).collect()
+        out.extend(items.iter().enumerate().map(|(i, t)| f(i, t)));
     }
+    out
 }
 
-/// `len` copies of `value`, written in parallel with rayon (so that the
-/// pages of a large array are first touched on every thread).
-pub(crate) fn filled<T: Clone + Send + Sync>(len: usize, value: T) -> Vec<T> {
+/// `len` values `make()`, written in parallel with rayon (so that the
+/// pages of a large array are first touched on every thread; on huge
+/// pages, [`crate::pages`]).
+pub(crate) fn filled<T: Send>(len: usize, make: impl Fn() -> T + Sync + Send) -> Vec<T> {
+    let mut out = crate::pages::vec_with_capacity(len);
     #[cfg(feature = "rayon")]
     {
         use rayon::prelude::*;
-        rayon::iter::repeat_n(value, len).collect()
+        (0..len)
+            .into_par_iter()
+            .map(|_| make())
+            .collect_into_vec(&mut out);
     }
     #[cfg(not(feature = "rayon"))]
     {
-        vec![value; len]
+        out.extend((0..len).map(|_| make()));
     }
+    out
 }

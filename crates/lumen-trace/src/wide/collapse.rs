@@ -24,7 +24,7 @@ impl Bvh {
         let mut out = Self::empty(input_count);
         out.bounds = Some(bin.bounds(root));
         let blocks = bin.blocks(root);
-        out.blocks = crate::par::filled(blocks, empty_block());
+        out.blocks = crate::par::filled(blocks, empty_block);
         if bin.leaf(root).is_some() {
             // A single leaf: a root node with one child.
             let mut node = empty_node();
@@ -33,7 +33,7 @@ impl Bvh {
             out.nodes = vec![node];
         } else {
             let count = count_wide(&bin, root) as usize;
-            out.nodes = crate::par::filled(count, empty_node());
+            out.nodes = crate::par::filled(count, empty_node);
             write_wide(&bin, root, 0, &mut out.nodes, &mut out.blocks, 0);
         }
         out
