@@ -283,9 +283,34 @@ impl BinaryBvh {
 /// the moved face is beyond every triangle of the box, so missing it is
 /// right. Every kernel (single rays, packets, each SIMD level) reads the
 /// same planes.
+///
+/// `x.next_down().min(x - WIDEN_ABS)` per coordinate (and `next_up`, `max`
+/// for `hi`), computed on the bits: for a nonzero finite `x` the step is
+/// the neighbouring bit pattern; for `x = 0` (of either sign) the pattern
+/// becomes a NaN or the least subnormal, and `min` (`max`) returns
+/// `x -+ WIDEN_ABS`, as the library's step would; so the same bits for
+/// every finite and infinite `x` (boxes of finite triangles never hold a
+/// NaN; `widened_equals_the_library_steps` tests it).
 pub(crate) fn widened(lo: Vec3, hi: Vec3) -> (Vec3, Vec3) {
-    let down = |x: f32| x.next_down().min(x - WIDEN_ABS);
-    let up = |x: f32| x.next_up().max(x + WIDEN_ABS);
+    // A step towards -inf: the magnitude grows when negative.
+    let down = |x: f32| {
+        let b = x.to_bits();
+        let step = if b >> 31 == 0 {
+            b.wrapping_sub(1)
+        } else {
+            b + 1
+        };
+        f32::from_bits(step).min(x - WIDEN_ABS)
+    };
+    let up = |x: f32| {
+        let b = x.to_bits();
+        let step = if b >> 31 == 0 {
+            b + 1
+        } else {
+            b.wrapping_sub(1)
+        };
+        f32::from_bits(step).max(x + WIDEN_ABS)
+    };
     (
         Vec3::new(down(lo.x), down(lo.y), down(lo.z)),
         Vec3::new(up(hi.x), up(hi.y), up(hi.z)),
@@ -296,7 +321,8 @@ pub(crate) fn widened(lo: Vec3, hi: Vec3) -> (Vec3, Vec3) {
 const WIDEN_ABS: f32 = 1.0 / 18_446_744_073_709_551_616.0;
 
 fn flatten(t: &Tmp, out: &mut Vec<Node>) {
-    let (lo, hi) = widened(t.bb.lo3(), t.bb.hi3());
+    // The temporary node's box is already moved outward.
+    let (lo, hi) = (t.bb.lo3(), t.bb.hi3());
     match (t.range(), &t.kids) {
         (Some((start, count)), _) => out.push(Node {
             lo,
@@ -317,5 +343,41 @@ fn flatten(t: &Tmp, out: &mut Vec<Node>) {
             flatten(&kids.1, out);
         }
         (None, None) => unreachable!("an interior node has kids"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Vec3, WIDEN_ABS, widened};
+
+    /// The bit-level steps of [`widened`] equal the library's `next_down`
+    /// and `next_up` (with the least move) on every special value and on
+    /// a sweep of bit patterns over the whole range, both signs.
+    #[test]
+    fn widened_equals_the_library_steps() {
+        let mut xs = vec![
+            0.0,
+            -0.0,
+            f32::MIN_POSITIVE,
+            -f32::MIN_POSITIVE,
+            f32::from_bits(1),
+            -f32::from_bits(1),
+            f32::MAX,
+            f32::MIN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            WIDEN_ABS,
+            -WIDEN_ABS,
+            1.0,
+            -1.0,
+        ];
+        xs.extend((0..(1u32 << 20)).map(|k| f32::from_bits(k.wrapping_mul(4099))));
+        for x in xs.into_iter().filter(|x| !x.is_nan()) {
+            let (lo, hi) = widened(Vec3::splat(x), Vec3::splat(x));
+            let down = x.next_down().min(x - WIDEN_ABS);
+            let up = x.next_up().max(x + WIDEN_ABS);
+            assert_eq!(lo.x.to_bits(), down.to_bits(), "down {x:e}");
+            assert_eq!(hi.x.to_bits(), up.to_bits(), "up {x:e}");
+        }
     }
 }

@@ -7,11 +7,56 @@ use super::{BINS, TRAVERSAL_COST};
 /// The bin of a centroid coordinate `c` on `[lo, ..]`: `(c - lo) scale`,
 /// truncated, at most `last` (`c >= lo`, so never negative). Clamped to
 /// `[0, last]` as a float before the truncation (the same bin as
-/// clamping after it, for these finite values), so the conversion needs
-/// no saturation.
+/// clamping after it, for these finite values; `max` and `min` also turn
+/// a NaN product into 0), so the conversion needs no saturation
+/// ([`truncate`]).
 #[inline(always)]
 pub(super) fn bin_of(c: f32, lo: f32, scale: f32, last: f32) -> usize {
-    ((c - lo) * scale).max(0.0).min(last) as i32 as usize
+    truncate(((c - lo) * scale).max(0.0).min(last)) as usize
+}
+
+/// `x as i32` for an `x` in `[0, 2^31)`, without the code `as` adds for
+/// NaN and out-of-range values (one `cvttss2si` on x86-64).
+#[inline(always)]
+#[allow(unsafe_code)]
+fn truncate(x: f32) -> i32 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        use core::arch::x86_64::{_mm_cvttss_si32, _mm_set_ss};
+        // SAFETY: SSE is part of every x86-64 CPU (the target's baseline).
+        unsafe { _mm_cvttss_si32(_mm_set_ss(x)) }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        x as i32
+    }
+}
+
+/// The least `t` in `(lo, hi]` with `bin_of(t, ..) >= bin`, for a `bin`
+/// in `1..=last` with `bin_of(lo, ..) = 0 < bin <= last = bin_of(hi, ..)`:
+/// `bin_of` is monotonic in `c` (subtraction, multiplication by
+/// `scale > 0`, clamping and truncation all are), so for every `c` in
+/// `[lo, hi]`, `bin_of(c, ..) < bin` exactly when `c < t`; found by
+/// bisection over the floats between `lo` and `hi` in order.
+pub(super) fn threshold(lo: f32, hi: f32, (scale, last): (f32, f32), bin: usize) -> f32 {
+    // The floats in order as integers (negative ones reversed below the
+    // positive ones; -0 just below +0, both in the same bin).
+    let key = |x: f32| {
+        let b = x.to_bits();
+        if b >> 31 == 1 { !b } else { b | 1 << 31 }
+    };
+    let float = |k: u32| f32::from_bits(if k >> 31 == 1 { k & !(1 << 31) } else { !k });
+    // bin_of(float(a)) < bin <= bin_of(float(b)).
+    let (mut a, mut b) = (key(lo), key(hi));
+    while b - a > 1 {
+        let m = a + (b - a) / 2;
+        if bin_of(float(m), lo, scale, last) < bin {
+            a = m;
+        } else {
+            b = m;
+        }
+    }
+    float(b)
 }
 
 /// The number of bins for a node of `n` references: `min(16, 4 + n / 20)`
@@ -39,7 +84,9 @@ pub(super) fn bin_one<const A: usize, const N: usize>(
     scale: f32,
     last: f32,
 ) {
-    let b = bin_of(r.c_along::<A>(), lo, scale, last);
+    // `b <= last < N` and `N` is a power of two: the mask changes nothing
+    // and spares the bounds checks.
+    let b = bin_of(r.c_along::<A>(), lo, scale, last) & (N - 1);
     bins.0[b].grow(r.lo, r.hi);
     bins.1[b] += 1;
 }
@@ -121,6 +168,7 @@ fn best_split_in<const N: usize>(
     cb: &Aabb,
     axis: usize,
 ) -> Option<Split> {
+    const { assert!(N.is_power_of_two()) };
     let extent = cb.hi[axis] - cb.lo[axis];
     if extent.is_nan() || extent <= 0.0 || !extent.is_finite() {
         return None;
@@ -134,22 +182,22 @@ fn best_split_in<const N: usize>(
         1 => bin_along::<1, N>(bins, refs, lo, scale, last),
         _ => bin_along::<2, N>(bins, refs, lo, scale, last),
     };
-    // Large nodes are binned in parallel pieces, merged exactly.
-    let bins = if refs.len() < 4 * PAR_CHUNK {
-        let mut bins = no_bins::<N>();
+    // Large nodes are binned in parallel pieces, merged exactly; small
+    // ones into bins that stay in place (no copy of a set).
+    let mut bins = no_bins::<N>();
+    if refs.len() < 4 * PAR_CHUNK {
         bin(&mut bins, refs);
-        bins
     } else {
         let piece = |refs: &[PrimRef]| {
             let mut bins = no_bins::<N>();
             bin(&mut bins, refs);
             bins
         };
-        crate::par::map_reduce(refs, PAR_CHUNK, piece, |mut a, b| {
+        bins = crate::par::map_reduce(refs, PAR_CHUNK, piece, |mut a, b| {
             merge_bins(&mut a, &b, nb);
             a
-        })?
-    };
+        })?;
+    }
     let (boxes, counts) = (&bins.0, &bins.1);
     // Right-side sweeps: area and count of bins i.. .
     let mut right_area = [0.0f32; N];

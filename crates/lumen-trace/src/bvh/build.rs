@@ -1,7 +1,7 @@
 //! The recursive binned-SAH build: node bounds, the split decision and
 //! the partition.
 
-use super::binning::{best_split, bin_of};
+use super::binning::{best_split, bin_of, threshold};
 use super::refs::{Aabb, PrimRef};
 use super::{MAX_LEAF, MAX_SAH_DEPTH, PARALLEL_MIN, Tmp};
 
@@ -66,11 +66,11 @@ pub(super) fn build_node(
             if s.cost >= blocks(n as u32) && n <= MAX_LEAF {
                 return leaf(bb);
             }
-            let lo = cb.lo[axis];
+            let range = (cb.lo[axis], cb.hi[axis]);
             let (mid, lc, rc) = match axis {
-                0 => partition::<0>(refs, lo, (s.scale, s.last), s.bin),
-                1 => partition::<1>(refs, lo, (s.scale, s.last), s.bin),
-                _ => partition::<2>(refs, lo, (s.scale, s.last), s.bin),
+                0 => partition::<0>(refs, range, (s.scale, s.last), s.bin),
+                1 => partition::<1>(refs, range, (s.scale, s.last), s.bin),
+                _ => partition::<2>(refs, range, (s.scale, s.last), s.bin),
             };
             (mid, (s.left, lc), (s.right, rc))
         }
@@ -102,18 +102,37 @@ pub(super) fn blocks(n: u32) -> f32 {
 
 /// Moves the refs whose centroid along `A` falls in a bin below `bin` to
 /// the front: how many, and the centroid bounds of each side (exact, so
-/// the same as [`bounds_of`] of each side).
+/// the same as [`bounds_of`] of each side). `(lo, hi)` are the centroid
+/// bounds along `A`.
 ///
 /// Hoare's scheme: a scan from the front stops at a reference of the
 /// right side, one from the back at a reference of the left side, the two
 /// are swapped; each reference is read and classified once, and a swapped
-/// one is never read again.
+/// one is never read again. A large node compares each centroid with the
+/// bin's lower boundary ([`threshold`]) instead of computing its bin: the
+/// same sides.
 pub(super) fn partition<const A: usize>(
     refs: &mut [PrimRef],
-    lo: f32,
+    (lo, hi): (f32, f32),
     (scale, last): (f32, f32),
     bin: usize,
 ) -> (usize, Aabb, Aabb) {
+    if refs.len() >= THRESHOLD_MIN {
+        let t = threshold(lo, hi, (scale, last), bin);
+        hoare::<A>(refs, |c| c < t)
+    } else {
+        hoare::<A>(refs, |c| bin_of(c, lo, scale, last) < bin)
+    }
+}
+
+/// Nodes of at least this many references are partitioned by a
+/// threshold (its bisection costs about as much as classifying this many).
+const THRESHOLD_MIN: usize = 48;
+
+/// [`partition`]'s scheme, with `left(c)` telling whether a centroid
+/// coordinate along `A` goes to the front.
+#[inline(always)]
+fn hoare<const A: usize>(refs: &mut [PrimRef], left: impl Fn(f32) -> bool) -> (usize, Aabb, Aabb) {
     let side = |r: &PrimRef| {
         let c = r.c();
         let along = match A {
@@ -121,7 +140,7 @@ pub(super) fn partition<const A: usize>(
             1 => c.y,
             _ => c.z,
         };
-        (bin_of(along, lo, scale, last) < bin, c)
+        (left(along), c)
     };
     let mut left = Aabb::EMPTY;
     let mut right = Aabb::EMPTY;

@@ -72,6 +72,14 @@ impl Aabb {
         let a = d.x * d.y + d.y * d.z + d.z * d.x;
         if a.is_finite() { a } else { f32::MAX }
     }
+    /// The box moved outward ([`super::widened`]; `w` 0).
+    pub(super) fn widened(&self) -> Self {
+        let (lo, hi) = super::widened(self.lo3(), self.hi3());
+        Self {
+            lo: lo.extend(0.0),
+            hi: hi.extend(0.0),
+        }
+    }
     pub(super) fn lo3(&self) -> Vec3 {
         self.lo.truncate()
     }

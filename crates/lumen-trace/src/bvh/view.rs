@@ -11,6 +11,8 @@ use super::{Aabb, BinaryBvh};
 /// stores as nodes, and what the wide BVH collapses directly
 /// (`BinaryView`). 48 bytes.
 pub(crate) struct Tmp {
+    /// The node's box moved outward ([`crate::bvh::widened`]): the box
+    /// the flat binary nodes and the wide nodes store.
     pub bb: Aabb,
     /// An interior node's two children; `None` for a leaf.
     pub kids: Option<Box<(Tmp, Tmp)>>,
@@ -24,22 +26,23 @@ pub(crate) struct Tmp {
 }
 
 impl Tmp {
-    /// A leaf of `count` triangles from `start` (leaf order).
+    /// A leaf of `count` triangles from `start` (leaf order) in the box
+    /// `bb`.
     pub fn leaf(bb: Aabb, start: u32, count: u32) -> Self {
         Self {
-            bb,
+            bb: bb.widened(),
             kids: None,
             a: start,
             b: AtomicU32::new(count),
         }
     }
 
-    /// An interior node split along `axis`.
+    /// An interior node in the box `bb`, split along `axis`.
     pub fn inner(bb: Aabb, axis: u32, kids: (Tmp, Tmp)) -> Self {
         let blocks = kids.0.blocks() + kids.1.blocks();
         debug_assert!(blocks < 1 << 30);
         Self {
-            bb,
+            bb: bb.widened(),
             kids: Some(Box::new(kids)),
             a: axis << 30 | blocks as u32,
             b: AtomicU32::new(0),
@@ -178,7 +181,7 @@ impl<'a> BinaryView for &'a Tree<'_> {
     fn bounds(&self, n: &'a Tmp) -> (Vec3, Vec3) {
         // Moved outward as the flat binary nodes are (`widened`), so that
         // both views collapse into the same wide tree.
-        crate::bvh::widened(n.bb.lo3(), n.bb.hi3())
+        (n.bb.lo3(), n.bb.hi3())
     }
     fn leaf(&self, n: &'a Tmp) -> Option<(usize, usize)> {
         n.range().map(|(s, c)| (s as usize, c as usize))
