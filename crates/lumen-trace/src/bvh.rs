@@ -106,7 +106,8 @@ pub(crate) const STACK: usize = 128;
 /// 4-triangle blocks the wide BVH tests them in, `C_t = 1` the cost of a
 /// traversal step against 1 per block), or a leaf when that is not cheaper
 /// than `B(N)` (at most [`MAX_LEAF`] triangles). Subtrees of 4096 triangles and more are built in
-/// parallel (`rayon::join`); the tree depends only on the triangles, never
+/// parallel (`rayon::join`), and nodes of 65,536 and more are bounded and
+/// binned in parallel pieces; the tree depends only on the triangles, never
 /// on the thread count. Triangles with a non-finite vertex are left out
 /// (no ray hits them). Nodes are 32 bytes (box and two `u32`s), in depth
 /// first order.

@@ -3,8 +3,8 @@
 //! and glass.
 //!
 //! * [`Bvh`]: a bounding volume hierarchy over triangles, built by binned
-//!   SAH in parallel (rayon, [`BinaryBvh`]) and collapsed into 8-wide
-//!   nodes whose boxes (and leaves of 4 triangles) are tested at once, with
+//!   SAH in parallel (rayon, [`BinaryBvh`]) and collapsed, in parallel too,
+//!   into 8-wide nodes whose boxes (and leaves of 4 triangles) are tested at once, with
 //!   AVX2 when the CPU has it ([`Simd`], chosen at run time; a portable
 //!   fallback gives the same bits), with closest-hit ([`Bvh::closest_hit`]) and
 //!   any-hit ([`Bvh::any_hit`]) queries through the watertight ray-triangle

@@ -66,7 +66,12 @@ pub(crate) fn leaf_blocks(code: u32) -> (usize, usize) {
 /// parallel with rayon, independent of the thread count), then collapsed
 /// top down: each node takes its binary node's two children and repeatedly
 /// replaces the interior child of largest surface area by that child's own
-/// two children, until it has 8 children or only leaves. A binary leaf (at
+/// two children, until it has 8 children or only leaves. The collapse
+/// runs in parallel too (a first pass counts the wide nodes of every
+/// subtree, a second writes each node and block straight into its place),
+/// and its nodes are in depth-first order whatever the thread count; on
+/// Linux the large arrays of the build are on transparent huge pages
+/// (fewer page faults and TLB misses; the contents do not change). A binary leaf (at
 /// most [`crate::MAX_LEAF`] triangles) becomes 1 or 2 blocks of 4 triangles.
 /// Nodes are 224 bytes: the 8 boxes as 6 rows of 8 floats, and 8 child
 /// codes; a block is 160 bytes.
