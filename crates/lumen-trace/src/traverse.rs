@@ -254,7 +254,7 @@ impl BinaryBvh {
     }
 }
 
-/// The reference answer of [`Bvh::closest_hit`] over the same `triangles`:
+/// The reference answer of [`crate::Bvh::closest_hit`] over the same `triangles`:
 /// every triangle with finite vertices tested in index order with the same
 /// watertight test, the nearest kept (ties to the smallest index).
 #[must_use]
