@@ -8,12 +8,13 @@ use glam::{Vec3, Vec4};
 mod binning;
 mod build;
 mod refs;
+mod tmp;
 mod view;
 
 use build::{bounds_of, build_node};
 pub(crate) use refs::Aabb;
 use refs::{ID_BIAS, PrimRef};
-pub(crate) use view::{BinaryView, Flat, Tmp, Tree};
+pub(crate) use view::{BinaryView, Flat, Tree};
 
 /// Why a BVH was not built.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -160,12 +161,12 @@ impl BinaryBvh {
         needed: u64,
         options: &BuildOptions,
     ) -> Result<Self, BuildError> {
-        let mut tree = Self::build_tree(triangles, needed, options)?;
+        let tree = Self::build_tree(triangles, needed, options)?;
         let mut nodes = Vec::new();
-        if let Some(root) = tree.root.take() {
+        if tree.root.is_some() {
             nodes.reserve(2 * tree.ids.len());
-            flatten(&root, &mut nodes);
-            root.drop_in_parallel();
+            let view = &tree;
+            flatten(&view, view.root(), &mut nodes);
         }
         let tris = crate::par::map_collect(&tree.ids, |_, &i| triangles[i as usize]);
         Ok(BinaryBvh {
@@ -321,30 +322,31 @@ pub(crate) fn widened(lo: Vec3, hi: Vec3) -> (Vec3, Vec3) {
 /// The least outward move of a box face ([`widened`]), `2^-64`.
 const WIDEN_ABS: f32 = 1.0 / 18_446_744_073_709_551_616.0;
 
-fn flatten(t: &Tmp, out: &mut Vec<Node>) {
-    // The temporary node's box is already moved outward.
-    let (lo, hi) = (t.bb.lo3(), t.bb.hi3());
-    match (t.range(), &t.kids) {
-        (Some((start, count)), _) => out.push(Node {
+/// Appends the flat nodes of the subtree of `n` (depth first, the left
+/// child after its parent) to `out`.
+fn flatten<V: BinaryView>(bin: &V, n: V::N, out: &mut Vec<Node>) {
+    // The build's boxes are already moved outward.
+    let (lo, hi) = bin.bounds(n);
+    if let Some((start, count)) = bin.leaf(n) {
+        out.push(Node {
             lo,
-            a: start,
+            a: start as u32,
             hi,
-            b: count,
-        }),
-        (None, Some(kids)) => {
-            let me = out.len();
-            out.push(Node {
-                lo,
-                a: 0,
-                hi,
-                b: t.axis() << 30,
-            });
-            flatten(&kids.0, out);
-            out[me].a = out.len() as u32;
-            flatten(&kids.1, out);
-        }
-        (None, None) => unreachable!("an interior node has kids"),
+            b: count as u32,
+        });
+        return;
     }
+    let me = out.len();
+    out.push(Node {
+        lo,
+        a: 0,
+        hi,
+        b: bin.axis(n) << 30,
+    });
+    let [l, r] = bin.kids(n);
+    flatten(bin, l, out);
+    out[me].a = out.len() as u32;
+    flatten(bin, r, out);
 }
 
 #[cfg(test)]

@@ -147,15 +147,11 @@ impl Bvh {
             });
         }
         // Collapsed straight from the build's tree (no flat binary nodes).
-        let mut tree = BinaryBvh::build_tree(triangles, needed, options)?;
+        let tree = BinaryBvh::build_tree(triangles, needed, options)?;
         if tree.root.is_none() {
             return Ok(Self::empty(triangles.len()));
         }
-        let bvh = Self::collapse_view(&tree, triangles.len());
-        if let Some(root) = tree.root.take() {
-            root.drop_in_parallel();
-        }
-        Ok(bvh)
+        Ok(Self::collapse_view(&tree, triangles.len()))
     }
 
     /// Collapses a binary tree into the wide one.

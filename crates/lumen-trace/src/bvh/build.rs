@@ -3,7 +3,8 @@
 
 use super::binning::{best_split, bin_of, threshold};
 use super::refs::{Aabb, PrimRef};
-use super::{MAX_LEAF, MAX_SAH_DEPTH, PARALLEL_MIN, Tmp};
+use super::tmp::{BOXED, Slot, Sub, Tmp};
+use super::{MAX_LEAF, MAX_SAH_DEPTH, PARALLEL_MIN};
 
 /// Pieces of this many references are bounded and binned in parallel.
 pub(super) const PAR_CHUNK: usize = 1 << 14;
@@ -31,20 +32,28 @@ pub(super) fn bounds_seq(refs: &[PrimRef]) -> (Aabb, Aabb) {
     (bb, cb)
 }
 
-/// Builds the subtree of `refs`, whose box and centroid bounds are
-/// `(bb, cb)` ([`bounds_of`]; the parent's split knows them).
-pub(super) fn build_node(
-    refs: &mut [PrimRef],
-    start: usize,
-    depth: usize,
-    (bb, cb): (Aabb, Aabb),
-) -> Tmp {
+/// What to do with a node: make it a leaf, or split it.
+enum Step {
+    Leaf,
+    /// The first `mid` references (after the partition) go left; the
+    /// box and centroid bounds of each side; the split axis.
+    Split {
+        mid: usize,
+        left: (Aabb, Aabb),
+        right: (Aabb, Aabb),
+        axis: usize,
+    },
+}
+
+/// Decides the node of `refs`, whose box and centroid bounds are
+/// `(bb, cb)` ([`bounds_of`]; the parent's split knows them), at `depth`,
+/// and partitions `refs` when it is split.
+fn decide(refs: &mut [PrimRef], depth: usize, (bb, cb): (Aabb, Aabb)) -> Step {
     let n = refs.len();
-    let leaf = |bb: Aabb| Tmp::leaf(bb, start as u32, n as u32);
     // At most one block: a split costs C_t + (A_L + A_R) / A >= 1 =
     // B(n), never less, so this is a leaf (what the SAH below decides).
     if n <= crate::wide::BLOCK {
-        return leaf(bb);
+        return Step::Leaf;
     }
     let ext = cb.hi - cb.lo;
     let axis = if ext.x >= ext.y && ext.x >= ext.z {
@@ -61,10 +70,10 @@ pub(super) fn build_node(
     } else {
         None
     };
-    let (mid, lb, rb) = match split {
+    let (mid, left, right) = match split {
         Some(s) => {
             if s.cost >= blocks(n as u32) && n <= MAX_LEAF {
-                return leaf(bb);
+                return Step::Leaf;
             }
             let range = (cb.lo[axis], cb.hi[axis]);
             let (mid, lc, rc) = match axis {
@@ -74,23 +83,88 @@ pub(super) fn build_node(
             };
             (mid, (s.left, lc), (s.right, rc))
         }
-        None if n <= MAX_LEAF => return leaf(bb),
+        None if n <= MAX_LEAF => return Step::Leaf,
         // All centroids in one bin (or coincident): split by order.
         None => (n / 2, bounds_of(&refs[..n / 2]), bounds_of(&refs[n / 2..])),
     };
-    let (l, r) = refs.split_at_mut(mid);
-    let (left, right) = if n >= PARALLEL_MIN {
-        crate::par::join(
-            || build_node(l, start, depth + 1, lb),
-            || build_node(r, start + mid, depth + 1, rb),
-        )
-    } else {
-        (
-            build_node(l, start, depth + 1, lb),
-            build_node(r, start + mid, depth + 1, rb),
-        )
+    Step::Split {
+        mid,
+        left,
+        right,
+        axis,
+    }
+}
+
+/// Builds the subtree of `refs` (the triangles from `start` in leaf
+/// order), whose box and centroid bounds are `bounds`: its two halves in
+/// parallel (`rayon::join`) from [`PARALLEL_MIN`] references, below that
+/// on this thread into one array ([`Sub`]).
+pub(super) fn build_node(
+    refs: &mut [PrimRef],
+    start: usize,
+    depth: usize,
+    bounds: (Aabb, Aabb),
+) -> Tmp {
+    if refs.len() < PARALLEL_MIN {
+        // Enough for the nodes of leaves of about 2 triangles and more;
+        // the array grows when there are more.
+        let mut nodes = Vec::with_capacity(refs.len());
+        build_seq(&mut nodes, refs, start, depth, bounds);
+        return Tmp::Sub(Sub { nodes });
+    }
+    let bb = bounds.0;
+    match decide(refs, depth, bounds) {
+        // (Not reached: a leaf has at most MAX_LEAF references.)
+        Step::Leaf => Tmp::Sub(Sub {
+            nodes: vec![Slot::leaf(bb, start as u32, refs.len() as u32)],
+        }),
+        Step::Split {
+            mid,
+            left,
+            right,
+            axis,
+        } => {
+            let (l, r) = refs.split_at_mut(mid);
+            let kids = crate::par::join(
+                || build_node(l, start, depth + 1, left),
+                || build_node(r, start + mid, depth + 1, right),
+            );
+            let blocks = kids.0.node().blocks() + kids.1.node().blocks();
+            Tmp::Inner {
+                node: Slot::inner(bb, axis as u32, blocks, BOXED),
+                kids: Box::new(kids),
+            }
+        }
+    }
+}
+
+/// Appends the subtree of `refs` to `nodes` (children first, depth first,
+/// left before right); returns its root's index.
+fn build_seq(
+    nodes: &mut Vec<Slot>,
+    refs: &mut [PrimRef],
+    start: usize,
+    depth: usize,
+    bounds: (Aabb, Aabb),
+) -> u32 {
+    let bb = bounds.0;
+    let node = match decide(refs, depth, bounds) {
+        Step::Leaf => Slot::leaf(bb, start as u32, refs.len() as u32),
+        Step::Split {
+            mid,
+            left,
+            right,
+            axis,
+        } => {
+            let (l, r) = refs.split_at_mut(mid);
+            let li = build_seq(nodes, l, start, depth + 1, left);
+            let ri = build_seq(nodes, r, start + mid, depth + 1, right);
+            let blocks = nodes[li as usize].blocks() + nodes[ri as usize].blocks();
+            Slot::inner(bb, axis as u32, blocks, [li, ri])
+        }
     };
-    Tmp::inner(bb, axis as u32, (left, right))
+    nodes.push(node);
+    (nodes.len() - 1) as u32
 }
 
 /// `B(n) = ceil(n / 4)`: the 4-triangle blocks the wide BVH's leaves test

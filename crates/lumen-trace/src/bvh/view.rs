@@ -1,91 +1,12 @@
-//! The build's tree and the binary view the wide collapse reads.
+//! The binary views the wide collapse (and the flat binary nodes) read:
+//! the build's tree, and a flat [`BinaryBvh`].
 
 use core::sync::atomic::AtomicU32;
-use core::sync::atomic::Ordering::Relaxed;
 
 use glam::Vec3;
 
-use super::{Aabb, BinaryBvh};
-
-/// A node of the build's tree, before [`super::flatten`]: what [`BinaryBvh`]
-/// stores as nodes, and what the wide BVH collapses directly
-/// (`BinaryView`). 48 bytes.
-pub(crate) struct Tmp {
-    /// The node's box moved outward ([`crate::bvh::widened`]): the box
-    /// the flat binary nodes and the wide nodes store.
-    pub bb: Aabb,
-    /// An interior node's two children; `None` for a leaf.
-    pub kids: Option<Box<(Tmp, Tmp)>>,
-    /// A leaf's first triangle; an interior node's split axis (bits 30
-    /// and 31) and the number of leaf blocks in its subtree (bits 0..30).
-    a: u32,
-    /// A leaf's triangle count; an interior node's slot for the number of
-    /// wide nodes its subtree collapses into (the collapse's first pass
-    /// fills it in).
-    b: AtomicU32,
-}
-
-impl Tmp {
-    /// A leaf of `count` triangles from `start` (leaf order) in the box
-    /// `bb`.
-    pub fn leaf(bb: Aabb, start: u32, count: u32) -> Self {
-        Self {
-            bb: bb.widened(),
-            kids: None,
-            a: start,
-            b: AtomicU32::new(count),
-        }
-    }
-
-    /// An interior node in the box `bb`, split along `axis`.
-    pub fn inner(bb: Aabb, axis: u32, kids: (Tmp, Tmp)) -> Self {
-        let blocks = kids.0.blocks() + kids.1.blocks();
-        debug_assert!(blocks < 1 << 30);
-        Self {
-            bb: bb.widened(),
-            kids: Some(Box::new(kids)),
-            a: axis << 30 | blocks as u32,
-            b: AtomicU32::new(0),
-        }
-    }
-
-    /// `(first triangle, count)` of a leaf, `None` for an interior node.
-    #[inline]
-    pub fn range(&self) -> Option<(u32, u32)> {
-        match self.kids {
-            None => Some((self.a, self.b.load(Relaxed))),
-            Some(_) => None,
-        }
-    }
-
-    /// An interior node's split axis.
-    #[inline]
-    pub fn axis(&self) -> u32 {
-        self.a >> 30
-    }
-
-    /// The 4-triangle blocks of the wide BVH's leaves in this subtree.
-    #[inline]
-    pub fn blocks(&self) -> usize {
-        match self.kids {
-            None => self.b.load(Relaxed).div_ceil(crate::wide::BLOCK as u32) as usize,
-            Some(_) => (self.a & ((1 << 30) - 1)) as usize,
-        }
-    }
-
-    /// Drops the tree, its large subtrees in parallel.
-    pub fn drop_in_parallel(self) {
-        let Some(kids) = self.kids else { return };
-        if self.a & ((1 << 30) - 1) < DROP_PARALLEL_BLOCKS {
-            return;
-        }
-        let (l, r) = *kids;
-        crate::par::join(|| l.drop_in_parallel(), || r.drop_in_parallel());
-    }
-}
-
-/// Subtrees of at least this many blocks are dropped in parallel.
-const DROP_PARALLEL_BLOCKS: u32 = 1024;
+use super::BinaryBvh;
+use super::tmp::{Slot, Tmp};
 
 /// A built tree over the caller's triangles, with their indices in leaf
 /// order: the binary BVH's parts before its nodes are flattened and its
@@ -111,6 +32,8 @@ pub(crate) trait BinaryView: Sync {
     fn leaf(&self, n: Self::N) -> Option<(usize, usize)>;
     /// An interior node's two children.
     fn kids(&self, n: Self::N) -> [Self::N; 2];
+    /// An interior node's split axis.
+    fn axis(&self, n: Self::N) -> u32;
     /// The number of 4-triangle blocks of the leaves under a node.
     fn blocks(&self, n: Self::N) -> usize;
     /// An interior node's slot for the number of wide nodes its subtree
@@ -162,6 +85,9 @@ impl BinaryView for Flat<'_> {
     fn kids(&self, n: usize) -> [usize; 2] {
         [n + 1, self.bvh.nodes[n].a as usize]
     }
+    fn axis(&self, n: usize) -> u32 {
+        self.bvh.nodes[n].axis() as u32
+    }
     fn blocks(&self, n: usize) -> usize {
         self.blocks[n] as usize
     }
@@ -173,35 +99,68 @@ impl BinaryView for Flat<'_> {
     }
 }
 
+/// A node of the build's tree as the collapse reads it: the node, and
+/// where its children are (boxed, or in the array of its [`super::tmp::Sub`]).
+#[derive(Clone, Copy)]
+pub(crate) struct TreeNode<'a> {
+    node: &'a Slot,
+    kids: Kids<'a>,
+}
+
+#[derive(Clone, Copy)]
+enum Kids<'a> {
+    Boxed(&'a (Tmp, Tmp)),
+    In(&'a [Slot]),
+}
+
+impl<'a> TreeNode<'a> {
+    fn of(t: &'a Tmp) -> Self {
+        match t {
+            Tmp::Inner { node, kids } => Self {
+                node,
+                kids: Kids::Boxed(kids),
+            },
+            Tmp::Sub(s) => Self {
+                node: s.root(),
+                kids: Kids::In(&s.nodes),
+            },
+        }
+    }
+}
+
 impl<'a> BinaryView for &'a Tree<'_> {
-    type N = &'a Tmp;
-    fn root(&self) -> &'a Tmp {
-        self.root.as_ref().expect("a non-empty tree")
+    type N = TreeNode<'a>;
+    fn root(&self) -> TreeNode<'a> {
+        TreeNode::of(self.root.as_ref().expect("a non-empty tree"))
     }
-    fn bounds(&self, n: &'a Tmp) -> (Vec3, Vec3) {
-        // Moved outward as the flat binary nodes are (`widened`), so that
-        // both views collapse into the same wide tree.
-        (n.bb.lo3(), n.bb.hi3())
+    fn bounds(&self, n: TreeNode<'a>) -> (Vec3, Vec3) {
+        // Moved outward at build, as the flat binary nodes are
+        // (`widened`), so that both views collapse into the same wide tree.
+        (n.node.bb.lo3(), n.node.bb.hi3())
     }
-    fn leaf(&self, n: &'a Tmp) -> Option<(usize, usize)> {
-        n.range().map(|(s, c)| (s as usize, c as usize))
+    fn leaf(&self, n: TreeNode<'a>) -> Option<(usize, usize)> {
+        n.node.range().map(|(s, c)| (s as usize, c as usize))
     }
-    fn kids(&self, n: &'a Tmp) -> [&'a Tmp; 2] {
-        let kids = n.kids.as_deref().expect("kids of a leaf");
-        [&kids.0, &kids.1]
+    fn kids(&self, n: TreeNode<'a>) -> [TreeNode<'a>; 2] {
+        match n.kids {
+            Kids::Boxed(pair) => [TreeNode::of(&pair.0), TreeNode::of(&pair.1)],
+            Kids::In(nodes) => n.node.kids.map(|k| TreeNode {
+                node: &nodes[k as usize],
+                kids: Kids::In(nodes),
+            }),
+        }
     }
-    fn blocks(&self, n: &'a Tmp) -> usize {
-        n.blocks()
+    fn axis(&self, n: TreeNode<'a>) -> u32 {
+        n.node.axis()
     }
-    fn wide(&self, n: &'a Tmp) -> &AtomicU32 {
-        &n.b
+    fn blocks(&self, n: TreeNode<'a>) -> usize {
+        n.node.blocks()
+    }
+    fn wide(&self, n: TreeNode<'a>) -> &AtomicU32 {
+        &n.node.b
     }
     fn tri(&self, k: usize) -> ([Vec3; 3], u32) {
         let id = self.ids[k];
         (self.input[id as usize], id)
     }
 }
-
-// The build's memory estimate (`BinaryBvh::estimate_bytes`) counts 48
-// bytes per temporary node.
-const _: () = assert!(size_of::<Tmp>() == 48);
