@@ -8,6 +8,7 @@ use glam::{Vec3, Vec4};
 mod binning;
 mod build;
 mod refs;
+mod split_par;
 mod tmp;
 mod view;
 

@@ -3,6 +3,7 @@
 
 use super::binning::{best_split, bin_of, threshold};
 use super::refs::{Aabb, PrimRef};
+use super::split_par::{PARALLEL_PARTITION_MIN, partition_par};
 use super::tmp::{BOXED, Slot, Sub, Tmp};
 use super::{MAX_LEAF, MAX_SAH_DEPTH, PARALLEL_MIN};
 
@@ -184,14 +185,18 @@ pub(super) fn blocks(n: u32) -> f32 {
 /// are swapped; each reference is read and classified once, and a swapped
 /// one is never read again. A large node compares each centroid with the
 /// bin's lower boundary ([`threshold`]) instead of computing its bin: the
-/// same sides.
+/// same sides; a very large one is partitioned in parallel, with the same
+/// result ([`partition_par`]).
 pub(super) fn partition<const A: usize>(
     refs: &mut [PrimRef],
     (lo, hi): (f32, f32),
     (scale, last): (f32, f32),
     bin: usize,
 ) -> (usize, Aabb, Aabb) {
-    if refs.len() >= THRESHOLD_MIN {
+    if refs.len() >= PARALLEL_PARTITION_MIN {
+        let t = threshold(lo, hi, (scale, last), bin);
+        partition_par::<A>(refs, |c| c < t)
+    } else if refs.len() >= THRESHOLD_MIN {
         let t = threshold(lo, hi, (scale, last), bin);
         hoare::<A>(refs, |c| c < t)
     } else {
@@ -206,7 +211,10 @@ const THRESHOLD_MIN: usize = 48;
 /// [`partition`]'s scheme, with `left(c)` telling whether a centroid
 /// coordinate along `A` goes to the front.
 #[inline(always)]
-fn hoare<const A: usize>(refs: &mut [PrimRef], left: impl Fn(f32) -> bool) -> (usize, Aabb, Aabb) {
+pub(super) fn hoare<const A: usize>(
+    refs: &mut [PrimRef],
+    left: impl Fn(f32) -> bool,
+) -> (usize, Aabb, Aabb) {
     let side = |r: &PrimRef| {
         let c = r.c();
         let along = match A {
