@@ -1,4 +1,4 @@
-//! lumen-trace: BVH build over a 100k-triangle sphere, closest-hit and
+//! lumen-trace: BVH build over a 100k- and a 1M-triangle sphere, closest-hit and
 //! any-hit traversal of a 256 x 256 grid of camera rays into it (single
 //! rays at the detected SIMD level and portable, 8-ray packets, and the
 //! binary reference tree), and a full
@@ -44,6 +44,13 @@ fn bvh(c: &mut Criterion) {
     g.bench_function("build_100k", |b| {
         b.iter(|| black_box(Bvh::build(&tris).unwrap()))
     });
+    // bench1m's size (the 1M-triangle sphere of benches/vs-embree.sh).
+    let big = soup(&uv_sphere(1000, 501));
+    g.throughput(Throughput::Elements(big.len() as u64));
+    g.bench_function("build_1m", |b| {
+        b.iter(|| black_box(Bvh::build(&big).unwrap()))
+    });
+    drop(big);
     let bvh = Bvh::build(&tris).unwrap();
     let rays = rays(256);
     g.throughput(Throughput::Elements(rays.len() as u64));
