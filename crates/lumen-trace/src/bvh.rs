@@ -196,7 +196,10 @@ impl BinaryBvh {
         // the flag) are then removed, keeping the order.
         let non_finite = core::sync::atomic::AtomicBool::new(false);
         let mut refs: Vec<PrimRef> = crate::par::map_collect(triangles, |i, t| {
-            if !(t[0].is_finite() && t[1].is_finite() && t[2].is_finite()) {
+            // `0 x` is (+-)0 for a finite `x` and NaN for an infinite or
+            // NaN one (no overflow): all nine coordinates finite at once.
+            let zero = t[0] * 0.0 + t[1] * 0.0 + t[2] * 0.0;
+            if !zero.cmpeq(Vec3::ZERO).all() {
                 non_finite.store(true, core::sync::atomic::Ordering::Relaxed);
                 return PrimRef {
                     lo: Vec4::NAN,
