@@ -8,12 +8,14 @@ use glam::{Vec3, Vec4};
 mod binning;
 mod build;
 mod refs;
+mod split_par;
+mod tmp;
 mod view;
 
 use build::{bounds_of, build_node};
 pub(crate) use refs::Aabb;
 use refs::{ID_BIAS, PrimRef};
-pub(crate) use view::{BinaryView, Tmp, Tree};
+pub(crate) use view::{BinaryView, Flat, Tree};
 
 /// Why a BVH was not built.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -106,7 +108,8 @@ pub(crate) const STACK: usize = 128;
 /// 4-triangle blocks the wide BVH tests them in, `C_t = 1` the cost of a
 /// traversal step against 1 per block), or a leaf when that is not cheaper
 /// than `B(N)` (at most [`MAX_LEAF`] triangles). Subtrees of 4096 triangles and more are built in
-/// parallel (`rayon::join`); the tree depends only on the triangles, never
+/// parallel (`rayon::join`), and nodes of 65,536 and more are bounded and
+/// binned in parallel pieces; the tree depends only on the triangles, never
 /// on the thread count. Triangles with a non-finite vertex are left out
 /// (no ray hits them). Nodes are 32 bytes (box and two `u32`s), in depth
 /// first order.
@@ -161,9 +164,10 @@ impl BinaryBvh {
     ) -> Result<Self, BuildError> {
         let tree = Self::build_tree(triangles, needed, options)?;
         let mut nodes = Vec::new();
-        if let Some(root) = &tree.root {
+        if tree.root.is_some() {
             nodes.reserve(2 * tree.ids.len());
-            flatten(root, &mut nodes);
+            let view = &tree;
+            flatten(&view, view.root(), &mut nodes);
         }
         let tris = crate::par::map_collect(&tree.ids, |_, &i| triangles[i as usize]);
         Ok(BinaryBvh {
@@ -192,7 +196,10 @@ impl BinaryBvh {
         // the flag) are then removed, keeping the order.
         let non_finite = core::sync::atomic::AtomicBool::new(false);
         let mut refs: Vec<PrimRef> = crate::par::map_collect(triangles, |i, t| {
-            if !(t[0].is_finite() && t[1].is_finite() && t[2].is_finite()) {
+            // `0 x` is (+-)0 for a finite `x` and NaN for an infinite or
+            // NaN one (no overflow): all nine coordinates finite at once.
+            let zero = t[0] * 0.0 + t[1] * 0.0 + t[2] * 0.0;
+            if !zero.cmpeq(Vec3::ZERO).all() {
                 non_finite.store(true, core::sync::atomic::Ordering::Relaxed);
                 return PrimRef {
                     lo: Vec4::NAN,
@@ -282,9 +289,34 @@ impl BinaryBvh {
 /// the moved face is beyond every triangle of the box, so missing it is
 /// right. Every kernel (single rays, packets, each SIMD level) reads the
 /// same planes.
+///
+/// `x.next_down().min(x - WIDEN_ABS)` per coordinate (and `next_up`, `max`
+/// for `hi`), computed on the bits: for a nonzero finite `x` the step is
+/// the neighbouring bit pattern; for `x = 0` (of either sign) the pattern
+/// becomes a NaN or the least subnormal, and `min` (`max`) returns
+/// `x -+ WIDEN_ABS`, as the library's step would; so the same bits for
+/// every finite and infinite `x` (boxes of finite triangles never hold a
+/// NaN; `widened_equals_the_library_steps` tests it).
 pub(crate) fn widened(lo: Vec3, hi: Vec3) -> (Vec3, Vec3) {
-    let down = |x: f32| x.next_down().min(x - WIDEN_ABS);
-    let up = |x: f32| x.next_up().max(x + WIDEN_ABS);
+    // A step towards -inf: the magnitude grows when negative.
+    let down = |x: f32| {
+        let b = x.to_bits();
+        let step = if b >> 31 == 0 {
+            b.wrapping_sub(1)
+        } else {
+            b + 1
+        };
+        f32::from_bits(step).min(x - WIDEN_ABS)
+    };
+    let up = |x: f32| {
+        let b = x.to_bits();
+        let step = if b >> 31 == 0 {
+            b + 1
+        } else {
+            b.wrapping_sub(1)
+        };
+        f32::from_bits(step).max(x + WIDEN_ABS)
+    };
     (
         Vec3::new(down(lo.x), down(lo.y), down(lo.z)),
         Vec3::new(up(hi.x), up(hi.y), up(hi.z)),
@@ -294,29 +326,65 @@ pub(crate) fn widened(lo: Vec3, hi: Vec3) -> (Vec3, Vec3) {
 /// The least outward move of a box face ([`widened`]), `2^-64`.
 const WIDEN_ABS: f32 = 1.0 / 18_446_744_073_709_551_616.0;
 
-fn flatten(t: &Tmp, out: &mut Vec<Node>) {
-    match t {
-        Tmp::Leaf { bb, start, count } => {
-            let (lo, hi) = widened(bb.lo3(), bb.hi3());
-            out.push(Node {
-                lo,
-                a: *start,
-                hi,
-                b: *count,
-            });
-        }
-        Tmp::Inner { bb, axis, kids } => {
-            let me = out.len();
-            let (lo, hi) = widened(bb.lo3(), bb.hi3());
-            out.push(Node {
-                lo,
-                a: 0,
-                hi,
-                b: axis << 30,
-            });
-            flatten(&kids.0, out);
-            out[me].a = out.len() as u32;
-            flatten(&kids.1, out);
+/// Appends the flat nodes of the subtree of `n` (depth first, the left
+/// child after its parent) to `out`.
+fn flatten<V: BinaryView>(bin: &V, n: V::N, out: &mut Vec<Node>) {
+    // The build's boxes are already moved outward.
+    let (lo, hi) = bin.bounds(n);
+    if let Some((start, count)) = bin.leaf(n) {
+        out.push(Node {
+            lo,
+            a: start as u32,
+            hi,
+            b: count as u32,
+        });
+        return;
+    }
+    let me = out.len();
+    out.push(Node {
+        lo,
+        a: 0,
+        hi,
+        b: bin.axis(n) << 30,
+    });
+    let [l, r] = bin.kids(n);
+    flatten(bin, l, out);
+    out[me].a = out.len() as u32;
+    flatten(bin, r, out);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Vec3, WIDEN_ABS, widened};
+
+    /// The bit-level steps of [`widened`] equal the library's `next_down`
+    /// and `next_up` (with the least move) on every special value and on
+    /// a sweep of bit patterns over the whole range, both signs.
+    #[test]
+    fn widened_equals_the_library_steps() {
+        let mut xs = vec![
+            0.0,
+            -0.0,
+            f32::MIN_POSITIVE,
+            -f32::MIN_POSITIVE,
+            f32::from_bits(1),
+            -f32::from_bits(1),
+            f32::MAX,
+            f32::MIN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            WIDEN_ABS,
+            -WIDEN_ABS,
+            1.0,
+            -1.0,
+        ];
+        xs.extend((0..(1u32 << 20)).map(|k| f32::from_bits(k.wrapping_mul(4099))));
+        for x in xs.into_iter().filter(|x| !x.is_nan()) {
+            let (lo, hi) = widened(Vec3::splat(x), Vec3::splat(x));
+            let down = x.next_down().min(x - WIDEN_ABS);
+            let up = x.next_up().max(x + WIDEN_ABS);
+            assert_eq!(lo.x.to_bits(), down.to_bits(), "down {x:e}");
+            assert_eq!(hi.x.to_bits(), up.to_bits(), "up {x:e}");
         }
     }
 }
