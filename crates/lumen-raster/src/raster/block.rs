@@ -183,17 +183,25 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
             // llvmpipe's planes (`Lanes::at`), lane by lane over the row.
             let yf = y as f32;
             let xf: [f32; L] = std::array::from_fn(|i| xs[i] as f32);
-            let inv: [f32; L] = if lanes.planes != 0 {
-                std::array::from_fn(|i| lanes.inv_w(xf[i], yf))
-            } else {
-                [0.0; L]
-            };
+            // Plain loops (see `Band::small`: no outlined closure, no
+            // software `fmaf`).
+            let mut inv = [0.0f32; L];
+            if lanes.planes != 0 {
+                for i in 0..L {
+                    inv[i] = lanes.inv_w(xf[i], yf);
+                }
+            }
             for k in 0..N {
-                let lane: [f32; L] = if lanes.is_plane(k) {
-                    std::array::from_fn(|i| lanes.plane_at(k, xf[i], yf) * inv[i])
+                let mut lane = [0.0f32; L];
+                if lanes.is_plane(k) {
+                    for i in 0..L {
+                        lane[i] = lanes.plane_at(k, xf[i], yf) * inv[i];
+                    }
                 } else {
-                    std::array::from_fn(|i| lanes.lane_by_weights(k, b[1][i], b[2][i]))
-                };
+                    for i in 0..L {
+                        lane[i] = lanes.lane_by_weights(k, b[1][i], b[2][i]);
+                    }
+                }
                 blk.varyings[k][dst.clone()].copy_from_slice(&lane);
             }
             let pos: [u32; L] = std::array::from_fn(|i| (row + i) as u32);

@@ -133,13 +133,17 @@ impl<const N: usize> Lanes<N> {
             return self.eval(b1, b2);
         }
         let inv = self.inv_w(x, y);
-        std::array::from_fn(|k| {
-            if self.is_plane(k) {
+        // A plain loop: inlined into the AVX2+FMA traversal (an outlined
+        // closure would call the software `fmaf`).
+        let mut v = [0.0f32; N];
+        for (k, vk) in v.iter_mut().enumerate() {
+            *vk = if self.is_plane(k) {
                 self.plane_at(k, x, y) * inv
             } else {
                 self.lane_by_weights(k, b1, b2)
-            }
-        })
+            };
+        }
+        v
     }
 
     /// Turns the interpolated (not flat) lanes below 64 into llvmpipe's

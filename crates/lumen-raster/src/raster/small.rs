@@ -83,18 +83,27 @@ impl<'a, const N: usize, S: FragmentShader<N>> Band<'a, N, S> {
                 std::array::from_fn(|i| (bx + (bits[i] & 7)) as f32),
                 std::array::from_fn(|i| (by + (bits[i] >> 3)) as f32),
             );
-            let inv: [f32; L] = if lanes.planes != 0 {
-                std::array::from_fn(|i| lanes.inv_w(xf[i], yf[i]))
-            } else {
-                [0.0; L]
-            };
-            let v: [[f32; L]; N] = std::array::from_fn(|k| {
-                if lanes.is_plane(k) {
-                    std::array::from_fn(|i| lanes.plane_at(k, xf[i], yf[i]) * inv[i])
-                } else {
-                    std::array::from_fn(|i| lanes.lane_by_weights(k, b[1][i], b[2][i]))
+            // Plain loops, no closures: an outlined closure would not be
+            // compiled for the AVX2+FMA traversal, and its `mul_add`s would
+            // call the software `fmaf`.
+            let mut inv = [0.0f32; L];
+            if lanes.planes != 0 {
+                for i in 0..L {
+                    inv[i] = lanes.inv_w(xf[i], yf[i]);
                 }
-            });
+            }
+            let mut v = [[0.0f32; L]; N];
+            for (k, vk) in v.iter_mut().enumerate() {
+                if lanes.is_plane(k) {
+                    for i in 0..L {
+                        vk[i] = lanes.plane_at(k, xf[i], yf[i]) * inv[i];
+                    }
+                } else {
+                    for i in 0..L {
+                        vk[i] = lanes.lane_by_weights(k, b[1][i], b[2][i]);
+                    }
+                }
+            }
             while pass != 0 {
                 let i = pass.trailing_zeros() as usize;
                 pass &= pass - 1;
