@@ -45,36 +45,32 @@ impl FragmentShader<3> for Lanes {
     }
 }
 
-struct Lcg(u64);
+mod common;
+use common::XorShift;
 
-impl Lcg {
-    fn f(&mut self, lo: f32, hi: f32) -> f32 {
-        self.0 = self
-            .0
-            .wrapping_mul(6_364_136_223_846_793_005)
-            .wrapping_add(1_442_695_040_888_963_407);
-        lo + (hi - lo) * ((self.0 >> 40) as f32 / (1u64 << 24) as f32)
-    }
+/// Uniform in `[lo, hi)`.
+fn f(rng: &mut XorShift, lo: f32, hi: f32) -> f32 {
+    lo + (hi - lo) * rng.unit() as f32
 }
 
 /// A soup of `n` triangles: large and small, on screen and through the
 /// near plane and the sides (clipped), with different `w` at each vertex.
-fn soup(rng: &mut Lcg, n: usize, spread: f32) -> (Vec<Vertex<3>>, Vec<u32>) {
+fn soup(rng: &mut XorShift, n: usize, spread: f32) -> (Vec<Vertex<3>>, Vec<u32>) {
     let mut v = Vec::new();
     for _ in 0..n {
-        let (cx, cy) = (rng.f(-1.3, 1.3), rng.f(-1.3, 1.3));
-        let size = spread * rng.f(0.02, 1.0);
+        let (cx, cy) = (f(rng, -1.3, 1.3), f(rng, -1.3, 1.3));
+        let size = spread * f(rng, 0.02, 1.0);
         for _ in 0..3 {
-            let w = rng.f(0.3, 3.0);
+            let w = f(rng, 0.3, 3.0);
             let c = Vec4::new(
-                (cx + rng.f(-size, size)) * w,
-                (cy + rng.f(-size, size)) * w,
-                rng.f(-1.2, 0.95) * w,
+                (cx + f(rng, -size, size)) * w,
+                (cy + f(rng, -size, size)) * w,
+                f(rng, -1.2, 0.95) * w,
                 w,
             );
             v.push(Vertex::new(
                 c,
-                [rng.f(0.0, 1.0), rng.f(0.0, 1.0), rng.f(0.0, 1.0)],
+                [f(rng, 0.0, 1.0), f(rng, 0.0, 1.0), f(rng, 0.0, 1.0)],
             ));
         }
     }
@@ -96,7 +92,7 @@ fn render<S: FragmentShader<3>>(
 
 #[test]
 fn shader_varyings_on_llvmpipes_planes_equal_the_gouraud_planes() {
-    let mut rng = Lcg(0x1a7e5);
+    let mut rng = XorShift(0x1a7e5);
     let (mut covered, mut lumen_differs) = (0usize, 0usize);
     for case in 0..60 {
         let spread = if case % 3 == 0 { 0.05 } else { 0.6 };
@@ -134,7 +130,7 @@ fn shader_varyings_on_llvmpipes_planes_equal_the_gouraud_planes() {
         }
     }
     // Something was drawn (the comparison is not of empty images), and
-    // the comparison is sharp enough to see the other interpolation (58
+    // the comparison is sharp enough to see the other interpolation (56
     // pixels of this seed one level apart).
     assert!(covered > 100_000, "{covered} pixels covered");
     assert!(
