@@ -51,6 +51,24 @@ pub fn normalize_dp3(v: Vec3) -> Vec3 {
     }
 }
 
+/// An interpolated normal made unit as GLSL's `normalize` makes it
+/// ([`normalize_dp3`]), `+z` where that fails (a zero, huge or non-finite
+/// normal): the per-pixel normal of the OpenGL preset's Phong shading.
+///
+/// ```
+/// use lumen_light::unit_normal_dp3;
+/// use lumen_math::Vec3;
+///
+/// assert_eq!(unit_normal_dp3(Vec3::new(0.0, 0.0, -2.0)), Vec3::NEG_Z);
+/// assert_eq!(unit_normal_dp3(Vec3::ZERO), Vec3::Z);
+/// ```
+#[must_use]
+#[inline(always)]
+pub fn unit_normal_dp3(n: Vec3) -> Vec3 {
+    let u = normalize_dp3(n);
+    if u == Vec3::ZERO { Vec3::Z } else { u }
+}
+
 /// `x^y` by llvmpipe's `pow` ([`pow_llvmpipe`]) when `llvmpipe` is set
 /// ([`LightModel::llvmpipe_arithmetic`](crate::LightModel::llvmpipe_arithmetic)), else lumen's [`pow`].
 #[inline(always)]

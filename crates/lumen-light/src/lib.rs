@@ -98,7 +98,7 @@ mod shade;
 pub mod simd;
 mod spot;
 
-pub use arith::normalize_dp3;
+pub use arith::{normalize_dp3, unit_normal_dp3};
 pub use brdf::{
     BlinnPhong, Brdf, ExactNormalizedBlinnPhong, Lambert, NormalizedBlinnPhong, NormalizedPhong,
     Phong, blinn_to_phong_exponent, directional_albedo, phong_to_blinn_exponent,

@@ -93,8 +93,7 @@ struct Soa<'a> {
 /// [`SoaLights::shade_raw_normals`] does to each normal before shading.
 #[inline(always)]
 fn unit_normal(n: Vec3, flip: bool) -> Vec3 {
-    let u = crate::normalize_dp3(n);
-    let u = if u == Vec3::ZERO { Vec3::Z } else { u };
+    let u = crate::unit_normal_dp3(n);
     if flip { -u } else { u }
 }
 

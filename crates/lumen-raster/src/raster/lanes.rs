@@ -177,7 +177,8 @@ impl<const N: usize> Lanes<N> {
         if interp == 0 {
             return;
         }
-        let mut clip = v.map(|v| v.clip.to_array());
+        let submitted = clip_of(v);
+        let mut clip = submitted;
         let mut fused = [true; 3];
         let mut vals: [[f32; N]; 3] = [v[0].varyings, v[1].varyings, v[2].varyings];
         if piece != 0 {
@@ -186,7 +187,7 @@ impl<const N: usize> Lanes<N> {
                 let abc = |i: usize| -> [f32; 3] {
                     std::array::from_fn(|j| vals_lane(&v[i].varyings, k0 + j))
                 };
-                let Some(p) = crate::clip::mesa_piece(clip_of(v), [abc(0), abc(1), abc(2)], piece)
+                let Some(p) = crate::clip::mesa_piece(submitted, [abc(0), abc(1), abc(2)], piece)
                 else {
                     return;
                 };

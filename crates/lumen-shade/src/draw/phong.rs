@@ -276,8 +276,7 @@ impl LaneShader for PhongShader<'_> {
 #[inline(always)]
 fn unit_normal(v: Vec3, glsl: bool) -> Vec3 {
     if glsl {
-        let n = lumen_light::normalize_dp3(v);
-        if n == Vec3::ZERO { Vec3::Z } else { n }
+        lumen_light::unit_normal_dp3(v)
     } else {
         v.try_normalize().unwrap_or(Vec3::Z)
     }
